@@ -1,0 +1,934 @@
+//! Tests of the contact kernels: finite-difference checks of the projection and of the mortar
+//! tangent, the contact patch test, ill-posed projections, sparsity, resultants, Uzawa loop.
+
+use super::test_face::{Axis, TestFace};
+use super::*;
+use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
+
+// ---------------------------------------------------------------------------------------------
+// helpers
+
+/// Deterministic numbers in [-1, 1).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+fn rel_err(a: f64, b: f64, scale: f64) -> f64 {
+    (a - b).abs() / scale.max(1e-300)
+}
+
+/// Max relative FD errors of (g, ∂g/∂x) against (∂g/∂x, ∂²g/∂x²) at `x`.
+fn projection_fd(surface: &dyn RigidSurface, dim: usize, x: [f64; 3]) -> (f64, f64) {
+    let pp = ProjectionParams::default();
+    let g0 = closest_point(surface, dim, x, &pp).unwrap_or_else(|e| panic!("{e}"));
+    let h = 1e-6;
+    let (mut e1, mut e2) = (0.0f64, 0.0f64);
+    let hscale = g0.gap_hessian.abs().max().max(1.0);
+    for k in 0..dim {
+        let (mut xp, mut xm) = (x, x);
+        xp[k] += h;
+        xm[k] -= h;
+        let gp = closest_point(surface, dim, xp, &pp).unwrap();
+        let gm = closest_point(surface, dim, xm, &pp).unwrap();
+        let dg = (gp.gap - gm.gap) / (2.0 * h);
+        e1 = e1.max(rel_err(dg, g0.gap_gradient[k], 1.0));
+        for i in 0..dim {
+            let dn = (gp.gap_gradient[i] - gm.gap_gradient[i]) / (2.0 * h);
+            e2 = e2.max(rel_err(dn, g0.gap_hessian[(i, k)], hscale));
+        }
+    }
+    // the foot point lies on the surface and x − x_p is normal to it
+    let foot = g0.foot;
+    let s = surface.height(foot[0], if dim == 3 { foot[2] } else { 0.0 });
+    assert!(
+        (foot[1] - s).abs() < 1e-12,
+        "foot off the surface: {} vs {}",
+        foot[1],
+        s
+    );
+    let diff = Vector3::new(x[0], x[1], if dim == 3 { x[2] } else { 0.0 }) - foot;
+    assert!(
+        (diff - g0.gap * g0.normal).norm() < 1e-10 * (1.0 + diff.norm()),
+        "x − x_p not along n"
+    );
+    (e1, e2)
+}
+
+fn surfaces_2d() -> Vec<(&'static str, Box<dyn RigidSurface>)> {
+    vec![
+        ("flat", Box::new(Flat::new(0.1).unwrap())),
+        ("sinusoid", Box::new(Sinusoid::new(0.1, 1.0, 0.3).unwrap())),
+        (
+            "sinusoid_sum",
+            Box::new(
+                SinusoidSum::new(vec![
+                    Sinusoid::new(0.08, 1.0, 0.0).unwrap(),
+                    Sinusoid::new(0.01, 0.25, 1.0).unwrap(),
+                ])
+                .unwrap(),
+            ),
+        ),
+    ]
+}
+
+fn surfaces_3d() -> Vec<(&'static str, Box<dyn RigidSurface>)> {
+    vec![
+        ("flat", Box::new(Flat::new(-0.05).unwrap())),
+        ("ridges", Box::new(Ridges::new(0.08, 1.0, 0.5).unwrap())),
+        ("egg_box", Box::new(EggBox::new(0.06, 1.0, 0.8).unwrap())),
+        (
+            "translated_egg_box",
+            Box::new(
+                Translated::new(EggBox::new(0.06, 1.0, 0.8).unwrap(), [0.13, 0.02, -0.21]).unwrap(),
+            ),
+        ),
+    ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// surfaces
+
+#[test]
+fn surface_derivatives_match_finite_differences() {
+    let mut all = surfaces_2d();
+    all.extend(surfaces_3d());
+    let h = 1e-6;
+    let mut worst = 0.0f64;
+    for (name, s) in &all {
+        for &(x, z) in &[(0.11, 0.37), (-0.4, 0.05), (0.77, -0.6)] {
+            let j = s.jet(x, z);
+            for k in 0..2 {
+                let (dx, dz) = if k == 0 { (h, 0.0) } else { (0.0, h) };
+                let ds = (s.height(x + dx, z + dz) - s.height(x - dx, z - dz)) / (2.0 * h);
+                let e = rel_err(ds, j.gradient[k], 1.0);
+                let gp = s.gradient(x + dx, z + dz);
+                let gm = s.gradient(x - dx, z - dz);
+                let mut e2 = 0.0f64;
+                for i in 0..2 {
+                    e2 = e2.max(rel_err((gp[i] - gm[i]) / (2.0 * h), j.hessian[i][k], 1.0));
+                }
+                assert!(
+                    e < 1e-8 && e2 < 1e-7,
+                    "{name}: gradient err {e:e}, hessian err {e2:e}"
+                );
+                worst = worst.max(e).max(e2);
+                assert!(s.hessian(x, z)[0][1] == s.hessian(x, z)[1][0]);
+                let hn = {
+                    let m = j.hessian;
+                    let mean = 0.5 * (m[0][0] + m[1][1]);
+                    let half = 0.5 * (m[0][0] - m[1][1]);
+                    mean.abs() + (half * half + m[0][1] * m[0][1]).sqrt()
+                };
+                assert!(
+                    hn <= s.hessian_bound() * (1.0 + 1e-12),
+                    "{name}: |∇²s| {hn} > bound"
+                );
+            }
+        }
+    }
+    eprintln!("surface derivative FD: max rel err {worst:.2e}");
+}
+
+#[test]
+fn surface_parameters_are_validated_by_name() {
+    let e = Sinusoid::new(0.1, 0.0, 0.0).unwrap_err();
+    assert_eq!(e.name, "sinusoid.wavelength");
+    assert_eq!(e.value, 0.0);
+    assert!(e.to_string().contains("sinusoid.wavelength"));
+    assert_eq!(
+        Sinusoid::new(-1.0, 1.0, 0.0).unwrap_err().name,
+        "sinusoid.amplitude"
+    );
+    assert_eq!(
+        Sinusoid::new(1.0, 1.0, f64::NAN).unwrap_err().name,
+        "sinusoid.phase"
+    );
+    assert_eq!(
+        EggBox::new(0.1, 1.0, -2.0).unwrap_err().name,
+        "egg_box.wavelength_z"
+    );
+    assert_eq!(
+        Ridges::new(0.1, f64::INFINITY, 0.0).unwrap_err().name,
+        "ridges.wavelength"
+    );
+    assert_eq!(
+        SinusoidSum::new(vec![]).unwrap_err().name,
+        "sinusoid_sum.terms"
+    );
+    assert_eq!(Flat::new(f64::NAN).unwrap_err().name, "flat.y0");
+    let mut t = Translated::new(Flat::new(0.0).unwrap(), [0.0; 3]).unwrap();
+    assert_eq!(
+        t.set_shift([0.0, f64::NAN, 0.0]).unwrap_err().name,
+        "surface.shift.y"
+    );
+}
+
+#[test]
+fn translated_surface_is_shifted_evaluation() {
+    let base = Sinusoid::new(0.1, 1.0, 0.2).unwrap();
+    let mut t = Translated::new(base, [0.0; 3]).unwrap();
+    t.set_shift([0.3, 0.05, 0.0]).unwrap();
+    let (x, z) = (0.41, 0.0);
+    assert!((t.height(x, z) - (base.height(x - 0.3, z) + 0.05)).abs() < 1e-15);
+    assert_eq!(t.gradient(x, z), base.gradient(x - 0.3, z));
+    // gap of a point over the translated surface = gap of the shifted point over the base
+    let pp = ProjectionParams::default();
+    let g1 = closest_point(&t, 2, [x, 0.2, 0.0], &pp).unwrap();
+    let g2 = closest_point(&base, 2, [x - 0.3, 0.15, 0.0], &pp).unwrap();
+    assert!((g1.gap - g2.gap).abs() < 1e-14, "{} vs {}", g1.gap, g2.gap);
+}
+
+// ---------------------------------------------------------------------------------------------
+// projection
+
+#[test]
+fn projection_derivatives_match_finite_differences_2d() {
+    for (name, s) in surfaces_2d() {
+        let (mut e1, mut e2) = (0.0f64, 0.0f64);
+        for &x in &[0.0, 0.13, 0.31, 0.5, 0.74, -0.2] {
+            for &dy in &[0.09, 0.03, -0.02, -0.05] {
+                let y = s.height(x, 0.0) + dy;
+                let (a, b) = projection_fd(s.as_ref(), 2, [x, y, 0.0]);
+                e1 = e1.max(a);
+                e2 = e2.max(b);
+            }
+        }
+        eprintln!("projection FD 2D {name}: dg/dx {e1:.2e}, d2g/dx2 {e2:.2e}");
+        assert!(e1 < 1e-8 && e2 < 1e-6, "{name}: {e1:e} {e2:e}");
+    }
+}
+
+#[test]
+fn projection_derivatives_match_finite_differences_3d() {
+    for (name, s) in surfaces_3d() {
+        let (mut e1, mut e2) = (0.0f64, 0.0f64);
+        let mut rng = Lcg(7);
+        for _ in 0..12 {
+            let (x, z) = (rng.next(), rng.next());
+            for &dy in &[0.08, 0.02, -0.015, -0.04] {
+                let y = s.height(x, z) + dy;
+                let (a, b) = projection_fd(s.as_ref(), 3, [x, y, z]);
+                e1 = e1.max(a);
+                e2 = e2.max(b);
+            }
+        }
+        eprintln!("projection FD 3D {name}: dg/dx {e1:.2e}, d2g/dx2 {e2:.2e}");
+        assert!(e1 < 1e-8 && e2 < 1e-6, "{name}: {e1:e} {e2:e}");
+    }
+}
+
+#[test]
+fn projection_curvature_term_matches_circle_at_a_crest() {
+    // At a crest the surface osculates a circle of radius R = 1/(h k²): ∂²g/∂x² = 1/(R + g) along x.
+    let s = Sinusoid::new(0.1, 1.0, 0.0).unwrap();
+    let r = 1.0 / (0.1 * (2.0 * PI).powi(2));
+    for &g in &[0.05, -0.03] {
+        let c = closest_point(&s, 2, [0.0, 0.1 + g, 0.0], &ProjectionParams::default()).unwrap();
+        assert!((c.gap - g).abs() < 1e-15);
+        let expect = 1.0 / (r + g);
+        assert!(
+            (c.gap_hessian[(0, 0)] - expect).abs() < 1e-12 * expect,
+            "{} vs {expect}",
+            c.gap_hessian[(0, 0)]
+        );
+        assert_eq!(c.gap_hessian[(1, 1)], 0.0);
+    }
+}
+
+#[test]
+fn projection_is_not_the_vertical_gap_on_a_flank() {
+    // on a flank the closest point differs from the vertical foot point: a real projection
+    let s = Sinusoid::new(0.1, 1.0, 0.0).unwrap();
+    let x = [0.25, 0.05, 0.0];
+    let c = closest_point(&s, 2, x, &ProjectionParams::default()).unwrap();
+    let v = vertical_gap(&s, 2, x).unwrap();
+    assert!(c.iterations > 0);
+    assert!((c.foot[0] - 0.25).abs() > 1e-3, "foot {:?}", c.foot);
+    assert!(
+        c.gap < v.gap - 1e-3,
+        "closest {} vs vertical {}",
+        c.gap,
+        v.gap
+    );
+}
+
+#[test]
+fn projection_below_the_centre_of_curvature_is_reported() {
+    // steep sinusoid: crest radius R = 1/(h k²) = 0.127 for h = 0.2, λ = 1
+    let s = Sinusoid::new(0.2, 1.0, 0.0).unwrap();
+    let r = 1.0 / (0.2 * (2.0 * PI).powi(2));
+    let pp = ProjectionParams::default();
+    for &x in &[0.0, 0.01, -0.02] {
+        let p = [x, 0.2 - 1.5 * r, 0.0];
+        match closest_point(&s, 2, p, &pp) {
+            Err(e @ ProjectionError::IllPosed { .. }) => {
+                let msg = e.to_string();
+                assert!(
+                    msg.contains(&format!("{:.9e}", p[1])),
+                    "message lacks the point: {msg}"
+                );
+                assert!(msg.contains("centre of curvature"), "{msg}");
+            }
+            other => panic!("point {p:?} below the centre of curvature gave {other:?}"),
+        }
+    }
+    // the same point in 3D egg-box coordinates
+    let eb = EggBox::new(0.2, 1.0, 1.0).unwrap();
+    let r3 = 1.0 / (0.2 * (2.0 * PI).powi(2));
+    let e = closest_point(&eb, 3, [0.0, 0.2 - 1.5 * r3, 0.0], &pp).unwrap_err();
+    assert!(matches!(e, ProjectionError::IllPosed { .. }), "{e:?}");
+    // just above the centre of curvature: well-posed
+    let ok = closest_point(&s, 2, [0.01, 0.2 - 0.5 * r, 0.0], &pp).unwrap();
+    assert!(ok.gap < 0.0);
+    // bad input
+    assert!(matches!(
+        closest_point(&s, 4, [0.0; 3], &pp),
+        Err(ProjectionError::InvalidDimension { dim: 4 })
+    ));
+    assert!(matches!(
+        closest_point(&s, 2, [f64::NAN, 0.0, 0.0], &pp),
+        Err(ProjectionError::NonFinitePoint { .. })
+    ));
+}
+
+#[test]
+fn vertical_gap_derivatives_match_finite_differences() {
+    let s = EggBox::new(0.06, 1.0, 0.8).unwrap();
+    let x = [0.31, 0.4, -0.17];
+    let v = vertical_gap(&s, 3, x).unwrap();
+    let h = 1e-6;
+    for k in 0..3 {
+        let (mut xp, mut xm) = (x, x);
+        xp[k] += h;
+        xm[k] -= h;
+        let (gp, gm) = (
+            vertical_gap(&s, 3, xp).unwrap(),
+            vertical_gap(&s, 3, xm).unwrap(),
+        );
+        assert!(rel_err((gp.gap - gm.gap) / (2.0 * h), v.gap_gradient[k], 1.0) < 1e-8);
+        for i in 0..3 {
+            let d = (gp.gap_gradient[i] - gm.gap_gradient[i]) / (2.0 * h);
+            assert!(rel_err(d, v.gap_hessian[(i, k)], 1.0) < 1e-7);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// mortar: assembly over the fixture face
+
+fn face_point<'a>(
+    face: &'a TestFace,
+    q: &'a super::test_face::QuadPoint,
+    x: [f64; 3],
+) -> FacePoint<'a> {
+    FacePoint {
+        nodes: &face.elements[q.element],
+        shape: &q.shape,
+        weight: q.weight,
+        position: x,
+    }
+}
+
+struct Assembled {
+    contact: MortarContact,
+    residual: Vec<f64>,
+    tangent: Vec<f64>,
+    resultants: ContactResultants,
+    n_dof: usize,
+    /// (B, C) node pairs with a nonzero tangent block.
+    blocks: Vec<(usize, usize)>,
+}
+
+/// The caller's two-pass face loop on the fixture, with a dense tangent (3 DOFs per node).
+fn assemble(
+    face: &TestFace,
+    surface: &dyn RigidSurface,
+    params: &ContactParams,
+    template: &MortarContact,
+    d: &[[f64; 3]],
+) -> Assembled {
+    let n = face.n_nodes;
+    let n_dof = 3 * n;
+    let mut contact = template.clone();
+    let gaps: Vec<NormalGap> = face
+        .points
+        .iter()
+        .map(|q| {
+            params
+                .point_gap(surface, face.dim, face.position(q, d))
+                .unwrap_or_else(|e| panic!("{e}"))
+        })
+        .collect();
+    contact.begin_gap_pass();
+    for (q, g) in face.points.iter().zip(&gaps) {
+        contact
+            .add_gap_point(&face_point(face, q, face.position(q, d)), g)
+            .unwrap();
+    }
+    contact.update_pressures(&params.enforcement).unwrap();
+    contact.begin_gradient_pass();
+    let mut residual = vec![0.0; n_dof];
+    let mut tangent = vec![0.0; n_dof * n_dof];
+    let mut resultants = ContactResultants::default();
+    let add_block = |tangent: &mut Vec<f64>, b: usize, c: usize, m: &Matrix3<f64>| {
+        for i in 0..3 {
+            for j in 0..3 {
+                tangent[(3 * b + i) * n_dof + 3 * c + j] += m[(i, j)];
+            }
+        }
+    };
+    for (q, g) in face.points.iter().zip(&gaps) {
+        let p = face_point(face, q, face.position(q, d));
+        let nen = p.nodes.len();
+        let mut r_loc = vec![Vector3::zeros(); nen];
+        let mut k_loc = vec![Matrix3::zeros(); nen * nen];
+        contact.add_point_residual(&p, g, &mut r_loc).unwrap();
+        contact
+            .add_point_curvature_tangent(&p, g, &mut k_loc)
+            .unwrap();
+        contact.add_gradient_point(&p, g).unwrap();
+        contact.add_point_resultants(&p, g, &mut resultants);
+        for (b, &nb) in p.nodes.iter().enumerate() {
+            for i in 0..3 {
+                residual[3 * nb + i] += r_loc[b][i];
+            }
+            for (c, &nc) in p.nodes.iter().enumerate() {
+                add_block(&mut tangent, nb, nc, &k_loc[b * nen + c]);
+            }
+        }
+    }
+    contact.for_each_outer_tangent(|_| true, |b, c, m| add_block(&mut tangent, b, c, m));
+    let mut blocks = Vec::new();
+    for b in 0..n {
+        for c in 0..n {
+            let nz =
+                (0..3).any(|i| (0..3).any(|j| tangent[(3 * b + i) * n_dof + 3 * c + j] != 0.0));
+            if nz {
+                blocks.push((b, c));
+            }
+        }
+    }
+    Assembled {
+        contact,
+        residual,
+        tangent,
+        resultants,
+        n_dof,
+        blocks,
+    }
+}
+
+/// Central-difference check of the tangent; returns the max error relative to max |K|.
+fn tangent_fd_error(
+    face: &TestFace,
+    surface: &dyn RigidSurface,
+    params: &ContactParams,
+    template: &MortarContact,
+    d: &[[f64; 3]],
+) -> f64 {
+    let base = assemble(face, surface, params, template, d);
+    let scale = base.tangent.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 0.0);
+    let active: Vec<bool> = (0..face.n_nodes)
+        .map(|a| base.contact.is_active(a))
+        .collect();
+    let h = 1e-7;
+    let mut err = 0.0f64;
+    for node in 0..face.n_nodes {
+        for k in 0..face.dim {
+            let mut dp = d.to_vec();
+            let mut dm = d.to_vec();
+            dp[node][k] += h;
+            dm[node][k] -= h;
+            let ap = assemble(face, surface, params, template, &dp);
+            let am = assemble(face, surface, params, template, &dm);
+            for (a, &act) in active.iter().enumerate() {
+                assert_eq!(
+                    ap.contact.is_active(a),
+                    act,
+                    "FD step crossed the kink at node {a}"
+                );
+                assert_eq!(
+                    am.contact.is_active(a),
+                    act,
+                    "FD step crossed the kink at node {a}"
+                );
+            }
+            let col = 3 * node + k;
+            for row in 0..base.n_dof {
+                let fd = (ap.residual[row] - am.residual[row]) / (2.0 * h);
+                err = err.max(rel_err(fd, base.tangent[row * base.n_dof + col], scale));
+            }
+        }
+    }
+    err
+}
+
+/// Displacements putting the face at mean height `y_mean` with a deterministic perturbation.
+fn displacements(face: &TestFace, y_mean: f64, amp: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut rng = Lcg(seed);
+    (0..face.n_nodes)
+        .map(|i| {
+            let dx = 0.02 * rng.next();
+            let dy = y_mean + amp * (0.7 * (2.3 * i as f64).sin() + 0.3 * rng.next());
+            let dz = if face.dim == 3 {
+                0.02 * rng.next()
+            } else {
+                0.0
+            };
+            [dx, dy, dz]
+        })
+        .collect()
+}
+
+/// Asserts that some nodes are active and some not, and that all are away from the kink.
+fn assert_mixed_and_away_from_kink(
+    a: &Assembled,
+    params: &ContactParams,
+    face: &TestFace,
+) -> (usize, f64) {
+    let n_active = (0..face.n_nodes)
+        .filter(|&i| a.contact.is_active(i))
+        .count();
+    let gaps: Vec<f64> = (0..face.n_nodes)
+        .map(|i| a.contact.normalized_gap(i))
+        .collect();
+    assert!(
+        n_active > 0 && n_active < face.n_nodes,
+        "active {n_active} of {}: gaps {gaps:?}",
+        face.n_nodes
+    );
+    let min_kink = (0..face.n_nodes)
+        .filter_map(|i| a.contact.kink_distance(i, &params.enforcement))
+        .fold(f64::INFINITY, |m, v| m.min(v.abs()));
+    assert!(
+        min_kink > 1e-5,
+        "a node is within {min_kink:e} of the Macaulay kink"
+    );
+    (n_active, min_kink)
+}
+
+fn check_mortar_tangent(
+    face: &TestFace,
+    surface: &dyn RigidSurface,
+    label: &str,
+    y_mean: f64,
+    seed: u64,
+) {
+    // penalty
+    let eps = 50.0;
+    let pen = ContactParams::penalty(eps);
+    pen.validate().unwrap();
+    let template = MortarContact::new(face.n_nodes, face.dim).unwrap();
+    let d = displacements(face, y_mean, 0.03, seed);
+    let base = assemble(face, surface, &pen, &template, &d);
+    let (na, kink) = assert_mixed_and_away_from_kink(&base, &pen, face);
+    let e_pen = tangent_fd_error(face, surface, &pen, &template, &d);
+    // residual is the gradient of the energy
+    let e_energy = energy_fd_error(face, surface, &pen, &template, &d, &base);
+
+    // augmented Lagrangian with multipliers from an Uzawa update at a nearby state
+    let al = ContactParams::augmented_lagrangian(eps, 1e-8);
+    al.validate().unwrap();
+    let mut prev = assemble(
+        face,
+        surface,
+        &al,
+        &template,
+        &displacements(face, y_mean + 0.005, 0.03, seed + 1),
+    )
+    .contact;
+    prev.uzawa_update();
+    let mut al_template = MortarContact::new(face.n_nodes, face.dim).unwrap();
+    al_template.set_multipliers(prev.multipliers()).unwrap();
+    let base_al = assemble(face, surface, &al, &al_template, &d);
+    let (na_al, kink_al) = assert_mixed_and_away_from_kink(&base_al, &al, face);
+    let e_al = tangent_fd_error(face, surface, &al, &al_template, &d);
+    let e_energy_al = energy_fd_error(face, surface, &al, &al_template, &d, &base_al);
+    eprintln!(
+        "mortar tangent FD {label}: penalty {e_pen:.2e} (active {na}/{}, kink dist {kink:.1e}), \
+         AL {e_al:.2e} (active {na_al}, kink dist {kink_al:.1e}); energy-gradient FD {e_energy:.2e} / {e_energy_al:.2e}",
+        face.n_nodes
+    );
+    assert!(e_pen < 1e-6, "{label} penalty tangent FD error {e_pen:e}");
+    assert!(e_al < 1e-6, "{label} AL tangent FD error {e_al:e}");
+    assert!(
+        e_energy < 1e-6 && e_energy_al < 1e-6,
+        "{label} energy gradient {e_energy:e} {e_energy_al:e}"
+    );
+
+    // the force on the rubber is minus the summed residual (partition of unity)
+    for k in 0..3 {
+        let sum: f64 = (0..face.n_nodes).map(|b| base.residual[3 * b + k]).sum();
+        assert!(
+            (base.resultants.force[k] + sum).abs()
+                < 1e-12 * base.resultants.force.norm().max(1e-300)
+        );
+    }
+    assert!(base.resultants.normal_force() > 0.0);
+    let (fa, fn_) = (
+        base.resultants.area_fraction(),
+        base.contact.nodal_contact_fraction(),
+    );
+    assert!(
+        fa > 0.0 && fa <= 1.0 && fn_ > 0.0 && fn_ < 1.0 && fn_ <= fa + 1e-15,
+        "area fractions {fa} {fn_}"
+    );
+
+    // every nonzero block lies in the coupling pattern, which reaches beyond element-local pairs
+    let pattern = contact_coupling_pattern(face.n_nodes, &face.elements).unwrap();
+    for &(b, c) in base.blocks.iter().chain(&base_al.blocks) {
+        assert!(
+            pattern.contains(b, c),
+            "block ({b}, {c}) outside the pattern"
+        );
+    }
+    let element_local = |b: usize, c: usize| {
+        face.elements
+            .iter()
+            .any(|e| e.contains(&b) && e.contains(&c))
+    };
+    assert!(
+        base.blocks.iter().any(|&(b, c)| !element_local(b, c)),
+        "{label}: no coupling beyond element-local pairs"
+    );
+}
+
+/// FD of the energy against the residual; error relative to max |r|.
+fn energy_fd_error(
+    face: &TestFace,
+    surface: &dyn RigidSurface,
+    params: &ContactParams,
+    template: &MortarContact,
+    d: &[[f64; 3]],
+    base: &Assembled,
+) -> f64 {
+    let scale = base.residual.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let h = 1e-6;
+    let mut err = 0.0f64;
+    for node in 0..face.n_nodes {
+        for k in 0..face.dim {
+            let mut dp = d.to_vec();
+            let mut dm = d.to_vec();
+            dp[node][k] += h;
+            dm[node][k] -= h;
+            let ep = assemble(face, surface, params, template, &dp)
+                .contact
+                .energy(&params.enforcement);
+            let em = assemble(face, surface, params, template, &dm)
+                .contact
+                .energy(&params.enforcement);
+            err = err.max(rel_err(
+                (ep - em) / (2.0 * h),
+                base.residual[3 * node + k],
+                scale,
+            ));
+        }
+    }
+    err
+}
+
+#[test]
+fn mortar_tangent_matches_finite_differences_2d() {
+    let face = TestFace::curve(&Axis::new(2, 8, 1.0, false));
+    for (name, s) in surfaces_2d() {
+        let y_mean = if name == "flat" { 0.1 } else { 0.05 };
+        check_mortar_tangent(&face, s.as_ref(), &format!("2D p=2 {name}"), y_mean, 11);
+    }
+    let face3 = TestFace::curve(&Axis::new(3, 12, 1.0, true));
+    let s = Sinusoid::new(0.1, 1.0, 0.0).unwrap();
+    check_mortar_tangent(&face3, &s, "2D p=3 periodic sinusoid", 0.06, 5);
+}
+
+#[test]
+fn mortar_tangent_matches_finite_differences_3d() {
+    let face = TestFace::surface(&Axis::new(2, 6, 1.0, true), &Axis::new(2, 4, 0.8, false));
+    for (name, s) in surfaces_3d() {
+        let y_mean = match name {
+            "flat" => -0.05,
+            _ => 0.03,
+        };
+        check_mortar_tangent(&face, s.as_ref(), &format!("3D p=2 {name}"), y_mean, 3);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// patch test
+
+fn patch_test(face: &TestFace, label: &str) -> f64 {
+    let (eps, delta, y0) = (1.0e3, 1.0e-3, 0.25);
+    let surface = Flat::new(y0).unwrap();
+    let mut rng = Lcg(99);
+    // uniform penetration δ; in-plane displacements are irrelevant on a plane
+    let d: Vec<[f64; 3]> = (0..face.n_nodes)
+        .map(|_| {
+            [
+                0.1 * rng.next(),
+                y0 - delta,
+                if face.dim == 3 { 0.1 * rng.next() } else { 0.0 },
+            ]
+        })
+        .collect();
+    let mut worst = 0.0f64;
+    for params in [
+        ContactParams::penalty(eps),
+        ContactParams::augmented_lagrangian(eps, 1e-9),
+    ] {
+        let template = MortarContact::new(face.n_nodes, face.dim).unwrap();
+        let a = assemble(face, &surface, &params, &template, &d);
+        for (i, &p) in a.contact.pressures().iter().enumerate() {
+            let e = (p - eps * delta).abs() / (eps * delta);
+            assert!(
+                e < 1e-12,
+                "{label}: node {i} pressure {p} vs {}",
+                eps * delta
+            );
+            worst = worst.max(e);
+        }
+        let area = a.resultants.face_measure;
+        let fy = a.resultants.normal_force();
+        assert!(
+            (fy - eps * delta * area).abs() < 1e-12 * eps * delta * area,
+            "{label}: F_y {fy}"
+        );
+        assert!(a
+            .resultants
+            .tangential_force()
+            .iter()
+            .all(|f| f.abs() < 1e-15 * fy));
+        assert_eq!(a.resultants.area_fraction(), 1.0);
+        assert_eq!(a.contact.nodal_contact_fraction(), 1.0);
+    }
+    worst
+}
+
+#[test]
+fn patch_test_uniform_penetration_gives_uniform_pressure() {
+    let mut report = Vec::new();
+    for p in 1..=3 {
+        for periodic in [false, true] {
+            let ax = Axis::new(p, 5, 1.3, periodic);
+            let e2 = patch_test(
+                &TestFace::curve(&ax),
+                &format!("2D p={p} periodic={periodic}"),
+            );
+            let az = Axis::new(p, 4, 0.7, false);
+            let e3 = patch_test(
+                &TestFace::surface(&ax, &az),
+                &format!("3D p={p} periodic={periodic}"),
+            );
+            report.push(format!(
+                "p={p} periodic={periodic}: 2D {e2:.1e}, 3D {e3:.1e}"
+            ));
+        }
+    }
+    eprintln!("patch test max rel pressure error: {}", report.join("; "));
+}
+
+// ---------------------------------------------------------------------------------------------
+// sparsity, Uzawa, parameters, input errors
+
+#[test]
+fn coupling_pattern_of_a_periodic_curve() {
+    // quadratic periodic curve with 6 elements: node B couples with B±4 (two elements either side)
+    let face = TestFace::curve(&Axis::new(2, 6, 1.0, true));
+    let pattern = contact_coupling_pattern(face.n_nodes, &face.elements).unwrap();
+    for b in 0..6 {
+        assert_eq!(
+            pattern.neighbours_of(b).len(),
+            6,
+            "node {b}: {:?}",
+            pattern.neighbours_of(b)
+        );
+    }
+    let face = TestFace::curve(&Axis::new(2, 10, 1.0, true));
+    let pattern = contact_coupling_pattern(face.n_nodes, &face.elements).unwrap();
+    assert_eq!(pattern.neighbours_of(0), &[0, 1, 2, 3, 4, 6, 7, 8, 9]);
+    assert!(!pattern.contains(0, 5));
+    assert!(matches!(
+        contact_coupling_pattern(3, &[vec![0, 1, 3]]),
+        Err(MortarError::NodeOutOfRange {
+            node: 3,
+            n_nodes: 3
+        })
+    ));
+}
+
+/// A rigid flat face (all nodes move by `u` vertically) pressed with force `load` onto `surface`:
+/// Newton on `u`, then Uzawa updates until the constraint check passes. Returns the Uzawa count
+/// and the final penetration, or the penetration history if the loop did not converge.
+fn rigid_face_uzawa(
+    face: &TestFace,
+    surface: &dyn RigidSurface,
+    params: &ContactParams,
+    load: f64,
+) -> Result<(usize, f64), Vec<f64>> {
+    let mut contact = MortarContact::new(face.n_nodes, face.dim).unwrap();
+    let mut u = 0.2;
+    let mut history = Vec::new();
+    for uzawa in 0..params.max_uzawa_iterations {
+        for _ in 0..50 {
+            let d = vec![[0.0, u, 0.0]; face.n_nodes];
+            let a = assemble(face, surface, params, &contact, &d);
+            let r: f64 = (0..face.n_nodes)
+                .map(|b| a.residual[3 * b + 1])
+                .sum::<f64>()
+                + load;
+            let k: f64 = (0..face.n_nodes)
+                .flat_map(|b| (0..face.n_nodes).map(move |c| (b, c)))
+                .map(|(b, c)| a.tangent[(3 * b + 1) * a.n_dof + 3 * c + 1])
+                .sum();
+            if r.abs() < 1e-11 * load {
+                let mut state = a.contact;
+                let check = state.constraint_check();
+                history.push(check.max_penetration);
+                if check.satisfied(params.gap_tolerance) {
+                    return Ok((uzawa, check.max_penetration));
+                }
+                state.uzawa_update();
+                contact.set_multipliers(state.multipliers()).unwrap();
+                break;
+            }
+            // damped Newton: contact stiffness vanishes while the face is off the surface
+            let du = if k > 0.0 { -r / k } else { -0.05 };
+            u += du.clamp(-0.05, 0.05);
+        }
+    }
+    Err(history)
+}
+
+#[test]
+fn augmented_lagrangian_uzawa_removes_penetration() {
+    let face = TestFace::curve(&Axis::new(2, 16, 1.0, true));
+    let s = Sinusoid::new(0.02, 1.0, 0.0).unwrap();
+    let al = ContactParams::augmented_lagrangian(200.0, 1e-7);
+    let (iters, pen) =
+        rigid_face_uzawa(&face, &s, &al, 0.5).unwrap_or_else(|h| panic!("history {h:?}"));
+    eprintln!("Uzawa: {iters} updates, final penetration {pen:.2e}");
+    assert!(
+        iters >= 2,
+        "too few Uzawa updates ({iters}) to exercise the loop"
+    );
+    assert!(pen <= 1e-7);
+    // penalty with the same ε leaves a finite penetration
+    let pen_only = ContactParams {
+        max_uzawa_iterations: 1,
+        ..ContactParams::penalty(200.0)
+    };
+    let history =
+        rigid_face_uzawa(&face, &s, &pen_only, 0.5).expect_err("penalty met the gap tolerance");
+    assert!(history[0] > 1e-3, "penalty penetration {history:?}");
+}
+
+#[test]
+fn contact_parameters_are_validated_by_name() {
+    assert_eq!(
+        ContactParams::penalty(0.0).validate().unwrap_err().name,
+        "contact.penalty"
+    );
+    assert_eq!(
+        ContactParams::penalty(f64::NAN)
+            .validate()
+            .unwrap_err()
+            .name,
+        "contact.penalty"
+    );
+    assert_eq!(
+        ContactParams::augmented_lagrangian(1.0, -1.0)
+            .validate()
+            .unwrap_err()
+            .name,
+        "contact.gap_tolerance"
+    );
+    let mut p = ContactParams::penalty(1.0);
+    p.far_field_distance = Some(0.0);
+    assert_eq!(p.validate().unwrap_err().name, "contact.far_field_distance");
+    let mut p = ContactParams::penalty(1.0);
+    p.projection.tolerance = 0.0;
+    let e = p.validate().unwrap_err();
+    assert_eq!(e.name, "projection.tolerance");
+    assert!(e.to_string().contains("projection.tolerance"));
+}
+
+#[test]
+fn mortar_rejects_malformed_face_points() {
+    let mut c = MortarContact::new(3, 2).unwrap();
+    let g = vertical_gap(&Flat::new(0.0).unwrap(), 2, [0.0, 0.1, 0.0]).unwrap();
+    let bad = FacePoint {
+        nodes: &[0, 3],
+        shape: &[0.5, 0.5],
+        weight: 1.0,
+        position: [0.0, 0.1, 0.0],
+    };
+    assert_eq!(
+        c.add_gap_point(&bad, &g),
+        Err(MortarError::NodeOutOfRange {
+            node: 3,
+            n_nodes: 3
+        })
+    );
+    let bad = FacePoint {
+        nodes: &[0, 1],
+        shape: &[1.0],
+        weight: 1.0,
+        position: [0.0; 3],
+    };
+    assert_eq!(
+        c.add_gap_point(&bad, &g),
+        Err(MortarError::LengthMismatch { nodes: 2, shape: 1 })
+    );
+    let bad = FacePoint {
+        nodes: &[0],
+        shape: &[1.0],
+        weight: -1.0,
+        position: [0.0; 3],
+    };
+    assert!(matches!(
+        c.add_gap_point(&bad, &g),
+        Err(MortarError::InvalidWeight { .. })
+    ));
+    assert!(matches!(
+        MortarContact::new(3, 1),
+        Err(MortarError::InvalidDimension { dim: 1 })
+    ));
+    assert!(c.set_multipliers(&[0.0, -1.0, 0.0]).is_err());
+    let ok = FacePoint {
+        nodes: &[0, 1],
+        shape: &[0.5, 0.5],
+        weight: 1.0,
+        position: [0.0; 3],
+    };
+    let mut r = vec![Vector3::zeros(); 3];
+    assert!(matches!(
+        c.add_point_residual(&ok, &g, &mut r),
+        Err(MortarError::BufferLength { .. })
+    ));
+}
+
+#[test]
+fn far_points_use_the_vertical_gap() {
+    // above a trough beyond its centre of curvature the projection is ill-posed; the far-field
+    // rule answers with the vertical gap instead
+    let s = Sinusoid::new(0.2, 1.0, 0.0).unwrap();
+    let x = [0.5, 0.5, 0.0];
+    assert!(matches!(
+        closest_point(&s, 2, x, &ProjectionParams::default()),
+        Err(ProjectionError::IllPosed { .. })
+    ));
+    let g = ContactParams::penalty(1.0).point_gap(&s, 2, x).unwrap();
+    assert_eq!(g.method, GapMethod::Vertical);
+    assert!((g.gap - 0.7).abs() < 1e-14);
+    // a near point is projected
+    let g = ContactParams::penalty(1.0)
+        .point_gap(&s, 2, [0.3, 0.0, 0.0])
+        .unwrap();
+    assert_eq!(g.method, GapMethod::ClosestPoint);
+}

@@ -1,0 +1,144 @@
+//! `rubberfric` command line.
+//!
+//! ```text
+//! rubberfric run [SCENE] [--out DIR] [PETSc options...]
+//! rubberfric validate SCENE...
+//! rubberfric bratu [--n N] [--lambda L] [--out FILE] [PETSc options...]
+//! rubberfric --version
+//! ```
+//!
+//! Everything from the first single-dash option on (`-snes_monitor -ksp_type gmres ...`) is handed
+//! to PETSc untouched; rubberfric's own options are long (`--out`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use rubberfric::output::write_atomic;
+use rubberfric::petsc::Petsc;
+use rubberfric::scene::Scene;
+
+#[derive(Parser, Debug)]
+#[command(name = "rubberfric", version, about = "Homogenized hysteretic rubber friction on rigid rough surfaces (NURBS IGA + mortar contact + PETSc)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Runs a scene (the embedded default scene when none is given).
+    Run {
+        /// Scene file (TOML).
+        scene: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Parses and validates scene files; prints their dimensionless groups.
+    Validate {
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+    },
+    /// Solver self-check: the 2D Bratu problem through PETSc SNES with Rust callbacks.
+    Bratu {
+        /// Interior grid points per direction.
+        #[arg(long, default_value_t = 32)]
+        n: usize,
+        /// Bratu parameter λ (a solution exists for λ < 6.808).
+        #[arg(long, default_value_t = 6.0)]
+        lambda: f64,
+        /// Write the report (residual history, solution) as JSON here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// Splits the arguments into rubberfric's and PETSc's (from the first single-dash option on).
+fn split_petsc_options(args: Vec<String>) -> (Vec<String>, Vec<String>) {
+    let is_petsc = |a: &str| {
+        a.len() > 2 && a.starts_with('-') && !a.starts_with("--") && a.as_bytes()[1].is_ascii_alphabetic()
+    };
+    match args.iter().skip(1).position(|a| is_petsc(a)) {
+        Some(i) => {
+            let mut ours = args;
+            let petsc = ours.split_off(i + 1);
+            (ours, petsc)
+        }
+        None => (args, Vec::new()),
+    }
+}
+
+fn main() -> ExitCode {
+    let (ours, petsc_options) = split_petsc_options(std::env::args().collect());
+    let cli = Cli::parse_from(ours);
+    match run(cli, petsc_options) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("rubberfric: error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
+    match cli.command {
+        Command::Validate { scenes } => {
+            for path in scenes {
+                let scene = Scene::from_file(&path).map_err(|e| e.to_string())?;
+                let groups: Vec<String> =
+                    scene.dimensionless_groups().iter().map(|(k, v)| format!("{k} = {v:.6}")).collect();
+                println!("{}: valid ({})", path.display(), groups.join(", "));
+            }
+            Ok(())
+        }
+        Command::Run { scene, out } => {
+            let scene = match &scene {
+                Some(p) => Scene::from_file(p).map_err(|e| e.to_string())?,
+                None => Scene::default_scene(),
+            };
+            let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
+            let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
+            petsc.set_default_options(&scene.solver.petsc_options).map_err(|e| e.to_string())?;
+            rubberfric::friction::run_scene(&petsc, &scene, &out).map_err(|e| e.to_string())
+        }
+        Command::Bratu { n, lambda, out } => {
+            if n == 0 {
+                return Err("--n: expected at least 1 grid point".into());
+            }
+            let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
+            let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
+            let report = rubberfric::selfcheck::solve_bratu(&petsc, n, lambda).map_err(|e| e.to_string())?;
+            if petsc.rank() == 0 {
+                let info = &report.info;
+                println!(
+                    "bratu n = {n}, lambda = {lambda}, ranks = {}: {} after {} Newton iterations, |F| = {:.3e}",
+                    report.ranks,
+                    info.reason_name(),
+                    info.iterations,
+                    info.final_residual()
+                );
+                if let Some(path) = out {
+                    let json = serde_json::json!({
+                        "n": n,
+                        "lambda": lambda,
+                        "ranks": report.ranks,
+                        "reason": info.reason,
+                        "converged": info.converged(),
+                        "iterations": info.iterations,
+                        "linear_iterations": info.linear_iterations,
+                        "residual_norms": info.residual_norms,
+                        "solution": report.solution,
+                    });
+                    write_atomic(&path, serde_json::to_string_pretty(&json).expect("JSON").as_bytes())
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                }
+                if !info.converged() {
+                    return Err(format!("Bratu did not converge: {}", info.reason_name()));
+                }
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! Finite-strain viscoelasticity of generalized-Maxwell type (Simo 1987; Holzapfel, *Nonlinear
+//! Solid Mechanics*, 2000, §6.10).
+//!
+//! Free energy `Ψ = U(J) + Ψ_iso^∞(C̄) + Σ_i Υ_i(C̄, Γ_i)` with the Neo-Hookean equilibrium part
+//! `Ψ_iso^∞ = G∞/2 (Ī₁ − 3)` and `U(J) = K/4 (J² − 1 − 2 ln J)` (elastic bulk, as in
+//! [`crate::material::neo_hookean`]). The second Piola–Kirchhoff stress is
+//!
+//! ```text
+//! S = S_vol + S_iso + Σ_i Q_i,   S_vol = K/2 (J² − 1) C⁻¹,   S_iso = G∞ J^{-2/3} (I − I₁/3 C⁻¹),
+//! ```
+//!
+//! and each non-equilibrium stress obeys `Q̇_i + Q_i/τ_i = β_i Ṡ_iso` with `β_i = G_i/G∞`
+//! (Holzapfel eq. 6.151 with `β_i^∞ = G_i/G∞`).
+//!
+//! **Update** (Holzapfel eqs. 6.156–6.160, midpoint exponential integration), with
+//! `ξ_i = −Δt/(2τ_i)`:
+//!
+//! ```text
+//! H_i^n     = e^{ξ_i} (e^{ξ_i} Q_i^n − β_i S_iso^n),
+//! Q_i^{n+1} = H_i^n + β_i e^{ξ_i} S_iso^{n+1}.
+//! ```
+//!
+//! For constant `S_iso` over a step this is the exact decay `Q^{n+1} = e^{−Δt/τ} Q^n`; a jump of
+//! `S_iso` inside a step is treated as occurring at mid-step. `Δt = 0` gives the instantaneous
+//! (glassy) response with `G0 = G∞ + Σ G_i`, `Δt = ∞` the relaxed response with `G∞`.
+//!
+//! **Incremental potential and algorithmic tangent.** At fixed old history, with
+//! `δ = Σ_i β_i e^{ξ_i}` and `H = Σ_i H_i^n`,
+//!
+//! ```text
+//! S^{n+1} = S_vol + (1 + δ) S_iso + H = 2 ∂W/∂C,
+//! W(C)    = U(J) + (1 + δ) G∞/2 (Ī₁ − 3) + ½ H:(C − I),
+//! ```
+//!
+//! so the algorithmic material tangent is `ℂ = 2∂S/∂C = ℂ_vol + (1 + δ) ℂ_iso` (Holzapfel
+//! eq. 6.163), the tangent `A = ∂P/∂F = ∂²W/∂F∂F` has major symmetry, and it is evaluated by the
+//! Neo-Hookean kernel with modulus `(1 + δ) G∞` plus the term `δ_ik H_JL`. The reported energy is
+//! `W(F)`.
+//!
+//! **History layout** (`6N + 6` values per quadrature point, each symmetric tensor stored as
+//! `[11, 22, 33, 23, 13, 12]`, see [`crate::material::SYM6_ORDER`]):
+//!
+//! ```text
+//! [ Q_1 (6) | Q_2 (6) | … | Q_N (6) | S_iso (6) ]
+//! ```
+//!
+//! where `S_iso` is the isochoric equilibrium stress (modulus `G∞`) at the last step. All zeros is
+//! the virgin state (`F = I`, relaxed). Small-strain limit: shear relaxation modulus
+//! `G(t) = G∞ + Σ G_i e^{−t/τ_i}` with elastic bulk modulus `K` ([`crate::material::prony`]).
+
+use nalgebra::Matrix3;
+
+use super::neo_hookean::split_response;
+use super::prony::PronySeries;
+use super::{
+    check_step, require_positive, sym_from_slice, sym_to_slice, Kinematics, Material,
+    MaterialError, MaterialResponse,
+    ParameterError,
+};
+
+/// Parameters of the generalized-Maxwell law (stress unit consistent, e.g. Pa; times in s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViscoelasticParams {
+    /// Long-term (relaxed, equilibrium) shear modulus `G∞` (stress unit, > 0).
+    pub long_term_shear_modulus: f64,
+    /// Bulk modulus `K` (stress unit, > 0), elastic.
+    pub bulk_modulus: f64,
+    /// Prony shear moduli `G_i` of the Maxwell branches (stress unit, ≥ 0).
+    pub prony_moduli: Vec<f64>,
+    /// Relaxation times `τ_i` of the Maxwell branches (s, > 0), same length as `prony_moduli`.
+    pub relaxation_times: Vec<f64>,
+}
+
+impl ViscoelasticParams {
+    /// Checks `G∞ > 0`, `K > 0`, `G_i ≥ 0`, `τ_i > 0`, all finite, equal lengths; the error names
+    /// the offending parameter (`"prony_moduli[1]"`, …).
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        self.prony().validate()?;
+        require_positive("bulk_modulus", self.bulk_modulus)?;
+        Ok(())
+    }
+
+    /// The shear relaxation function as a Prony series (borrowed view).
+    pub fn prony(&self) -> PronySeries<'_> {
+        PronySeries {
+            long_term_modulus: self.long_term_shear_modulus,
+            moduli: &self.prony_moduli,
+            relaxation_times: &self.relaxation_times,
+        }
+    }
+
+    /// Number of Maxwell branches.
+    pub fn branch_count(&self) -> usize {
+        self.prony_moduli.len()
+    }
+}
+
+/// Simo (1987) generalized-Maxwell finite-strain viscoelastic law; `history_len() = 6N + 6`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Viscoelastic {
+    params: ViscoelasticParams,
+    /// `β_i = G_i / G∞`.
+    beta: Vec<f64>,
+}
+
+impl Viscoelastic {
+    /// Validates the parameters and builds the law.
+    pub fn new(params: ViscoelasticParams) -> Result<Self, ParameterError> {
+        params.validate()?;
+        let beta = params
+            .prony_moduli
+            .iter()
+            .map(|g| g / params.long_term_shear_modulus)
+            .collect();
+        Ok(Viscoelastic { params, beta })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ViscoelasticParams {
+        &self.params
+    }
+
+    /// Offset of `Q_i` in the history (6 values).
+    pub fn non_equilibrium_stress_offset(branch: usize) -> usize {
+        6 * branch
+    }
+
+    /// Offset of the stored isochoric equilibrium stress `S_iso` in the history (6 values).
+    pub fn isochoric_stress_offset(&self) -> usize {
+        6 * self.beta.len()
+    }
+
+    fn step(
+        &self,
+        f: &Matrix3<f64>,
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+        with_tangent: bool,
+    ) -> Result<MaterialResponse, MaterialError> {
+        let n = self.beta.len();
+        check_step(6 * n + 6, dt, history_old, history_new)?;
+        let kin = Kinematics::new(f)?;
+
+        let s_iso_old = sym_from_slice(&history_old[6 * n..6 * n + 6]);
+        let mut delta = 0.0;
+        let mut h_sum = Matrix3::zeros();
+        for (i, (&beta, &tau)) in self.beta.iter().zip(&self.params.relaxation_times).enumerate() {
+            let e = (-0.5 * dt / tau).exp();
+            let q_old = sym_from_slice(&history_old[6 * i..6 * i + 6]);
+            h_sum += e * (e * q_old - beta * s_iso_old);
+            delta += beta * e;
+        }
+
+        let g_inf = self.params.long_term_shear_modulus;
+        let r = split_response(
+            f,
+            &kin,
+            g_inf * (1.0 + delta),
+            self.params.bulk_modulus,
+            &h_sum,
+            with_tangent,
+        );
+        let s_iso_new = g_inf * r.isochoric_stress_unit;
+        let response = r.into_response(kin.j)?;
+
+        for (i, (&beta, &tau)) in self.beta.iter().zip(&self.params.relaxation_times).enumerate() {
+            let e = (-0.5 * dt / tau).exp();
+            let q_old = sym_from_slice(&history_old[6 * i..6 * i + 6]);
+            let q_new = e * (e * q_old - beta * s_iso_old) + (beta * e) * s_iso_new;
+            sym_to_slice(&q_new, &mut history_new[6 * i..6 * i + 6]);
+        }
+        sym_to_slice(&s_iso_new, &mut history_new[6 * n..6 * n + 6]);
+        Ok(response)
+    }
+}
+
+impl Material for Viscoelastic {
+    fn history_len(&self) -> usize {
+        6 * self.beta.len() + 6
+    }
+
+    fn evaluate(
+        &self,
+        deformation_gradient: &Matrix3<f64>,
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+    ) -> Result<MaterialResponse, MaterialError> {
+        self.step(deformation_gradient, dt, history_old, history_new, true)
+    }
+
+    fn pk1_stress(
+        &self,
+        deformation_gradient: &Matrix3<f64>,
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+    ) -> Result<Matrix3<f64>, MaterialError> {
+        self.step(deformation_gradient, dt, history_old, history_new, false)
+            .map(|r| r.pk1_stress)
+    }
+}

@@ -1,0 +1,176 @@
+//! RAII PETSc AIJ matrices (always preallocated) and KSP linear solvers.
+
+use std::ops::Range;
+
+use super::error::{check, Result};
+use super::vector::Vector;
+use super::{cstring, sys, Comm, Int};
+
+/// An owned PETSc `Mat` of type AIJ (MPIAIJ on several ranks, SeqAIJ on one), or a borrowed one
+/// inside a SNES callback.
+pub struct Matrix {
+    raw: sys::Mat,
+    owned: bool,
+}
+
+impl Matrix {
+    /// A square AIJ matrix with `local_rows` rows on this rank and exact preallocation: `diag[i]`
+    /// non-zeros of local row `i` in the diagonal block (columns owned by this rank), `offdiag[i]`
+    /// in the off-diagonal block. Inserting outside the preallocated pattern is an error.
+    pub fn aij(comm: Comm, local_rows: usize, diag: &[Int], offdiag: &[Int]) -> Result<Matrix> {
+        if diag.len() != local_rows || offdiag.len() != local_rows {
+            return Err(super::PetscError::new(
+                -1,
+                &format!(
+                    "preallocation arrays have {} and {} rows, the matrix has {local_rows} local rows",
+                    diag.len(),
+                    offdiag.len()
+                ),
+            ));
+        }
+        let mut raw: sys::Mat = std::ptr::null_mut();
+        let n = local_rows as Int;
+        unsafe {
+            check(sys::MatCreateAIJ(comm.raw(), n, n, -1, -1, 0, diag.as_ptr(), 0, offdiag.as_ptr(), &mut raw))?;
+            check(sys::MatSetOption(raw, sys::MatOption_MAT_NEW_NONZERO_ALLOCATION_ERR, sys::PetscBool_PETSC_TRUE))?;
+        }
+        Ok(Matrix { raw, owned: true })
+    }
+
+    pub(crate) fn borrowed(raw: sys::Mat) -> Matrix {
+        Matrix { raw, owned: false }
+    }
+
+    pub(crate) fn raw(&self) -> sys::Mat {
+        self.raw
+    }
+
+    /// Adds a dense block `values` (row-major, `rows.len() × cols.len()`) at global indices.
+    /// Negative indices are ignored (PETSc convention), which is how fixed DOFs are skipped.
+    pub fn add_values(&mut self, rows: &[Int], cols: &[Int], values: &[f64]) -> Result<()> {
+        assert_eq!(rows.len() * cols.len(), values.len(), "block size mismatch");
+        unsafe {
+            check(sys::MatSetValues(
+                self.raw,
+                rows.len() as Int,
+                rows.as_ptr(),
+                cols.len() as Int,
+                cols.as_ptr(),
+                values.as_ptr(),
+                sys::InsertMode_ADD_VALUES,
+            ))
+        }
+    }
+
+    /// Zeroes all entries, keeping the non-zero pattern.
+    pub fn zero_entries(&mut self) -> Result<()> {
+        unsafe { check(sys::MatZeroEntries(self.raw)) }
+    }
+
+    /// Final assembly (communicates off-rank entries).
+    pub fn assemble(&mut self) -> Result<()> {
+        unsafe {
+            check(sys::MatAssemblyBegin(self.raw, sys::MatAssemblyType_MAT_FINAL_ASSEMBLY))?;
+            check(sys::MatAssemblyEnd(self.raw, sys::MatAssemblyType_MAT_FINAL_ASSEMBLY))
+        }
+    }
+
+    /// `y = A x`.
+    pub fn mult(&self, x: &Vector, y: &mut Vector) -> Result<()> {
+        unsafe { check(sys::MatMult(self.raw, x.raw(), y.raw())) }
+    }
+
+    /// Global row range owned by this rank.
+    pub fn ownership_range(&self) -> Result<Range<usize>> {
+        let (mut lo, mut hi): (Int, Int) = (0, 0);
+        unsafe { check(sys::MatGetOwnershipRange(self.raw, &mut lo, &mut hi))? };
+        Ok(lo as usize..hi as usize)
+    }
+
+    /// Number of stored non-zeros over all ranks.
+    pub fn nonzeros(&self) -> Result<usize> {
+        let mut info = std::mem::MaybeUninit::<sys::MatInfo>::zeroed();
+        unsafe {
+            check(sys::MatGetInfo(self.raw, sys::MatInfoType_MAT_GLOBAL_SUM, info.as_mut_ptr()))?;
+            Ok(info.assume_init().nz_used as usize)
+        }
+    }
+
+    /// Locally owned row `row` as `(column, value)` pairs.
+    pub fn row(&self, row: usize) -> Result<Vec<(usize, f64)>> {
+        let mut ncols: Int = 0;
+        let mut cols: *const Int = std::ptr::null();
+        let mut vals: *const f64 = std::ptr::null();
+        unsafe {
+            check(sys::MatGetRow(self.raw, row as Int, &mut ncols, &mut cols, &mut vals))?;
+            let out = (0..ncols as usize).map(|k| (*cols.add(k) as usize, *vals.add(k))).collect();
+            check(sys::MatRestoreRow(self.raw, row as Int, &mut ncols, &mut cols, &mut vals))?;
+            Ok(out)
+        }
+    }
+}
+
+impl Drop for Matrix {
+    fn drop(&mut self) {
+        if self.owned && !self.raw.is_null() {
+            unsafe {
+                sys::MatDestroy(&mut self.raw);
+            }
+        }
+    }
+}
+
+/// An owned PETSc linear solver; type and preconditioner come from the options database.
+pub struct Ksp {
+    raw: sys::KSP,
+}
+
+impl Ksp {
+    /// A KSP on `comm`, configured by options (optionally under `prefix`, e.g. `"elastic_"`).
+    pub fn new(comm: Comm, prefix: Option<&str>) -> Result<Ksp> {
+        let mut raw: sys::KSP = std::ptr::null_mut();
+        unsafe {
+            check(sys::KSPCreate(comm.raw(), &mut raw))?;
+        }
+        let ksp = Ksp { raw };
+        if let Some(p) = prefix {
+            let p = cstring(p)?;
+            unsafe { check(sys::KSPSetOptionsPrefix(ksp.raw, p.as_ptr()))? };
+        }
+        Ok(ksp)
+    }
+
+    /// Sets the operator (also used to build the preconditioner) and reads the options.
+    pub fn set_operator(&mut self, a: &Matrix) -> Result<()> {
+        unsafe {
+            check(sys::KSPSetOperators(self.raw, a.raw(), a.raw()))?;
+            check(sys::KSPSetFromOptions(self.raw))
+        }
+    }
+
+    /// Solves `A x = b`; returns the number of iterations, or an error if KSP diverged.
+    pub fn solve(&mut self, b: &Vector, x: &mut Vector) -> Result<usize> {
+        let mut its: Int = 0;
+        let mut reason: sys::KSPConvergedReason = 0;
+        unsafe {
+            check(sys::KSPSolve(self.raw, b.raw(), x.raw()))?;
+            check(sys::KSPGetIterationNumber(self.raw, &mut its))?;
+            check(sys::KSPGetConvergedReason(self.raw, &mut reason))?;
+        }
+        if reason < 0 {
+            return Err(super::PetscError::new(
+                -1,
+                &format!("KSP diverged (KSPConvergedReason {reason}) after {its} iterations"),
+            ));
+        }
+        Ok(its as usize)
+    }
+}
+
+impl Drop for Ksp {
+    fn drop(&mut self) {
+        unsafe {
+            sys::KSPDestroy(&mut self.raw);
+        }
+    }
+}

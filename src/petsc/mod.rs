@@ -1,0 +1,216 @@
+//! Thin, safe binding of PETSc (Debian's PETSc 3.18, real, 32-bit `PetscInt`) over OpenMPI.
+//!
+//! * [`Petsc`] initialises PETSc on top of an rsmpi [`mpi::environment::Universe`] (MPI first,
+//!   `PETSC_COMM_WORLD` set from the rsmpi world communicator) and finalises it when dropped; its
+//!   lifetime is tied to the universe, so PETSc always finalises before MPI.
+//! * [`Vector`], [`Matrix`], [`Ksp`], [`Snes`], [`GhostScatter`] are RAII owners of the PETSc
+//!   objects of the same names; `Drop` destroys them.
+//! * Every PETSc call is checked: a non-zero error code becomes a [`PetscError`] carrying PETSc's
+//!   code, the routine and its message (captured by an error handler installed at initialisation
+//!   instead of PETSc's stderr traceback).
+//! * SNES callbacks are a Rust trait object ([`NonlinearProblem`]); panics are caught at the FFI
+//!   boundary, and a non-physical state is reported through `SNESSetFunctionDomainError`.
+//! * The options database is fed from the command line verbatim (the arguments after the scene
+//!   are handed to `PetscInitialize`) and from the scene (only where the command line is silent).
+
+pub mod sys;
+
+mod error;
+mod mat;
+mod snes;
+mod vector;
+
+pub use error::{PetscError, Result};
+pub use mat::{Ksp, Matrix};
+pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
+pub use vector::{GhostScatter, Vector};
+
+use std::ffi::{CStr, CString};
+use std::os::raw::{c_char, c_int};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use mpi::traits::{AsRaw, Communicator};
+
+use error::check;
+
+/// Index type of the PETSc build (32-bit).
+pub type Int = sys::PetscInt;
+
+/// An MPI communicator as PETSc sees it (a raw OpenMPI handle, not owned).
+#[derive(Clone, Copy, Debug)]
+pub struct Comm {
+    raw: sys::MPI_Comm,
+}
+
+impl Comm {
+    /// `MPI_COMM_SELF`.
+    pub fn self_comm() -> Comm {
+        let raw = mpi::topology::SimpleCommunicator::self_comm().as_raw();
+        Comm { raw: raw.0 as sys::MPI_Comm }
+    }
+
+    pub(crate) fn raw(&self) -> sys::MPI_Comm {
+        self.raw
+    }
+}
+
+static INITIALISED: AtomicBool = AtomicBool::new(false);
+
+/// The PETSc library, initialised; finalised on drop (before the MPI universe it borrows).
+pub struct Petsc<'u> {
+    world: Comm,
+    rank: usize,
+    size: usize,
+    _universe: std::marker::PhantomData<&'u mpi::environment::Universe>,
+}
+
+impl<'u> Petsc<'u> {
+    /// Initialises PETSc on the universe's world communicator.
+    ///
+    /// `options` are PETSc command-line options (`-snes_monitor`, `-ksp_type gmres`, ...), handed
+    /// to `PetscInitialize` untouched. Only one PETSc may exist per process.
+    pub fn init(universe: &'u mpi::environment::Universe, options: &[String]) -> Result<Petsc<'u>> {
+        if INITIALISED.swap(true, Ordering::SeqCst) {
+            return Err(PetscError::new(-1, "PETSc is already initialised in this process"));
+        }
+        let world = universe.world();
+        let rank = world.rank() as usize;
+        let size = world.size() as usize;
+        let world_raw = world.as_raw().0 as sys::MPI_Comm;
+
+        // PetscInitialize keeps pointers into argv for the life of the process.
+        let mut args: Vec<*mut c_char> = std::iter::once("rubberfric".to_string())
+            .chain(options.iter().cloned())
+            .map(|s| {
+                CString::new(s)
+                    .unwrap_or_else(|_| CString::new("-").expect("literal has no NUL"))
+                    .into_raw()
+            })
+            .collect();
+        args.push(std::ptr::null_mut());
+        let argv: &'static mut Vec<*mut c_char> = Box::leak(Box::new(args));
+        let argc: &'static mut c_int = Box::leak(Box::new((argv.len() - 1) as c_int));
+        let argv_ptr: &'static mut *mut *mut c_char = Box::leak(Box::new(argv.as_mut_ptr()));
+
+        unsafe {
+            sys::PETSC_COMM_WORLD = world_raw;
+            check(sys::PetscInitialize(argc, argv_ptr, std::ptr::null(), std::ptr::null()))?;
+            check(sys::PetscPushErrorHandler(Some(error::capture_error), std::ptr::null_mut()))?;
+        }
+        Ok(Petsc { world: Comm { raw: world_raw }, rank, size, _universe: std::marker::PhantomData })
+    }
+
+    /// `PETSC_COMM_WORLD`.
+    pub fn world(&self) -> Comm {
+        self.world
+    }
+
+    /// This process's rank in the world communicator.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Number of ranks in the world communicator.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Whether the options database holds `name` (e.g. `"-snes_fd_color"`).
+    pub fn has_option(&self, name: &str) -> Result<bool> {
+        has_option(name)
+    }
+
+    /// Sets `name value` in the options database unless the command line already set `name`.
+    pub fn set_default_option(&self, name: &str, value: Option<&str>) -> Result<()> {
+        if has_option(name)? {
+            return Ok(());
+        }
+        let n = cstring(name)?;
+        let v = value.map(cstring).transpose()?;
+        unsafe {
+            check(sys::PetscOptionsSetValue(
+                std::ptr::null_mut(),
+                n.as_ptr(),
+                v.as_ref().map_or(std::ptr::null(), |v| v.as_ptr()),
+            ))
+        }
+    }
+
+    /// Inserts an option string such as `"-snes_rtol 1e-10 -ksp_type preonly"`; each option is
+    /// set only where the command line is silent about it.
+    pub fn set_default_options(&self, options: &str) -> Result<()> {
+        for (name, value) in parse_options(options) {
+            self.set_default_option(&name, value.as_deref())?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Petsc<'_> {
+    fn drop(&mut self) {
+        unsafe {
+            sys::PetscFinalize();
+        }
+        INITIALISED.store(false, Ordering::SeqCst);
+    }
+}
+
+fn has_option(name: &str) -> Result<bool> {
+    let n = cstring(name)?;
+    let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
+    unsafe {
+        check(sys::PetscOptionsHasName(std::ptr::null_mut(), std::ptr::null(), n.as_ptr(), &mut set))?;
+    }
+    Ok(set == sys::PetscBool_PETSC_TRUE)
+}
+
+pub(crate) fn cstring(s: &str) -> Result<CString> {
+    CString::new(s).map_err(|_| PetscError::new(-1, &format!("string contains a NUL byte: {s:?}")))
+}
+
+pub(crate) fn c_str_lossy(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// Splits a PETSc option string into `(name, value)` pairs the way PETSc's own parser does: a
+/// token starting with `-` that is not a number names an option, the next token is its value
+/// unless it names an option itself.
+pub fn parse_options(options: &str) -> Vec<(String, Option<String>)> {
+    let is_name = |t: &str| t.starts_with('-') && t.len() > 1 && t.parse::<f64>().is_err();
+    let tokens: Vec<&str> = options.split_whitespace().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < tokens.len() {
+        if is_name(tokens[i]) {
+            let value = tokens.get(i + 1).filter(|t| !is_name(t)).map(|t| t.to_string());
+            i += if value.is_some() { 2 } else { 1 };
+            out.push((tokens[i - if value.is_some() { 2 } else { 1 }].to_string(), value));
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_options;
+
+    #[test]
+    fn option_strings_split_like_petsc() {
+        let parsed = parse_options("-snes_monitor -ksp_type gmres -snes_rtol 1e-10 -pc_factor_shift_amount -1e-3");
+        assert_eq!(
+            parsed,
+            vec![
+                ("-snes_monitor".to_string(), None),
+                ("-ksp_type".to_string(), Some("gmres".to_string())),
+                ("-snes_rtol".to_string(), Some("1e-10".to_string())),
+                ("-pc_factor_shift_amount".to_string(), Some("-1e-3".to_string())),
+            ]
+        );
+    }
+}

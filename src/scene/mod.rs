@@ -1,0 +1,704 @@
+//! Scenes: versioned TOML descriptions of one RVE friction problem.
+//!
+//! A scene has the sections `[geometry]`, `[surface]`, `[discretization]`, `[material]`,
+//! `[contact]`, `[loading]` and optionally `[units]`, `[solver]`, `[output]`. Alternatives are
+//! tagged by a `type` key (`[surface] type = "sinusoid"`, `[material] type = "viscoelastic"`);
+//! unknown keys and unknown types are errors. After parsing, [`Scene::validate`] checks ranges and
+//! consistency. Every error names the file, the line (where it can be found), the field and what
+//! was expected.
+//!
+//! Units: any consistent set (e.g. mm, MPa, s); `[units]` only labels the outputs. All derived
+//! quantities that enter the friction coefficient are reported as dimensionless groups.
+
+use std::fmt;
+use std::path::Path;
+
+use serde::Deserialize;
+
+/// The scene format version this program reads.
+pub const SCENE_VERSION: u32 = 1;
+
+/// The scene `rubberfric run` uses when none is given.
+pub const DEFAULT_SCENE: &str = include_str!("default.toml");
+
+/// A complete scene.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Scene format version; must equal [`SCENE_VERSION`].
+    pub version: u32,
+    /// Free text shown in outputs.
+    #[serde(default)]
+    pub title: String,
+    #[serde(default)]
+    pub units: Units,
+    pub geometry: Geometry,
+    pub surface: Surface,
+    pub discretization: Discretization,
+    pub material: Material,
+    pub contact: Contact,
+    pub loading: Loading,
+    #[serde(default)]
+    pub solver: Solver,
+    #[serde(default)]
+    pub output: Output,
+}
+
+/// Unit labels (informational; the computation is unit-free).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Units {
+    #[serde(default = "Units::default_length")]
+    pub length: String,
+    #[serde(default = "Units::default_stress")]
+    pub stress: String,
+    #[serde(default = "Units::default_time")]
+    pub time: String,
+}
+
+impl Units {
+    fn default_length() -> String {
+        "mm".into()
+    }
+    fn default_stress() -> String {
+        "MPa".into()
+    }
+    fn default_time() -> String {
+        "s".into()
+    }
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Units { length: Self::default_length(), stress: Self::default_stress(), time: Self::default_time() }
+    }
+}
+
+/// The RVE: `L = periods·λ` long (periodic in x), `H` high; in 3D also `W = width_periods·λ`
+/// deep (periodic in z). The rubber occupies `0 ≤ y ≤ H` in the reference configuration, its
+/// bottom face touching the crests of the surface.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// Spatial dimension: 2 (plane strain) or 3.
+    pub dim: u32,
+    /// Surface wavelength λ (length).
+    pub wavelength: f64,
+    /// Number of wavelengths along x.
+    #[serde(default = "one")]
+    pub periods: u32,
+    /// RVE height H (length).
+    pub height: f64,
+    /// Number of wavelengths along z (3D only).
+    #[serde(default = "one")]
+    pub width_periods: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// The rigid surface below the rubber, `y = s(x[, z])`, periodic with the RVE.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Surface {
+    /// `s = 0`.
+    Flat,
+    /// `s = h·cos(2πx/λ + φ)`.
+    Sinusoid {
+        amplitude: f64,
+        #[serde(default)]
+        phase: f64,
+    },
+    /// `s = Σ h_j·cos(2π n_j x/λ + φ_j)` with integer harmonics `n_j ≥ 1`.
+    Sum { components: Vec<Harmonic> },
+    /// 3D: `s = h·cos(2πx/λ)`, invariant in z.
+    Ridges { amplitude: f64 },
+    /// 3D: `s = h·cos(2πx/λ)·cos(2πz/λ)`.
+    EggBox { amplitude: f64 },
+}
+
+/// One term of a sum of sinusoids.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Harmonic {
+    pub amplitude: f64,
+    pub harmonic: u32,
+    #[serde(default)]
+    pub phase: f64,
+}
+
+impl Surface {
+    /// Peak-to-mean height of the surface (the largest `s`).
+    pub fn max_height(&self) -> f64 {
+        match self {
+            Surface::Flat => 0.0,
+            Surface::Sinusoid { amplitude, .. } | Surface::Ridges { amplitude } | Surface::EggBox { amplitude } => {
+                amplitude.abs()
+            }
+            Surface::Sum { components } => components.iter().map(|c| c.amplitude.abs()).sum(),
+        }
+    }
+
+    fn needs_3d(&self) -> bool {
+        matches!(self, Surface::Ridges { .. } | Surface::EggBox { .. })
+    }
+
+    fn name(&self) -> &'static str {
+        match self {
+            Surface::Flat => "flat",
+            Surface::Sinusoid { .. } => "sinusoid",
+            Surface::Sum { .. } => "sum",
+            Surface::Ridges { .. } => "ridges",
+            Surface::EggBox { .. } => "egg_box",
+        }
+    }
+}
+
+/// The NURBS discretization of the RVE.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Discretization {
+    /// Polynomial degree p (1..=4), maximal continuity C^{p-1}.
+    pub degree: u32,
+    /// Elements per wavelength along x (and z in 3D).
+    pub elements_per_wavelength: u32,
+    /// Elements over the height.
+    pub elements_height: u32,
+    /// Geometric grading toward the contact face: top element height / bottom element height (≥ 1).
+    #[serde(default = "unit_grading")]
+    pub grading: f64,
+    /// Treatment of near-incompressibility.
+    #[serde(default)]
+    pub locking: Locking,
+}
+
+fn unit_grading() -> f64 {
+    1.0
+}
+
+/// Locking-free options for near-incompressible rubber.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Locking {
+    /// Standard displacement formulation.
+    None,
+    /// F-bar: the volumetric part of F replaced by its element average.
+    #[default]
+    Fbar,
+}
+
+/// One Maxwell branch of the Prony series.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Branch {
+    /// Prony shear modulus G_i (stress).
+    pub modulus: f64,
+    /// Relaxation time τ_i (time).
+    pub relaxation_time: f64,
+}
+
+/// The rubber.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Material {
+    /// Compressible Neo-Hookean with shear modulus μ and bulk modulus K.
+    NeoHookean { shear_modulus: f64, bulk_modulus: f64 },
+    /// Finite-strain generalized Maxwell: long-term shear modulus G∞, bulk modulus K, branches.
+    Viscoelastic { shear_modulus: f64, bulk_modulus: f64, branches: Vec<Branch> },
+}
+
+impl Material {
+    /// Long-term shear modulus G∞.
+    pub fn shear_modulus(&self) -> f64 {
+        match self {
+            Material::NeoHookean { shear_modulus, .. } | Material::Viscoelastic { shear_modulus, .. } => *shear_modulus,
+        }
+    }
+
+    /// Bulk modulus K.
+    pub fn bulk_modulus(&self) -> f64 {
+        match self {
+            Material::NeoHookean { bulk_modulus, .. } | Material::Viscoelastic { bulk_modulus, .. } => *bulk_modulus,
+        }
+    }
+
+    /// Instantaneous shear modulus G0 = G∞ + Σ G_i.
+    pub fn instantaneous_shear_modulus(&self) -> f64 {
+        match self {
+            Material::NeoHookean { shear_modulus, .. } => *shear_modulus,
+            Material::Viscoelastic { shear_modulus, branches, .. } => {
+                shear_modulus + branches.iter().map(|b| b.modulus).sum::<f64>()
+            }
+        }
+    }
+
+    /// The Prony branches (empty for elastic laws).
+    pub fn branches(&self) -> &[Branch] {
+        match self {
+            Material::NeoHookean { .. } => &[],
+            Material::Viscoelastic { branches, .. } => branches,
+        }
+    }
+}
+
+/// How contact is enforced on the weighted gaps.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Enforcement {
+    #[default]
+    Penalty,
+    AugmentedLagrangian,
+}
+
+/// Contact between the rubber's bottom face and the rigid surface (frictionless).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    #[serde(default)]
+    pub enforcement: Enforcement,
+    /// Dimensionless penalty: the penalty stiffness is `ε = penalty·G∞/λ` (stress per length).
+    pub penalty: f64,
+    /// Augmented Lagrangian: stop Uzawa updates when the largest penetration is below
+    /// `tolerance·h` (h the surface amplitude, or λ for a flat surface).
+    #[serde(default = "Contact::default_tolerance")]
+    pub tolerance: f64,
+    /// Augmented Lagrangian: maximum Uzawa updates per step.
+    #[serde(default = "Contact::default_max_uzawa")]
+    pub max_uzawa: u32,
+}
+
+impl Contact {
+    fn default_tolerance() -> f64 {
+        1e-3
+    }
+    fn default_max_uzawa() -> u32 {
+        20
+    }
+}
+
+/// The load path: nominal pressure ramped in `pressure_steps` and held; then sliding at
+/// `velocity` over `sliding_periods` wavelengths in `steps_per_period` steps per wavelength.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Loading {
+    /// Nominal pressure p0 (stress) on the top face.
+    pub pressure: f64,
+    #[serde(default = "Loading::default_pressure_steps")]
+    pub pressure_steps: u32,
+    /// Duration of the pressure ramp (time); defaults to instantaneous loading of the rubber
+    /// at its instantaneous modulus followed by relaxation during `hold_time`.
+    #[serde(default)]
+    pub hold_time: f64,
+    /// Sliding velocity v (length/time).
+    pub velocity: f64,
+    #[serde(default = "Loading::default_sliding_periods")]
+    pub sliding_periods: u32,
+    #[serde(default = "Loading::default_steps_per_period")]
+    pub steps_per_period: u32,
+    /// Steady state: relative change of the period average of μ between consecutive periods.
+    #[serde(default = "Loading::default_steady_tolerance")]
+    pub steady_tolerance: f64,
+    /// Maximum number of successive step halvings after a failed Newton solve.
+    #[serde(default = "Loading::default_max_cutbacks")]
+    pub max_cutbacks: u32,
+}
+
+impl Loading {
+    fn default_pressure_steps() -> u32 {
+        5
+    }
+    fn default_sliding_periods() -> u32 {
+        2
+    }
+    fn default_steps_per_period() -> u32 {
+        32
+    }
+    fn default_steady_tolerance() -> f64 {
+        0.01
+    }
+    fn default_max_cutbacks() -> u32 {
+        6
+    }
+}
+
+/// Solver settings; PETSc options given on the command line override `petsc_options`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// PETSc options, e.g. `"-ksp_type preonly -pc_type lu"`.
+    #[serde(default)]
+    pub petsc_options: String,
+    /// Relative residual tolerance of Newton.
+    #[serde(default = "Solver::default_rtol")]
+    pub rtol: f64,
+    /// Absolute residual tolerance of Newton (force units).
+    #[serde(default = "Solver::default_atol")]
+    pub atol: f64,
+    /// Maximum Newton iterations per step.
+    #[serde(default = "Solver::default_max_newton")]
+    pub max_newton: u32,
+}
+
+impl Solver {
+    fn default_rtol() -> f64 {
+        1e-9
+    }
+    fn default_atol() -> f64 {
+        1e-12
+    }
+    fn default_max_newton() -> u32 {
+        25
+    }
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver {
+            petsc_options: String::new(),
+            rtol: Self::default_rtol(),
+            atol: Self::default_atol(),
+            max_newton: Self::default_max_newton(),
+        }
+    }
+}
+
+/// What is written besides `result.json` and `timeseries.csv`.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Write a VTK snapshot every this many steps (0: none).
+    #[serde(default)]
+    pub vtk_every: u32,
+    /// Skip the plots.
+    #[serde(default)]
+    pub no_plots: bool,
+}
+
+/// A scene error: where (file, line), which field, what was expected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    pub file: String,
+    pub line: Option<usize>,
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "{}:{}: ", self.file, l)?,
+            None => write!(f, "{}: ", self.file)?,
+        }
+        if !self.field.is_empty() {
+            write!(f, "{}: ", self.field)?;
+        }
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+impl Scene {
+    /// Reads, parses and validates a scene file.
+    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: name.clone(),
+            line: None,
+            field: String::new(),
+            message: format!("cannot read the scene file: {e}"),
+        })?;
+        Scene::from_str(&text, &name)
+    }
+
+    /// The embedded default scene.
+    pub fn default_scene() -> Scene {
+        Scene::from_str(DEFAULT_SCENE, "<default scene>").expect("the embedded default scene is valid")
+    }
+
+    /// Parses and validates scene text; `name` is used in error messages.
+    pub fn from_str(text: &str, name: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| parse_error(&e, text, name))?;
+        scene.validate().map_err(|(field, message)| SceneError {
+            file: name.to_string(),
+            line: locate(text, &field),
+            field,
+            message,
+        })?;
+        Ok(scene)
+    }
+
+    /// Checks ranges and consistency; on failure returns the dotted field name and the message.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let err = |field: &str, msg: String| Err((field.to_string(), msg));
+        if self.version != SCENE_VERSION {
+            return err("version", format!("expected {SCENE_VERSION} (the scene format this program reads), found {}", self.version));
+        }
+        let g = &self.geometry;
+        if g.dim != 2 && g.dim != 3 {
+            return err("geometry.dim", format!("expected 2 (plane strain) or 3, found {}", g.dim));
+        }
+        positive("geometry.wavelength", g.wavelength)?;
+        positive("geometry.height", g.height)?;
+        if g.periods == 0 {
+            return err("geometry.periods", "expected at least 1 period, found 0".into());
+        }
+        if g.width_periods == 0 {
+            return err("geometry.width_periods", "expected at least 1 period, found 0".into());
+        }
+
+        match &self.surface {
+            Surface::Flat => {}
+            Surface::Sinusoid { amplitude, phase } => {
+                non_negative("surface.amplitude", *amplitude)?;
+                finite("surface.phase", *phase)?;
+            }
+            Surface::Ridges { amplitude } | Surface::EggBox { amplitude } => {
+                non_negative("surface.amplitude", *amplitude)?
+            }
+            Surface::Sum { components } => {
+                if components.is_empty() {
+                    return err("surface.components", "expected at least one component".into());
+                }
+                for c in components {
+                    non_negative("surface.components.amplitude", c.amplitude)?;
+                    finite("surface.components.phase", c.phase)?;
+                    if c.harmonic == 0 {
+                        return err("surface.components.harmonic", "expected an integer ≥ 1 (wavelength λ/n), found 0".into());
+                    }
+                }
+            }
+        }
+        if self.surface.needs_3d() && g.dim != 3 {
+            return err(
+                "surface.type",
+                format!("the surface \"{}\" is three-dimensional, but geometry.dim = {}", self.surface.name(), g.dim),
+            );
+        }
+        let hmax = self.surface.max_height();
+        if hmax >= 0.5 * g.height {
+            return err(
+                "surface.amplitude",
+                format!(
+                    "inconsistent geometry: the surface height {hmax} must be well below the RVE height H = {} (at most H/2)",
+                    g.height
+                ),
+            );
+        }
+        if hmax > 0.25 * g.wavelength {
+            return err(
+                "surface.amplitude",
+                format!("expected h/λ ≤ 0.25 (steeper surfaces fold the contact face), found h/λ = {}", hmax / g.wavelength),
+            );
+        }
+
+        let d = &self.discretization;
+        if !(1..=4).contains(&d.degree) {
+            return err("discretization.degree", format!("expected a degree from 1 to 4, found {}", d.degree));
+        }
+        if d.elements_per_wavelength == 0 {
+            return err("discretization.elements_per_wavelength", "expected at least 1 element, found 0".into());
+        }
+        if d.elements_height == 0 {
+            return err("discretization.elements_height", "expected at least 1 element, found 0".into());
+        }
+        let along_x = d.elements_per_wavelength * g.periods;
+        if along_x < d.degree + 1 {
+            return err(
+                "discretization.elements_per_wavelength",
+                format!(
+                    "a periodic spline of degree {} needs at least {} elements along the RVE, found {along_x}",
+                    d.degree,
+                    d.degree + 1
+                ),
+            );
+        }
+        if !(d.grading.is_finite() && d.grading >= 1.0) {
+            return err("discretization.grading", format!("expected a ratio ≥ 1 (top/bottom element height), found {}", d.grading));
+        }
+
+        let m = &self.material;
+        positive("material.shear_modulus", m.shear_modulus())?;
+        positive("material.bulk_modulus", m.bulk_modulus())?;
+        if let Material::Viscoelastic { branches, .. } = m {
+            for b in branches {
+                positive("material.branches.modulus", b.modulus)?;
+                positive("material.branches.relaxation_time", b.relaxation_time)?;
+            }
+        }
+
+        let c = &self.contact;
+        positive("contact.penalty", c.penalty)?;
+        positive("contact.tolerance", c.tolerance)?;
+        if c.max_uzawa == 0 {
+            return err("contact.max_uzawa", "expected at least 1 update, found 0".into());
+        }
+
+        let l = &self.loading;
+        positive("loading.pressure", l.pressure)?;
+        non_negative("loading.velocity", l.velocity)?;
+        non_negative("loading.hold_time", l.hold_time)?;
+        if l.pressure_steps == 0 {
+            return err("loading.pressure_steps", "expected at least 1 step, found 0".into());
+        }
+        if l.steps_per_period < 2 {
+            return err("loading.steps_per_period", format!("expected at least 2 steps per period, found {}", l.steps_per_period));
+        }
+        positive("loading.steady_tolerance", l.steady_tolerance)?;
+
+        let s = &self.solver;
+        positive("solver.rtol", s.rtol)?;
+        positive("solver.atol", s.atol)?;
+        if s.max_newton == 0 {
+            return err("solver.max_newton", "expected at least 1 iteration, found 0".into());
+        }
+        Ok(())
+    }
+
+    /// Dimensionless groups of DESIGN.md §3: `(name, value)`.
+    pub fn dimensionless_groups(&self) -> Vec<(&'static str, f64)> {
+        let lambda = self.geometry.wavelength;
+        let g_inf = self.material.shear_modulus();
+        let tau = self.material.branches().first().map(|b| b.relaxation_time);
+        let mut groups = vec![
+            ("p/G_inf", self.loading.pressure / g_inf),
+            ("h/lambda", self.surface.max_height() / lambda),
+            ("G0/G_inf", self.material.instantaneous_shear_modulus() / g_inf),
+            ("K/G_inf", self.material.bulk_modulus() / g_inf),
+            ("H/lambda", self.geometry.height / lambda),
+            ("L/lambda", self.geometry.periods as f64),
+        ];
+        if let Some(tau) = tau {
+            groups.insert(0, ("v*tau/lambda", self.loading.velocity * tau / lambda));
+        }
+        groups
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((field.to_string(), format!("expected a positive number, found {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((field.to_string(), format!("expected a non-negative number, found {v}")))
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err((field.to_string(), format!("expected a finite number, found {v}")))
+    }
+}
+
+/// Converts a TOML/serde error into a [`SceneError`] with its line.
+fn parse_error(e: &toml::de::Error, text: &str, name: &str) -> SceneError {
+    let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let message = e.message().trim().lines().map(str::trim).collect::<Vec<_>>().join("; ");
+    // serde names the unknown or missing field in the message; the span points at its line.
+    let field = e
+        .span()
+        .and_then(|s| enclosing_section(text, s.start))
+        .unwrap_or_default();
+    SceneError { file: name.to_string(), line, field, message }
+}
+
+/// The `[section]` header in force at byte offset `at`.
+fn enclosing_section(text: &str, at: usize) -> Option<String> {
+    let mut section = None;
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        if offset > at {
+            break;
+        }
+        let t = line.trim();
+        if t.starts_with('[') && !t.starts_with("[[") {
+            if let Some(end) = t.find(']') {
+                section = Some(format!("[{}]", &t[1..end]));
+            }
+        }
+        offset += line.len();
+    }
+    section
+}
+
+/// Finds the line of a dotted field (`section.key` or `section.key.subkey`) in scene text.
+fn locate(text: &str, field: &str) -> Option<usize> {
+    let mut parts = field.split('.');
+    let first = parts.next()?;
+    let (section, key) = match parts.next() {
+        Some(k) => (Some(first), k),
+        None => (None, first),
+    };
+    let mut current: Option<String> = None;
+    let mut section_line = None;
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            current = t.trim_start_matches('[').split(']').next().map(|s| s.trim().to_string());
+            if current.as_deref() == section {
+                section_line = Some(i + 1);
+            }
+            continue;
+        }
+        if current.as_deref() == section {
+            let k = t.split('=').next().unwrap_or("").trim();
+            if k == key {
+                return Some(i + 1);
+            }
+            if t.contains(&format!("{key} =")) || t.contains(&format!("{key}=")) {
+                return Some(i + 1);
+            }
+        }
+    }
+    section_line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scene_is_valid() {
+        let s = Scene::default_scene();
+        assert_eq!(s.geometry.dim, 2);
+        assert!(matches!(s.material, Material::Viscoelastic { .. }));
+    }
+
+    #[test]
+    fn validation_error_names_field_and_line() {
+        let text = DEFAULT_SCENE.replace("bulk_modulus = 100.0", "bulk_modulus = -100.0");
+        let e = Scene::from_str(&text, "x.toml").unwrap_err();
+        assert_eq!(e.field, "material.bulk_modulus");
+        let expected_line = text.lines().position(|l| l.contains("bulk_modulus = -100.0")).unwrap() + 1;
+        assert_eq!(e.line, Some(expected_line));
+        assert!(e.to_string().contains("expected a positive number"), "{e}");
+    }
+
+    #[test]
+    fn unknown_key_is_rejected_with_its_line() {
+        let text = DEFAULT_SCENE.replace("periods = 1 ", "periods = 1\nwavelenght = 2 ");
+        let e = Scene::from_str(&text, "x.toml").unwrap_err();
+        assert!(e.message.contains("unknown field `wavelenght`"), "{e}");
+        let expected_line = text.lines().position(|l| l.starts_with("wavelenght")).unwrap() + 1;
+        assert_eq!(e.line, Some(expected_line));
+        assert_eq!(e.field, "[geometry]");
+    }
+
+    #[test]
+    fn dimensionless_groups_of_the_default_scene() {
+        let s = Scene::default_scene();
+        let g: std::collections::HashMap<_, _> = s.dimensionless_groups().into_iter().collect();
+        assert!((g["v*tau/lambda"] - 1.0 / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
+        assert!((g["G0/G_inf"] - 10.0).abs() < 1e-12);
+    }
+}

@@ -25,6 +25,7 @@ pub mod iga;
 pub mod assembly;
 pub mod material;
 pub mod contact;
+pub mod mechanics;
 pub mod petsc;
 pub mod output;
 pub mod selfcheck;

@@ -14,6 +14,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use mpi::traits::Communicator;
 
 use rubberfric::output::write_atomic;
 use rubberfric::petsc::Petsc;
@@ -71,6 +72,14 @@ fn split_petsc_options(args: Vec<String>) -> (Vec<String>, Vec<String>) {
 }
 
 fn main() -> ExitCode {
+    // A panic on one MPI rank must not leave the others waiting in a collective: abort the job.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        default_hook(info);
+        if mpi::environment::is_initialized() && !mpi::environment::is_finalized() {
+            mpi::topology::SimpleCommunicator::world().abort(70);
+        }
+    }));
     let (ours, petsc_options) = split_petsc_options(std::env::args().collect());
     let cli = Cli::parse_from(ours);
     match run(cli, petsc_options) {

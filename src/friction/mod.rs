@@ -1,18 +1,289 @@
 //! Friction homogenization: the RVE load path and the homogenized friction coefficient.
+//!
+//! Load path (one scene):
+//! 1. **Pressure phase**: the plate load rises to `p0·A_top` in `pressure_steps` equal steps over
+//!    `hold_time` (0: instantaneous, the rubber answers with its instantaneous modulus).
+//! 2. **Sliding phase**: the surface moves by `v·Δt` per step, `steps_per_period` steps per
+//!    wavelength, for at most `sliding_periods` wavelengths; it stops early once the period average
+//!    of μ is steady ([`homogenize`]).
+//!
+//! Each step is one SNES solve from the previous converged state; a failed solve is retried with
+//! the step halved (sub-steps interpolate load and shift), up to `max_cutbacks` successive halvings,
+//! and the sub-step grows back by doubling after each success. History is committed only after a
+//! converged (sub-)step. With the augmented Lagrangian, Uzawa updates follow each converged solve
+//! until the penetration tolerance holds.
 
+pub mod homogenize;
+pub mod model;
+pub mod results;
+
+use std::io::IsTerminal;
 use std::path::Path;
+use std::time::Instant;
 
-use crate::petsc::Petsc;
+use crate::petsc::{Matrix, Petsc, Snes, Vector};
 use crate::scene::Scene;
+
+use homogenize::{is_steady, period_stats, PeriodStats, Sample};
+use model::{ContactSummary, Rve, RveProblem, StepState};
+
+/// One converged output step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepRecord {
+    pub time: f64,
+    /// 0: pressure phase, 1: sliding.
+    pub phase: u8,
+    pub mu: f64,
+    pub normal_force: f64,
+    pub tangential_force: f64,
+    pub contact_fraction: f64,
+    pub newton_iterations: usize,
+    pub cutbacks: usize,
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    pub steps: Vec<StepRecord>,
+    pub periods: Vec<PeriodStats>,
+    pub steady: bool,
+    pub dofs: usize,
+    pub ranks: usize,
+    pub newton_iterations: usize,
+    pub cutbacks: usize,
+    pub uzawa_updates: usize,
+    pub wall_s: f64,
+    pub history_values: usize,
+    pub final_contact: ContactSummary,
+}
 
 /// Runs a scene and writes its results into `out`.
 pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String> {
-    let _ = (petsc, out);
+    let verbose = petsc.rank() == 0;
+    if verbose {
+        println!("rubberfric: {}", if scene.title.is_empty() { "scene" } else { &scene.title });
+        let groups: Vec<String> = scene.dimensionless_groups().iter().map(|(k, v)| format!("{k} = {v:.4}")).collect();
+        println!("  {}", groups.join(", "));
+    }
+    let summary = simulate(petsc, scene, &mut |line| {
+        if verbose {
+            println!("{line}");
+        }
+    })?;
     if petsc.rank() == 0 {
-        println!("scene: {}", scene.title);
-        for (k, v) in scene.dimensionless_groups() {
-            println!("  {k:>14} = {v:.6}");
+        let written = results::write_all(scene, &summary, out).map_err(|e| format!("writing results into {}: {e}", out.display()))?;
+        let last = summary.periods.last();
+        match last {
+            Some(p) => println!(
+                "mu = {:.6} (min {:.6}, max {:.6}, {}) after {} steps, {} Newton iterations, {} cutbacks, {:.1} s",
+                p.mean,
+                p.min,
+                p.max,
+                if summary.steady { "steady" } else { "not yet steady" },
+                summary.steps.len(),
+                summary.newton_iterations,
+                summary.cutbacks,
+                summary.wall_s
+            ),
+            None => println!("no sliding phase (velocity 0): contact established, {:.1} s", summary.wall_s),
+        }
+        println!("results: {}", written.join(", "));
+    }
+    Ok(())
+}
+
+/// Runs the load path of a scene; `progress` receives human-readable progress lines.
+pub fn simulate(petsc: &Petsc, scene: &Scene, progress: &mut dyn FnMut(&str)) -> Result<RunSummary, String> {
+    let start = Instant::now();
+    let world = petsc.world();
+    let (rank, size) = (petsc.rank(), petsc.size());
+    let rve = Rve::new(scene).map_err(|e| e.to_string())?;
+    let ranges = rve.space.ownership_ranges(size).map_err(|e| e.to_string())?;
+    let mut x = Vector::mpi(world, Some(ranges[rank].len()), Some(rve.n_dofs())).map_err(|e| e.to_string())?;
+    let mut problem = RveProblem::new(&rve, scene, &x, rank, size).map_err(|e| e.to_string())?;
+    let pattern = problem.jacobian_pattern().map_err(|e| e.to_string())?;
+    let jac = Matrix::aij_with_pattern(world, ranges[rank].start, &pattern).map_err(|e| e.to_string())?;
+    let mut snes = Snes::new(world, &x, jac, None).map_err(|e| e.to_string())?;
+    let g_inf = scene.material.shear_modulus();
+    let lambda = scene.geometry.wavelength;
+    let force_scale = g_inf * lambda.powi(scene.geometry.dim as i32 - 1);
+    snes.set_tolerances(scene.solver.atol * force_scale, scene.solver.rtol, scene.solver.max_newton as usize)
+        .map_err(|e| e.to_string())?;
+
+    let load = &scene.loading;
+    let p0 = load.pressure;
+    let eps = scene.contact.penalty * g_inf / lambda;
+    let first = p0 / load.pressure_steps as f64;
+    let depth = first / eps + 0.25 * scene.surface.max_height() + first / g_inf * scene.geometry.height * 0.05;
+    problem.initial_guess(&mut x, depth).map_err(|e| e.to_string())?;
+
+    let tty = std::io::stdout().is_terminal() && rank == 0;
+    let mut steps: Vec<StepRecord> = Vec::new();
+    let mut periods: Vec<PeriodStats> = Vec::new();
+    let mut totals = (0usize, 0usize, 0usize); // newton, cutbacks, uzawa
+    let mut prev = StepState { pressure: 0.0, shift: 0.0, dt: 0.0 };
+    let mut time = 0.0;
+
+    // Pressure phase.
+    let dt_p = load.hold_time / load.pressure_steps as f64;
+    for k in 1..=load.pressure_steps {
+        let target = StepState { pressure: p0 * k as f64 / load.pressure_steps as f64, shift: 0.0, dt: dt_p };
+        time += dt_p;
+        let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals)?;
+        let rec = StepRecord { phase: 0, ..rec };
+        if tty {
+            println!("  press {k:>3}/{}  t = {time:.4e}  Newton {:>2}  F_N = {:.4e}  contact {:.3}", load.pressure_steps, rec.newton_iterations, rec.normal_force, rec.contact_fraction);
+        }
+        steps.push(rec);
+        prev = target;
+    }
+    progress(&format!(
+        "  pressure phase: p0 = {p0}, contact fraction {:.4}, {} Newton iterations",
+        steps.last().map_or(0.0, |s| s.contact_fraction),
+        totals.0
+    ));
+
+    // Sliding phase.
+    let mut steady = false;
+    if load.velocity > 0.0 {
+        let n = load.steps_per_period as usize;
+        let dt = lambda / (load.velocity * n as f64);
+        let t0 = time;
+        let mut period_samples: Vec<Sample> = Vec::with_capacity(n);
+        'periods: for period in 0..load.sliding_periods as usize {
+            period_samples.clear();
+            for j in 1..=n {
+                let step_in_run = period * n + j;
+                let target = StepState { pressure: p0, shift: load.velocity * dt * step_in_run as f64, dt };
+                time = t0 + dt * step_in_run as f64;
+                let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals)?;
+                let rec = StepRecord { phase: 1, ..rec };
+                if tty {
+                    println!("  slide {:>3}/{} period {}  t = {time:.4e}  Newton {:>2}  mu = {:+.6}  contact {:.3}", j, n, period + 1, rec.newton_iterations, rec.mu, rec.contact_fraction);
+                }
+                period_samples.push(Sample { normal_force: rec.normal_force, tangential_force: rec.tangential_force });
+                steps.push(rec);
+                prev = target;
+            }
+            let stats = period_stats(&period_samples).expect("a period has steps");
+            progress(&format!(
+                "  period {:>2}: mu = {:.6} (min {:.6}, max {:.6}), {} Newton iterations so far",
+                period + 1,
+                stats.mean,
+                stats.min,
+                stats.max,
+                totals.0
+            ));
+            if let Some(last) = periods.last() {
+                if is_steady(last, &stats, load.steady_tolerance) {
+                    steady = true;
+                    periods.push(stats);
+                    break 'periods;
+                }
+            }
+            periods.push(stats);
         }
     }
-    Err("the RVE friction solver is not part of this build yet".into())
+    let final_contact = problem.contact_summary(&x).map_err(|e| format!("contact at the final state: {e:?}"))?;
+    Ok(RunSummary {
+        steps,
+        periods,
+        steady,
+        dofs: rve.n_dofs(),
+        ranks: size,
+        newton_iterations: totals.0,
+        cutbacks: totals.1,
+        uzawa_updates: totals.2,
+        wall_s: start.elapsed().as_secs_f64(),
+        history_values: problem.history_values(),
+        final_contact,
+    })
+}
+
+/// Solves one output step from `prev` to `target` with adaptive cutback.
+#[allow(clippy::too_many_arguments)]
+fn advance(
+    problem: &mut RveProblem,
+    snes: &mut Snes,
+    x: &mut Vector,
+    prev: StepState,
+    target: StepState,
+    scene: &Scene,
+    step: usize,
+    time: f64,
+    totals: &mut (usize, usize, usize),
+) -> Result<StepRecord, String> {
+    let max_cutbacks = scene.loading.max_cutbacks as usize;
+    let max_uzawa = scene.contact.max_uzawa as usize;
+    let mut saved = x.duplicate().map_err(|e| e.to_string())?;
+    let (mut done, mut frac) = (0.0f64, 1.0f64);
+    let (mut consecutive, mut cutbacks, mut newton) = (0usize, 0usize, 0usize);
+    while done < 1.0 - 1e-12 {
+        let f = frac.min(1.0 - done);
+        let s = done + f;
+        problem.state = StepState {
+            pressure: prev.pressure + s * (target.pressure - prev.pressure),
+            shift: prev.shift + s * (target.shift - prev.shift),
+            dt: f * target.dt,
+        };
+        x.copy_to(&mut saved).map_err(|e| e.to_string())?;
+        let multipliers = problem.multipliers();
+        let mut outcome = snes.solve(problem, x).map_err(|e| format!("step {step} (t = {time:.6e}): {e}"))?;
+        newton += outcome.iterations;
+        if outcome.converged() && problem.is_augmented_lagrangian() {
+            for _ in 0..max_uzawa {
+                match problem.uzawa_step(x) {
+                    Ok(true) => break,
+                    Ok(false) => {
+                        totals.2 += 1;
+                        outcome = snes.solve(problem, x).map_err(|e| format!("step {step} (t = {time:.6e}): {e}"))?;
+                        newton += outcome.iterations;
+                        if !outcome.converged() {
+                            break;
+                        }
+                    }
+                    Err(e) => return Err(format!("step {step} (t = {time:.6e}): Uzawa update: {e:?}")),
+                }
+            }
+        }
+        if outcome.converged() {
+            problem.commit_history();
+            done = s;
+            consecutive = 0;
+            frac = (2.0 * frac).min(1.0);
+        } else {
+            saved.copy_to(x).map_err(|e| e.to_string())?;
+            problem.restore_multipliers(&multipliers).map_err(|e| e.to_string())?;
+            consecutive += 1;
+            cutbacks += 1;
+            if consecutive > max_cutbacks {
+                return Err(format!(
+                    "Newton diverged at step {step} (t = {time:.6e}, sub-step {:.3e} of the step) after {max_cutbacks} cutbacks: \
+                     {} after {} iterations, last residual norm {:.3e}{}. Try more steps (loading.pressure_steps / \
+                     loading.steps_per_period), more cutbacks (loading.max_cutbacks), a smaller contact.penalty, or \
+                     -snes_linesearch_type bt.",
+                    f,
+                    outcome.reason_name(),
+                    outcome.iterations,
+                    outcome.final_residual(),
+                    outcome.domain_error.as_deref().map(|d| format!(" ({d})")).unwrap_or_default()
+                ));
+            }
+            frac *= 0.5;
+        }
+    }
+    totals.0 += newton;
+    totals.1 += cutbacks;
+    let c = problem.contact_summary(x).map_err(|e| format!("step {step}: contact forces: {e:?}"))?;
+    let (fx, fy) = (c.force[0], c.force[1]);
+    Ok(StepRecord {
+        time,
+        phase: 0,
+        mu: if fy != 0.0 { fx / fy } else { f64::NAN },
+        normal_force: fy,
+        tangential_force: fx,
+        contact_fraction: c.fraction,
+        newton_iterations: newton,
+        cutbacks,
+    })
 }

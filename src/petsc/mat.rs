@@ -37,6 +37,24 @@ impl Matrix {
         Ok(Matrix { raw, owned: true })
     }
 
+    /// A square AIJ matrix whose non-zero pattern is exactly `pattern`: `pattern[i]` lists the
+    /// global columns of local row `i` (rows `first_row..first_row + pattern.len()` of this rank).
+    /// The pattern is inserted as explicit zeros and assembled, so later assemblies that touch only
+    /// part of it (e.g. contact terms of inactive nodes) never change it, and coloring
+    /// (`-snes_fd_color`) sees all of it.
+    pub fn aij_with_pattern(comm: Comm, first_row: usize, pattern: &[Vec<Int>]) -> Result<Matrix> {
+        let range = first_row as Int..(first_row + pattern.len()) as Int;
+        let diag: Vec<Int> = pattern.iter().map(|r| r.iter().filter(|c| range.contains(c)).count() as Int).collect();
+        let offdiag: Vec<Int> = pattern.iter().zip(&diag).map(|(r, d)| r.len() as Int - d).collect();
+        let mut m = Matrix::aij(comm, pattern.len(), &diag, &offdiag)?;
+        for (i, cols) in pattern.iter().enumerate() {
+            let zeros = vec![0.0; cols.len()];
+            m.add_values(&[(first_row + i) as Int], cols, &zeros)?;
+        }
+        m.assemble()?;
+        Ok(m)
+    }
+
     pub(crate) fn borrowed(raw: sys::Mat) -> Matrix {
         Matrix { raw, owned: false }
     }

@@ -1,0 +1,131 @@
+//! Result files of a run: `result.json`, `timeseries.csv`, `mu.svg` (all written atomically).
+//!
+//! `result.json` carries the homogenized coefficient (`mu.mean/min/max/steady`, over the last whole
+//! period), the dimensionless groups of the scene, the small-deformation predictions of
+//! DESIGN.md §3 (`analytic.mu_linear`, null outside full contact or for non-sinusoidal surfaces;
+//! `analytic.full_contact_pressure`), the contact state, solver statistics and timing.
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use crate::material::prony;
+use crate::material::ViscoelasticParams;
+use crate::output::plot::Plot;
+use crate::output::{write_atomic, Csv};
+use crate::scene::{self, Scene};
+
+use super::RunSummary;
+
+/// Small-deformation predictions for a single sinusoid: `(full-contact pressure, μ_linear)`.
+///
+/// Full contact pressure `k h |E*(k v)|/2` (Westergaard `π E* h/λ` at `v = 0`); in full contact
+/// `μ = (k h)² Im E*(k v)/(4 p0)`, else `None`.
+pub fn analytic(scene: &Scene) -> (Option<f64>, Option<f64>) {
+    let scene::Surface::Sinusoid { amplitude, .. } = scene.surface else {
+        return (None, None);
+    };
+    let params = ViscoelasticParams {
+        long_term_shear_modulus: scene.material.shear_modulus(),
+        bulk_modulus: scene.material.bulk_modulus(),
+        prony_moduli: scene.material.branches().iter().map(|b| b.modulus).collect(),
+        relaxation_times: scene.material.branches().iter().map(|b| b.relaxation_time).collect(),
+    };
+    let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
+    let v = scene.loading.velocity;
+    let p_full = prony::linear_full_contact_pressure(&params, k, amplitude, v);
+    let p0 = scene.loading.pressure;
+    let mu = (p0 >= p_full && scene.geometry.dim == 2).then(|| prony::linear_full_contact_mu(&params, k, amplitude, p0, v));
+    (Some(p_full), mu)
+}
+
+/// The `result.json` document.
+pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
+    let last = s.periods.last();
+    let (p_full, mu_linear) = analytic(scene);
+    let groups: serde_json::Map<String, Value> =
+        scene.dimensionless_groups().into_iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
+    let fraction = s.steps.last().map(|r| r.contact_fraction);
+    json!({
+        "title": scene.title,
+        "units": { "length": scene.units.length, "stress": scene.units.stress, "time": scene.units.time },
+        "mu": {
+            "mean": last.map(|p| p.mean),
+            "min": last.map(|p| p.min),
+            "max": last.map(|p| p.max),
+            "steady": s.steady,
+            "periods": s.periods.iter().map(|p| p.mean).collect::<Vec<_>>(),
+        },
+        "dimensionless": groups,
+        "analytic": { "mu_linear": mu_linear, "full_contact_pressure": p_full },
+        "contact": {
+            "fraction": fraction,
+            "max_penetration": s.final_contact.max_penetration,
+            "active_nodes": s.final_contact.active_nodes,
+        },
+        "forces": {
+            "normal": s.steps.last().map(|r| r.normal_force),
+            "tangential_mean": last.map(|p| p.mean_tangential_force),
+        },
+        "energy": {
+            "dissipated_per_period": last.map(|p| p.mean_tangential_force * scene.geometry.wavelength),
+        },
+        "solver": {
+            "dofs": s.dofs,
+            "ranks": s.ranks,
+            "newton_iterations": s.newton_iterations,
+            "cutbacks": s.cutbacks,
+            "uzawa_updates": s.uzawa_updates,
+            "steps": s.steps.len(),
+            "history_values": s.history_values,
+        },
+        "timing": { "wall_s": s.wall_s },
+    })
+}
+
+/// The per-step table.
+pub fn timeseries(s: &RunSummary) -> Csv {
+    let mut csv = Csv::new(&["t", "mu", "F_N", "F_T", "contact_fraction", "newton_iterations", "phase", "cutbacks"]);
+    for r in &s.steps {
+        csv.push(vec![
+            r.time,
+            r.mu,
+            r.normal_force,
+            r.tangential_force,
+            r.contact_fraction,
+            r.newton_iterations as f64,
+            r.phase as f64,
+            r.cutbacks as f64,
+        ]);
+    }
+    csv
+}
+
+/// Writes all result files into `dir`; returns their paths.
+pub fn write_all(scene: &Scene, s: &RunSummary, dir: &Path) -> std::io::Result<Vec<String>> {
+    let mut written = Vec::new();
+    let json = serde_json::to_string_pretty(&result_json(scene, s)).expect("result JSON serializes");
+    let p = dir.join("result.json");
+    write_atomic(&p, json.as_bytes())?;
+    written.push(p.display().to_string());
+    let p = dir.join("timeseries.csv");
+    timeseries(s).write(&p)?;
+    written.push(p.display().to_string());
+    if !scene.output.no_plots {
+        let sliding: Vec<(f64, f64)> = s.steps.iter().filter(|r| r.phase == 1).map(|r| (r.time, r.mu)).collect();
+        let mut plot = Plot::new("friction coefficient during sliding", &format!("t [{}]", scene.units.time), "mu = F_T / F_N")
+            .line("mu(t)", sliding.clone());
+        if let (Some(last), Some(first), Some(end)) = (s.periods.last(), sliding.first(), sliding.last()) {
+            plot = plot.line("last-period mean", vec![(first.0, last.mean), (end.0, last.mean)]);
+        }
+        if let (_, Some(mu_lin)) = analytic(scene) {
+            if let (Some(first), Some(end)) = (sliding.first(), sliding.last()) {
+                plot = plot.line("linear theory (full contact)", vec![(first.0, mu_lin), (end.0, mu_lin)]);
+            }
+        }
+        let p = dir.join("mu.svg");
+        write_atomic(&p, plot.to_svg().as_bytes())?;
+        written.push(p.display().to_string());
+    }
+    Ok(written)
+}

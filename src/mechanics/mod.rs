@@ -1,0 +1,21 @@
+//! Finite-strain solid mechanics on IGA volume elements: the total-Lagrangian element kernel and a
+//! small dense Newton driver for verification.
+//!
+//! - [`solid`]: [`SolidKernel`], the element residual `R_a = ∫ P : ∂F/∂u_a dV`, its exact tangent and
+//!   the element energy, plane strain and 3D, standard or F-bar ([`Locking`]); history per point;
+//!   domain errors as [`KernelError`];
+//! - [`dense_newton`]: global assembly over a [`crate::iga::Patch`] + [`crate::iga::Space`] into dense
+//!   nalgebra matrices and a Newton loop with LU, for small verification problems (patch tests,
+//!   beams); production solves go through PETSc SNES.
+//!
+//! The kernel knows nothing about PETSc or the scene format: it consumes
+//! [`crate::iga::ElementValues`] and a [`crate::material::Material`].
+
+pub mod dense_newton;
+pub mod solid;
+
+#[cfg(test)]
+mod tests;
+
+pub use dense_newton::{DenseProblem, NewtonInfo, NewtonParams};
+pub use solid::{KernelError, Locking, SolidKernel, SolidScratch};

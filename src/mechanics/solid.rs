@@ -1,0 +1,725 @@
+//! Total-Lagrangian finite-strain solid kernel of one volume element, plane strain and 3D, with an
+//! optional F-bar treatment of near-incompressibility.
+//!
+//! **Kinematics.** With local basis functions `R_a`, reference gradients `∇R_a` and control-point
+//! displacements `u_a` (component `k < d`), the deformation gradient at a quadrature point is
+//!
+//! ```text
+//! F = I + Σ_a u_a ⊗ ∇R_a,      δF_{ak} = ∂F/∂u_{ak} = e_k ⊗ ∇R_a,      J = det F.
+//! ```
+//!
+//! In plane strain (`d = 2`) `F` is the in-plane 2×2 block and the material sees `F33 = 1`,
+//! `F13 = F23 = F31 = F32 = 0` ([`crate::material::embed_plane_strain`]).
+//!
+//! **Standard displacement formulation** ([`Locking::None`]):
+//!
+//! ```text
+//! R_{ak} = ∫ P_kJ ∂_J R_a dV,      K_{ak,bl} = ∫ ∂_J R_a A_kJlL ∂_L R_b dV,     E = ∫ ψ(F) dV,
+//! ```
+//!
+//! with `P` the first Piola–Kirchhoff stress and `A = ∂P/∂F` the algorithmic tangent of the law
+//! (`A[(3i+J, 3k+L)] = ∂P_iJ/∂F_kL`, [`crate::material::Tangent9`]).
+//!
+//! **F-bar** ([`Locking::FBar`]; de Souza Neto, Perić, Dutko & Owen, *Int. J. Solids Struct.* 33,
+//! 1996; de Souza Neto, Perić & Owen, *Computational Methods for Plasticity*, 2008, §15.3) with the
+//! element-average Jacobian in the reference configuration:
+//!
+//! ```text
+//! J̄ = ∫ J dV / V,     θ = (J̄/J)^{1/d},     F̄ = θ F     (plane strain: in-plane block, F̄33 = 1).
+//! ```
+//!
+//! The element energy `E = ∫ ψ(F̄) dV` has the gradient `R_a = ∫ P(F̄) : G_a dV` with
+//!
+//! ```text
+//! G_a  = ∂F̄/∂u_a = θ (δF_a + c_a F),          c_a = (j̄_a − j_a)/d,
+//! j_a  = ∂ln J/∂u_a  = tr(F⁻¹ δF_a)   → j_{ak} = g_a[k],   g_a = F⁻ᵀ ∇R_a,
+//! j̄_a  = ∂ln J̄/∂u_a = ∫ J j_a dV / (J̄ V),
+//! ∂j_a/∂u_b  = −tr(F⁻¹δF_b F⁻¹δF_a)       → −g_a[l] g_b[k]   (row ak, column bl),
+//! ∂j̄_a/∂u_b  = −j̄_a j̄_b + ∫ J (j_a j_b + ∂j_a/∂u_b) dV / (J̄ V),
+//! ∂θ/∂u_b    = θ c_b,
+//! ```
+//!
+//! and the exact tangent `K_ab = ∫ [G_a : A(F̄) : G_b + P(F̄) : ∂G_a/∂u_b] dV`, where
+//!
+//! ```text
+//! P : ∂G_a/∂u_b = θ [ c_b p_a + c_a p_b + (c_a c_b + (∂j̄_a/∂u_b − ∂j_a/∂u_b)/d) (P:F) ],
+//! G_a : A : G_b = θ² [ δF_a:A:δF_b + c_b (δF_a:A:F) + c_a (F:A:δF_b) + c_a c_b (F:A:F) ],
+//! ```
+//!
+//! `p_a = P : δF_a`, and `P:F` the contraction with the unbarred (in-plane) `F`. The term with
+//! `∂j̄_a/∂u_b` integrates to `Λ ∂j̄_a/∂u_b` with `Λ = ∫ θ (P:F)/d dV`, which the kernel adds after
+//! the point loop. `K` couples all points of the element (through `J̄`); being the Hessian of
+//! `∫ ψ(F̄) dV` (or of the incremental potential), it is symmetric whenever `A` is. (The original
+//! weak form of de Souza Neto et al., `∫ σ(F̄) : ∇ₓη dv`, tests with `δF` instead of `δF̄` and has a
+//! non-symmetric tangent; both coincide for homogeneous states.) A homogeneous deformation has `J = J̄`, `F̄ = F`, and `∫_e (j̄_a − j_a) dV = 0`,
+//! so F-bar passes the patch test element by element.
+//!
+//! **History.** Point `q` of the element reads `history_old[q·h..(q+1)·h]` and writes
+//! `history_new[q·h..(q+1)·h]` (`h = material.history_len()`); the law is evaluated at `F̄`
+//! (F-bar) or `F` (standard). The old history is never modified.
+//!
+//! **Domain errors.** A non-finite `F`, `det F ≤ 0` at any point, a non-finite or non-positive
+//! `J̄`, or a non-physical state reported by the law gives [`KernelError::NonPhysical`]; the outputs
+//! are then zeroed, never NaN.
+//!
+//! **Scratch.** All per-element work arrays live in a [`SolidScratch`]; the `*_with_scratch`
+//! methods take one explicitly (one per thread), the plain methods use a thread-local one, so the
+//! hot path allocates nothing after the first element.
+
+use std::cell::RefCell;
+use std::fmt;
+
+use nalgebra::Matrix3;
+
+use crate::iga::ElementValues;
+use crate::material::{Material, MaterialError};
+
+/// Treatment of near-incompressibility.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Locking {
+    /// Standard displacement formulation (locks for `K/μ ≫ 1` at low degree).
+    None,
+    /// F-bar with the element-average Jacobian `J̄ = ∫J dV / ∫dV`.
+    FBar,
+}
+
+/// Failure of an element evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum KernelError {
+    /// `det F ≤ 0` or non-finite at a point, or a non-physical state of the law. `point` is the
+    /// local quadrature point; `point == n_points` denotes the element-average `J̄` of F-bar.
+    NonPhysical {
+        /// Volume element index ([`ElementValues::element`]).
+        element: usize,
+        /// Local quadrature point.
+        point: usize,
+        /// The offending `det F` (or `J̄`, or the law's `det F̄`; NaN for non-finite `F`).
+        det_f: f64,
+    },
+    /// Any other error of the constitutive law (time step, history).
+    Material {
+        /// Volume element index.
+        element: usize,
+        /// Local quadrature point.
+        point: usize,
+        /// The law's error.
+        source: MaterialError,
+    },
+    /// The kernel was built for a dimension other than 2 or 3.
+    Dimension(usize),
+    /// A slice argument has the wrong length.
+    Size {
+        /// Which argument.
+        argument: &'static str,
+        /// Required length (minimum for history slices).
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+}
+
+impl fmt::Display for KernelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            KernelError::NonPhysical { element, point, det_f } => write!(
+                f,
+                "non-physical deformation in element {element}, point {point}: det F = {det_f:e}"
+            ),
+            KernelError::Material { element, point, source } => {
+                write!(f, "material error in element {element}, point {point}: {source}")
+            }
+            KernelError::Dimension(d) => write!(f, "solid kernel dimension {d} (must be 2 or 3)"),
+            KernelError::Size { argument, expected, got } => {
+                write!(f, "{argument} has length {got}, expected {expected}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for KernelError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            KernelError::Material { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+/// Work arrays of one element evaluation (reused between elements; grows to the largest element).
+#[derive(Debug, Clone, Default)]
+pub struct SolidScratch {
+    /// `F` per point (3×3 row-major, in-plane block used in 2D).
+    deformation_gradients: Vec<[f64; 9]>,
+    /// `J = det F` per point.
+    jacobians: Vec<f64>,
+    /// `g_a = F⁻ᵀ ∇R_a` per point and basis function (`[q][a][k]`, stride 3).
+    spatial_gradients: Vec<[f64; 3]>,
+    /// `j̄_{ak}`.
+    mean_log_jacobian_derivative: Vec<f64>,
+    /// `c_{ak}` at the current point.
+    c: Vec<f64>,
+    /// `u_{ak} + ψ/2 c_{ak}` at the current point.
+    left: Vec<f64>,
+    /// `v_{bl} + ψ/2 c_{bl}` at the current point.
+    right: Vec<f64>,
+    /// `θ (P:F)/d` per point.
+    rho: Vec<f64>,
+    /// `∂_J R_a A_kJlL` at the current point (`[a][k][l][L]`, stride 27).
+    contracted_tangent: Vec<[f64; 27]>,
+    /// New history discarded by [`SolidKernel::energy`].
+    history_sink: Vec<f64>,
+}
+
+impl SolidScratch {
+    /// Empty scratch; it grows on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn prepare(&mut self, n_points: usize, n_basis: usize, n_dof: usize, hist: usize) {
+        self.deformation_gradients.resize(n_points, [0.0; 9]);
+        self.jacobians.resize(n_points, 0.0);
+        self.spatial_gradients.resize(n_points * n_basis, [0.0; 3]);
+        self.mean_log_jacobian_derivative.resize(n_dof, 0.0);
+        self.c.resize(n_dof, 0.0);
+        self.left.resize(n_dof, 0.0);
+        self.right.resize(n_dof, 0.0);
+        self.rho.resize(n_points, 0.0);
+        self.contracted_tangent.resize(n_basis, [0.0; 27]);
+        self.history_sink.resize(hist, 0.0);
+    }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<SolidScratch> = RefCell::new(SolidScratch::new());
+}
+
+/// Runs `f` with the thread-local scratch (a fresh one if it is already borrowed).
+fn with_thread_scratch<R>(f: impl FnOnce(&mut SolidScratch) -> R) -> R {
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut s) => f(&mut s),
+        Err(_) => f(&mut SolidScratch::new()),
+    })
+}
+
+/// What one element pass computes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Output {
+    Residual,
+    ResidualAndTangent,
+    Energy,
+}
+
+/// The finite-strain solid kernel of one volume element (see the module documentation).
+#[derive(Debug, Clone, Copy)]
+pub struct SolidKernel<'m, M: Material + ?Sized> {
+    material: &'m M,
+    dim: usize,
+    locking: Locking,
+}
+
+impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
+    /// A kernel for `dim = 2` (plane strain) or `dim = 3`; any other `dim` makes every evaluation
+    /// return [`KernelError::Dimension`].
+    pub fn new(material: &'m M, dim: usize, locking: Locking) -> Self {
+        SolidKernel { material, dim, locking }
+    }
+
+    /// The constitutive law.
+    pub fn material(&self) -> &'m M {
+        self.material
+    }
+    /// Spatial dimension.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+    /// The locking treatment.
+    pub fn locking(&self) -> Locking {
+        self.locking
+    }
+    /// History values per element: `n_points × material.history_len()`.
+    pub fn history_len(&self, ev: &ElementValues) -> usize {
+        ev.n_points() * self.material.history_len()
+    }
+
+    /// Internal force vector `R_{ak}` (layout `a·dim + k`, overwritten) and the new history.
+    pub fn residual(
+        &self,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+        residual: &mut [f64],
+    ) -> Result<(), KernelError> {
+        with_thread_scratch(|s| self.residual_with_scratch(s, ev, u_local, dt, history_old, history_new, residual))
+    }
+
+    /// As [`SolidKernel::residual`], plus the tangent `∂R/∂u` (row-major `n_dof × n_dof`,
+    /// overwritten).
+    #[allow(clippy::too_many_arguments)]
+    pub fn residual_and_tangent(
+        &self,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+        residual: &mut [f64],
+        tangent: &mut [f64],
+    ) -> Result<(), KernelError> {
+        with_thread_scratch(|s| {
+            self.residual_and_tangent_with_scratch(s, ev, u_local, dt, history_old, history_new, residual, tangent)
+        })
+    }
+
+    /// Element energy `∫ ψ(F) dV` (standard) or `∫ ψ(F̄) dV` (F-bar); for viscoelastic laws the
+    /// incremental potential of the step at fixed old history. Its gradient is the residual.
+    pub fn energy(&self, ev: &ElementValues, u_local: &[f64], dt: f64, history_old: &[f64]) -> Result<f64, KernelError> {
+        with_thread_scratch(|s| self.energy_with_scratch(s, ev, u_local, dt, history_old))
+    }
+
+    /// [`SolidKernel::residual`] with caller-owned scratch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn residual_with_scratch(
+        &self,
+        scratch: &mut SolidScratch,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+        residual: &mut [f64],
+    ) -> Result<(), KernelError> {
+        self.dispatch(scratch, ev, u_local, dt, history_old, Some(history_new), Some(residual), None, Output::Residual)
+            .map(|_| ())
+    }
+
+    /// [`SolidKernel::residual_and_tangent`] with caller-owned scratch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn residual_and_tangent_with_scratch(
+        &self,
+        scratch: &mut SolidScratch,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+        history_new: &mut [f64],
+        residual: &mut [f64],
+        tangent: &mut [f64],
+    ) -> Result<(), KernelError> {
+        self.dispatch(
+            scratch,
+            ev,
+            u_local,
+            dt,
+            history_old,
+            Some(history_new),
+            Some(residual),
+            Some(tangent),
+            Output::ResidualAndTangent,
+        )
+        .map(|_| ())
+    }
+
+    /// [`SolidKernel::energy`] with caller-owned scratch.
+    pub fn energy_with_scratch(
+        &self,
+        scratch: &mut SolidScratch,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+    ) -> Result<f64, KernelError> {
+        self.dispatch(scratch, ev, u_local, dt, history_old, None, None, None, Output::Energy)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn dispatch(
+        &self,
+        scratch: &mut SolidScratch,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+        history_new: Option<&mut [f64]>,
+        residual: Option<&mut [f64]>,
+        tangent: Option<&mut [f64]>,
+        output: Output,
+    ) -> Result<f64, KernelError> {
+        let dim = self.dim;
+        if dim != 2 && dim != 3 {
+            return Err(KernelError::Dimension(dim));
+        }
+        let n_dof = ev.n_basis() * dim;
+        let hist = self.history_len(ev);
+        let check = |argument: &'static str, got: usize, expected: usize, exact: bool| {
+            if (exact && got != expected) || got < expected {
+                Err(KernelError::Size { argument, expected, got })
+            } else {
+                Ok(())
+            }
+        };
+        check("u_local", u_local.len(), n_dof, true)?;
+        check("history_old", history_old.len(), hist, false)?;
+        if let Some(h) = history_new.as_deref() {
+            check("history_new", h.len(), hist, false)?;
+        }
+        if let Some(r) = residual.as_deref() {
+            check("residual", r.len(), n_dof, true)?;
+        }
+        if let Some(t) = tangent.as_deref() {
+            check("tangent", t.len(), n_dof * n_dof, true)?;
+        }
+        let mut residual = residual;
+        let mut tangent = tangent;
+        let result = if dim == 2 {
+            self.element::<2>(scratch, ev, u_local, dt, history_old, history_new, residual.as_deref_mut(), tangent.as_deref_mut(), output)
+        } else {
+            self.element::<3>(scratch, ev, u_local, dt, history_old, history_new, residual.as_deref_mut(), tangent.as_deref_mut(), output)
+        };
+        if result.is_err() {
+            if let Some(r) = residual {
+                r.fill(0.0);
+            }
+            if let Some(t) = tangent {
+                t.fill(0.0);
+            }
+        }
+        result
+    }
+
+    /// The element pass for dimension `D` (see the module documentation for the formulas).
+    #[allow(clippy::too_many_arguments)]
+    fn element<const D: usize>(
+        &self,
+        s: &mut SolidScratch,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+        history_new: Option<&mut [f64]>,
+        mut residual: Option<&mut [f64]>,
+        mut tangent: Option<&mut [f64]>,
+        output: Output,
+    ) -> Result<f64, KernelError> {
+        let element = ev.element;
+        let nb = ev.n_basis();
+        let nq = ev.n_points();
+        let n_dof = nb * D;
+        let hlen = self.material.history_len();
+        s.prepare(nq, nb, n_dof, hlen);
+        let fbar = self.locking == Locking::FBar;
+        let want_tangent = output == Output::ResidualAndTangent;
+        if let Some(r) = residual.as_deref_mut() {
+            r.fill(0.0);
+        }
+        if let Some(t) = tangent.as_deref_mut() {
+            t.fill(0.0);
+        }
+        let d_f = D as f64;
+
+        // Pass 1: F, J (and for F-bar g_a, J̄, j̄) at every point.
+        let mut volume = 0.0;
+        let mut deformed_volume = 0.0;
+        if fbar {
+            s.mean_log_jacobian_derivative.fill(0.0);
+        }
+        for q in 0..nq {
+            let qp = ev.point(q);
+            let mut f = [0.0; 9];
+            for i in 0..D {
+                f[3 * i + i] = 1.0;
+            }
+            for a in 0..nb {
+                let grad = &qp.gradients[a];
+                for i in 0..D {
+                    let ui = u_local[a * D + i];
+                    for jj in 0..D {
+                        f[3 * i + jj] += ui * grad[jj];
+                    }
+                }
+            }
+            if !f.iter().all(|x| x.is_finite()) {
+                return Err(KernelError::NonPhysical { element, point: q, det_f: f64::NAN });
+            }
+            let (det, inv_t) = det_and_inverse_transpose::<D>(&f);
+            if !(det.is_finite() && det > 0.0) {
+                return Err(KernelError::NonPhysical { element, point: q, det_f: det });
+            }
+            s.deformation_gradients[q] = f;
+            s.jacobians[q] = det;
+            if fbar {
+                volume += qp.weight;
+                deformed_volume += qp.weight * det;
+                let wj = qp.weight * det;
+                for a in 0..nb {
+                    let grad = &qp.gradients[a];
+                    let mut g = [0.0; 3];
+                    for k in 0..D {
+                        let mut v = 0.0;
+                        for jj in 0..D {
+                            v += inv_t[3 * k + jj] * grad[jj];
+                        }
+                        g[k] = v;
+                        s.mean_log_jacobian_derivative[a * D + k] += wj * v;
+                    }
+                    s.spatial_gradients[q * nb + a] = g;
+                }
+            }
+        }
+        let mut mean_jacobian = 1.0;
+        if fbar {
+            mean_jacobian = deformed_volume / volume;
+            if !(mean_jacobian.is_finite() && mean_jacobian > 0.0 && volume > 0.0) {
+                return Err(KernelError::NonPhysical { element, point: nq, det_f: mean_jacobian });
+            }
+            let inv = 1.0 / deformed_volume;
+            s.mean_log_jacobian_derivative.iter_mut().for_each(|v| *v *= inv);
+        }
+
+        // Pass 2: the law at F̄ (or F), residual, tangent terms local to the point.
+        let mut energy = 0.0;
+        let mut lambda = 0.0;
+        let mut history_new = history_new;
+        for q in 0..nq {
+            let qp = ev.point(q);
+            let w = qp.weight;
+            let f = s.deformation_gradients[q];
+            let theta = if fbar { (mean_jacobian / s.jacobians[q]).powf(1.0 / d_f) } else { 1.0 };
+            let mut fb = Matrix3::identity();
+            for i in 0..D {
+                for jj in 0..D {
+                    fb[(i, jj)] = theta * f[3 * i + jj];
+                }
+            }
+            let h_old = &history_old[q * hlen..(q + 1) * hlen];
+            let map_err = |e: MaterialError| match e {
+                MaterialError::NonPhysical { det_f } => KernelError::NonPhysical { element, point: q, det_f },
+                source => KernelError::Material { element, point: q, source },
+            };
+            // Law evaluation: stress always, tangent and energy when asked.
+            let (p, a9, psi) = {
+                let h_new: &mut [f64] = match history_new.as_deref_mut() {
+                    Some(h) => &mut h[q * hlen..(q + 1) * hlen],
+                    None => &mut s.history_sink[..hlen],
+                };
+                match output {
+                    Output::Residual => {
+                        let p = self.material.pk1_stress(&fb, dt, h_old, h_new).map_err(map_err)?;
+                        (p, None, 0.0)
+                    }
+                    Output::ResidualAndTangent => {
+                        let r = self.material.evaluate(&fb, dt, h_old, h_new).map_err(map_err)?;
+                        (r.pk1_stress, Some(r.algorithmic_tangent), 0.0)
+                    }
+                    Output::Energy => {
+                        let r = self.material.evaluate(&fb, dt, h_old, h_new).map_err(map_err)?;
+                        (r.pk1_stress, None, r.energy)
+                    }
+                }
+            };
+            if !p.iter().all(|x| x.is_finite()) {
+                return Err(KernelError::NonPhysical { element, point: q, det_f: s.jacobians[q] });
+            }
+            if output == Output::Energy {
+                energy += w * psi;
+                continue;
+            }
+            let residual = match residual.as_deref_mut() {
+                Some(r) => r,
+                None => continue,
+            };
+
+            // P:F with the unbarred in-plane F.
+            let mut p_f = 0.0;
+            for i in 0..D {
+                for jj in 0..D {
+                    p_f += p[(i, jj)] * f[3 * i + jj];
+                }
+            }
+            // Residual: w θ (p_a + c_a P:F), p_{ak} = P_kJ ∂_J R_a.
+            for a in 0..nb {
+                let grad = &qp.gradients[a];
+                for k in 0..D {
+                    let mut pa = 0.0;
+                    for jj in 0..D {
+                        pa += p[(k, jj)] * grad[jj];
+                    }
+                    let idx = a * D + k;
+                    if fbar {
+                        let c = (s.mean_log_jacobian_derivative[idx] - s.spatial_gradients[q * nb + a][k]) / d_f;
+                        s.c[idx] = c;
+                        residual[idx] += w * theta * (pa + c * p_f);
+                        // p_a kept for the tangent in `left`/`right` below.
+                        s.left[idx] = pa;
+                    } else {
+                        residual[idx] += w * pa;
+                    }
+                }
+            }
+            let (Some(a9), Some(tan)) = (a9, tangent.as_deref_mut()) else { continue };
+            debug_assert!(want_tangent);
+            // In-plane (or full) tangent block as a plain array, A[(3k+J)][(3l+L)].
+            let mut at = [[0.0; 9]; 9];
+            for r in 0..9 {
+                for c in 0..9 {
+                    at[r][c] = a9[(r, c)];
+                }
+            }
+            let scale = w * theta * theta;
+            // D term: ∂_J R_a A_kJlL ∂_L R_b.
+            for a in 0..nb {
+                let grad = &qp.gradients[a];
+                let ct = &mut s.contracted_tangent[a];
+                for k in 0..D {
+                    for l in 0..D {
+                        for ll in 0..D {
+                            let mut v = 0.0;
+                            for jj in 0..D {
+                                v += grad[jj] * at[3 * k + jj][3 * l + ll];
+                            }
+                            ct[9 * k + 3 * l + ll] = scale * v;
+                        }
+                    }
+                }
+            }
+            for a in 0..nb {
+                let ct = &s.contracted_tangent[a];
+                for k in 0..D {
+                    let row = &mut tan[(a * D + k) * n_dof..(a * D + k + 1) * n_dof];
+                    for b in 0..nb {
+                        let gb = &qp.gradients[b];
+                        for l in 0..D {
+                            let mut v = 0.0;
+                            for ll in 0..D {
+                                v += ct[9 * k + 3 * l + ll] * gb[ll];
+                            }
+                            row[b * D + l] += v;
+                        }
+                    }
+                }
+            }
+            if !fbar {
+                continue;
+            }
+            // F-bar point terms: (u + ψ/2 c) ⊗ c + c ⊗ (v + ψ/2 c), with
+            // u_a = θ² δF_a:A:F + θ p_a, v_b = θ² F:A:δF_b + θ p_b, ψ = θ² F:A:F + θ P:F.
+            let mut af = [0.0; 9];
+            let mut fa = [0.0; 9];
+            for r in 0..9 {
+                let (i, jj) = (r / 3, r % 3);
+                if i >= D || jj >= D {
+                    continue;
+                }
+                for c in 0..9 {
+                    let (m, n) = (c / 3, c % 3);
+                    if m >= D || n >= D {
+                        continue;
+                    }
+                    af[r] += at[r][c] * f[c];
+                    fa[c] += f[r] * at[r][c];
+                }
+            }
+            let mut faf = 0.0;
+            for r in 0..9 {
+                faf += f[r] * af[r];
+            }
+            let t2 = theta * theta;
+            let psi_c = t2 * faf + theta * p_f;
+            for a in 0..nb {
+                let grad = &qp.gradients[a];
+                for k in 0..D {
+                    let mut sa = 0.0;
+                    let mut ta = 0.0;
+                    for jj in 0..D {
+                        sa += af[3 * k + jj] * grad[jj];
+                        ta += fa[3 * k + jj] * grad[jj];
+                    }
+                    let idx = a * D + k;
+                    let pa = s.left[idx];
+                    let half = 0.5 * psi_c * s.c[idx];
+                    s.left[idx] = w * (t2 * sa + theta * pa + half);
+                    s.right[idx] = w * (t2 * ta + theta * pa + half);
+                }
+            }
+            for i in 0..n_dof {
+                let (li, ci) = (s.left[i], s.c[i]);
+                let row = &mut tan[i * n_dof..(i + 1) * n_dof];
+                for (j, r) in row.iter_mut().enumerate() {
+                    *r += li * s.c[j] + ci * s.right[j];
+                }
+            }
+            s.rho[q] = w * theta * p_f / d_f;
+            lambda += s.rho[q];
+        }
+        if output == Output::Energy {
+            return Ok(energy);
+        }
+        let (true, Some(tan)) = (fbar && want_tangent, tangent) else { return Ok(0.0) };
+
+        // Pass 3: swapped products g_a[l] g_b[k] (point terms and ∂j̄/∂u) and Λ (−j̄ ⊗ j̄ + …).
+        let jbar = &s.mean_log_jacobian_derivative;
+        for i in 0..n_dof {
+            let row = &mut tan[i * n_dof..(i + 1) * n_dof];
+            let li = lambda * jbar[i];
+            for (j, r) in row.iter_mut().enumerate() {
+                *r -= li * jbar[j];
+            }
+        }
+        for q in 0..nq {
+            let qp = ev.point(q);
+            let omega = lambda * qp.weight * s.jacobians[q] / deformed_volume;
+            let swapped = s.rho[q] - omega;
+            let gq = &s.spatial_gradients[q * nb..(q + 1) * nb];
+            for a in 0..nb {
+                let ga = gq[a];
+                for k in 0..D {
+                    let row = &mut tan[(a * D + k) * n_dof..(a * D + k + 1) * n_dof];
+                    let plain = omega * ga[k];
+                    for (b, gb) in gq.iter().enumerate() {
+                        for l in 0..D {
+                            row[b * D + l] += plain * gb[l] + swapped * ga[l] * gb[k];
+                        }
+                    }
+                }
+            }
+        }
+        Ok(0.0)
+    }
+}
+
+/// `det F` and `F⁻ᵀ` of the leading `D × D` block of a row-major 3×3 array.
+#[inline]
+fn det_and_inverse_transpose<const D: usize>(f: &[f64; 9]) -> (f64, [f64; 9]) {
+    let mut it = [0.0; 9];
+    if D == 2 {
+        let det = f[0] * f[4] - f[1] * f[3];
+        let id = 1.0 / det;
+        // F⁻¹ = [f4 −f1; −f3 f0]/det, transposed.
+        it[0] = f[4] * id;
+        it[1] = -f[3] * id;
+        it[3] = -f[1] * id;
+        it[4] = f[0] * id;
+        (det, it)
+    } else {
+        // Cofactor matrix = det · F⁻ᵀ.
+        let c = [
+            f[4] * f[8] - f[5] * f[7],
+            f[5] * f[6] - f[3] * f[8],
+            f[3] * f[7] - f[4] * f[6],
+            f[2] * f[7] - f[1] * f[8],
+            f[0] * f[8] - f[2] * f[6],
+            f[1] * f[6] - f[0] * f[7],
+            f[1] * f[5] - f[2] * f[4],
+            f[2] * f[3] - f[0] * f[5],
+            f[0] * f[4] - f[1] * f[3],
+        ];
+        let det = f[0] * c[0] + f[1] * c[1] + f[2] * c[2];
+        let id = 1.0 / det;
+        for k in 0..9 {
+            it[k] = c[k] * id;
+        }
+        (det, it)
+    }
+}

@@ -178,12 +178,19 @@ pub struct StepState {
 pub struct ContactSummary {
     /// Total force exerted by the surface on the rubber.
     pub force: [f64; 3],
-    /// Contact area fraction (pointwise: where the interpolated pressure is positive).
+    /// Contact area fraction: measure of the quadrature points where the interpolated pressure
+    /// `p_h = Σ N_A p_A` is positive, over the face measure.
     pub fraction: f64,
+    /// 2D: contact length fraction from the zero crossings of `p_h(x)`, linearly interpolated
+    /// between neighbouring quadrature points (resolves the contact edges below the point
+    /// spacing); equals `fraction` in 3D.
+    pub fraction_interpolated: f64,
     /// Largest penetration `max_A |min(g̃_A/m_A, 0)|`.
     pub max_penetration: f64,
     /// Number of active slave nodes.
     pub active_nodes: usize,
+    /// Smallest and largest nodal contact pressure `p_A` over the active nodes (0 if none).
+    pub nodal_pressure_range: [f64; 2],
 }
 
 /// The nonlinear RVE problem solved by SNES at each step.
@@ -206,6 +213,8 @@ pub struct RveProblem<'a> {
     /// Trial history written by the last residual/Jacobian evaluation.
     trial_history: Vec<f64>,
     contact: MortarContact,
+    /// `(current x, p_h)` at every face point of the last contact pass.
+    pressure_profile: Vec<(f64, f64)>,
     ghost_position: Vec<usize>,
     scatter: GhostScatter,
     scratch: Scratch,
@@ -301,6 +310,7 @@ impl<'a> RveProblem<'a> {
             history,
             trial_history,
             contact,
+            pressure_profile: Vec::new(),
             ghost_position,
             scatter,
             scratch: Scratch::default(),
@@ -434,12 +444,14 @@ impl<'a> RveProblem<'a> {
 
         let mut resultants = ContactResultants::default();
         let owned = self.owned.clone();
+        self.pressure_profile.clear();
         if tangent.is_some() {
             self.contact.begin_gradient_pass();
         }
         for (_, nodes, shape, weight, x, gap) in &points {
             let fp = FacePoint { nodes, shape, weight: *weight, position: *x };
             self.contact.add_point_resultants(&fp, gap, &mut resultants);
+            self.pressure_profile.push((x[0], self.contact.point_pressure(&fp)));
             if let Some(res) = residual.as_deref_mut() {
                 let mut r = vec![nalgebra::Vector3::zeros(); nodes.len()];
                 self.contact.add_point_residual(&fp, gap, &mut r).map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
@@ -495,8 +507,21 @@ impl<'a> RveProblem<'a> {
         Ok(ContactSummary {
             force: [r.force[0], r.force[1], r.force[2]],
             fraction: r.area_fraction(),
+            fraction_interpolated: if self.rve.dim == 2 {
+                interpolated_contact_fraction(&mut self.pressure_profile, self.rve.top_area)
+            } else {
+                r.area_fraction()
+            },
             max_penetration: check.max_penetration,
             active_nodes: check.active_nodes,
+            nodal_pressure_range: {
+                let active: Vec<f64> = self.contact.pressures().iter().copied().filter(|&p| p > 0.0).collect();
+                if active.is_empty() {
+                    [0.0, 0.0]
+                } else {
+                    [active.iter().copied().fold(f64::INFINITY, f64::min), active.iter().copied().fold(0.0, f64::max)]
+                }
+            },
         })
     }
 
@@ -578,6 +603,32 @@ impl<'a> RveProblem<'a> {
     }
 }
 
+/// Length fraction of a periodic 1D profile `(x, p)` (period `length`) where `p > 0`, with the
+/// zero crossings interpolated linearly between neighbouring points.
+pub fn interpolated_contact_fraction(profile: &mut [(f64, f64)], length: f64) -> f64 {
+    if profile.is_empty() {
+        return 0.0;
+    }
+    profile.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let n = profile.len();
+    let mut active = 0.0;
+    for i in 0..n {
+        let (x0, p0) = profile[i];
+        let (mut x1, p1) = profile[(i + 1) % n];
+        if i + 1 == n {
+            x1 += length;
+        }
+        let dx = x1 - x0;
+        active += match (p0 > 0.0, p1 > 0.0) {
+            (true, true) => dx,
+            (false, false) => 0.0,
+            (true, false) => dx * p0 / (p0 - p1),
+            (false, true) => dx * p1 / (p1 - p0),
+        };
+    }
+    active / length
+}
+
 fn insert_block(
     jac: &mut Matrix,
     rve: &Rve,
@@ -642,3 +693,20 @@ impl NonlinearProblem for RveProblem<'_> {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::interpolated_contact_fraction;
+
+    #[test]
+    fn interpolated_fraction_of_a_cosine_profile() {
+        // p = cos(2πx) − cos(2π·0.2) is positive on |x| < 0.2 (mod 1): fraction 0.4.
+        let c = (2.0 * std::f64::consts::PI * 0.2).cos();
+        let mut profile: Vec<(f64, f64)> =
+            (0..400).map(|i| (i as f64 / 400.0 + 0.001, (2.0 * std::f64::consts::PI * (i as f64 / 400.0 + 0.001)).cos() - c)).collect();
+        let f = interpolated_contact_fraction(&mut profile, 1.0);
+        assert!((f - 0.4).abs() < 1e-4, "{f}");
+        let mut none: Vec<(f64, f64)> = (0..10).map(|i| (i as f64 / 10.0, -1.0)).collect();
+        assert_eq!(interpolated_contact_fraction(&mut none, 1.0), 0.0);
+    }
+}

@@ -60,8 +60,11 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
         "analytic": { "mu_linear": mu_linear, "full_contact_pressure": p_full },
         "contact": {
             "fraction": fraction,
+            "fraction_interpolated": s.final_contact.fraction_interpolated,
             "max_penetration": s.final_contact.max_penetration,
             "active_nodes": s.final_contact.active_nodes,
+            "nodal_pressure_min": s.final_contact.nodal_pressure_range[0],
+            "nodal_pressure_max": s.final_contact.nodal_pressure_range[1],
         },
         "forces": {
             "normal": s.steps.last().map(|r| r.normal_force),

@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! rubberfric run [SCENE] [--out DIR] [PETSc options...]
+//! rubberfric sweep [SCENE] [--velocity LIST] [--pressure LIST] [--out DIR] [PETSc options...]
 //! rubberfric validate SCENE...
 //! rubberfric bratu [--n N] [--lambda L] [--out FILE] [PETSc options...]
 //! rubberfric --version
@@ -35,6 +36,20 @@ enum Command {
         scene: Option<PathBuf>,
         /// Output directory.
         #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Runs a scene over a grid of pressures and velocities (lists `a,b,c` or log ranges `start:end:count`).
+    Sweep {
+        /// Scene file (TOML); the embedded default scene when omitted.
+        scene: Option<PathBuf>,
+        /// Sliding velocities (default: the scene's).
+        #[arg(long)]
+        velocity: Option<String>,
+        /// Nominal pressures (default: the scene's).
+        #[arg(long)]
+        pressure: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
     },
     /// Parses and validates scene files; prints their dimensionless groups.
@@ -111,6 +126,28 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
             let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
             petsc.set_default_options(&scene.solver.petsc_options).map_err(|e| e.to_string())?;
             rubberfric::friction::run_scene(&petsc, &scene, &out).map_err(|e| e.to_string())
+        }
+        Command::Sweep { scene, velocity, pressure, out } => {
+            let scene = match &scene {
+                Some(p) => Scene::from_file(p).map_err(|e| e.to_string())?,
+                None => Scene::default_scene(),
+            };
+            let velocities = match velocity {
+                Some(v) => rubberfric::friction::sweep::parse_values(&v, "velocity")?,
+                None => vec![scene.loading.velocity],
+            };
+            let pressures = match pressure {
+                Some(p) => rubberfric::friction::sweep::parse_values(&p, "pressure")?,
+                None => vec![scene.loading.pressure],
+            };
+            let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
+            let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
+            petsc.set_default_options(&scene.solver.petsc_options).map_err(|e| e.to_string())?;
+            rubberfric::friction::sweep::run_sweep(&petsc, &scene, &pressures, &velocities, &out)?;
+            if petsc.rank() == 0 {
+                println!("sweep: {}", out.join("sweep.csv").display());
+            }
+            Ok(())
         }
         Command::Bratu { n, lambda, out } => {
             if n == 0 {

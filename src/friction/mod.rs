@@ -16,6 +16,8 @@
 pub mod homogenize;
 pub mod model;
 pub mod results;
+pub mod sweep;
+pub mod vtk;
 
 use std::io::IsTerminal;
 use std::path::Path;
@@ -65,7 +67,8 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         let groups: Vec<String> = scene.dimensionless_groups().iter().map(|(k, v)| format!("{k} = {v:.4}")).collect();
         println!("  {}", groups.join(", "));
     }
-    let summary = simulate(petsc, scene, &mut |line| {
+    let vtk_dir = (scene.output.vtk_every > 0).then(|| out.join("vtk"));
+    let summary = simulate(petsc, scene, vtk_dir.as_deref(), &mut |line| {
         if verbose {
             println!("{line}");
         }
@@ -92,8 +95,14 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
     Ok(())
 }
 
-/// Runs the load path of a scene; `progress` receives human-readable progress lines.
-pub fn simulate(petsc: &Petsc, scene: &Scene, progress: &mut dyn FnMut(&str)) -> Result<RunSummary, String> {
+/// Runs the load path of a scene; `progress` receives human-readable progress lines. With
+/// `vtk_dir`, a VTK snapshot is written there every `output.vtk_every` steps (and a `.pvd`).
+pub fn simulate(
+    petsc: &Petsc,
+    scene: &Scene,
+    vtk_dir: Option<&Path>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<RunSummary, String> {
     let start = Instant::now();
     let world = petsc.world();
     let (rank, size) = (petsc.rank(), petsc.size());
@@ -118,6 +127,7 @@ pub fn simulate(petsc: &Petsc, scene: &Scene, progress: &mut dyn FnMut(&str)) ->
     problem.initial_guess(&mut x, depth).map_err(|e| e.to_string())?;
 
     let tty = std::io::stdout().is_terminal() && rank == 0;
+    let mut snapshots = Snapshots::new(&x, vtk_dir, scene.output.vtk_every as usize, rank).map_err(|e| e.to_string())?;
     let mut steps: Vec<StepRecord> = Vec::new();
     let mut periods: Vec<PeriodStats> = Vec::new();
     let mut totals = (0usize, 0usize, 0usize); // newton, cutbacks, uzawa
@@ -135,6 +145,7 @@ pub fn simulate(petsc: &Petsc, scene: &Scene, progress: &mut dyn FnMut(&str)) ->
             println!("  press {k:>3}/{}  t = {time:.4e}  Newton {:>2}  F_N = {:.4e}  contact {:.3}", load.pressure_steps, rec.newton_iterations, rec.normal_force, rec.contact_fraction);
         }
         steps.push(rec);
+        snapshots.step(steps.len(), time, &x, &rve)?;
         prev = target;
     }
     progress(&format!(
@@ -163,6 +174,7 @@ pub fn simulate(petsc: &Petsc, scene: &Scene, progress: &mut dyn FnMut(&str)) ->
                 }
                 period_samples.push(Sample { normal_force: rec.normal_force, tangential_force: rec.tangential_force });
                 steps.push(rec);
+                snapshots.step(steps.len(), time, &x, &rve)?;
                 prev = target;
             }
             let stats = period_stats(&period_samples).expect("a period has steps");
@@ -198,6 +210,46 @@ pub fn simulate(petsc: &Petsc, scene: &Scene, progress: &mut dyn FnMut(&str)) ->
         history_values: problem.history_values(),
         final_contact,
     })
+}
+
+/// VTK snapshots: gathers the solution on rank 0 every `every` steps.
+struct Snapshots<'d> {
+    dir: Option<&'d Path>,
+    every: usize,
+    rank: usize,
+    gather: Option<crate::petsc::GhostScatter>,
+    written: Vec<(f64, String)>,
+}
+
+impl<'d> Snapshots<'d> {
+    fn new(x: &Vector, dir: Option<&'d Path>, every: usize, rank: usize) -> crate::petsc::Result<Self> {
+        let gather = match dir {
+            Some(_) if every > 0 => {
+                let n = x.len()?;
+                let all: Vec<crate::petsc::Int> = if rank == 0 { (0..n as crate::petsc::Int).collect() } else { Vec::new() };
+                Some(crate::petsc::GhostScatter::new(x, &all)?)
+            }
+            _ => None,
+        };
+        Ok(Snapshots { dir, every, rank, gather, written: Vec::new() })
+    }
+
+    fn step(&mut self, step: usize, time: f64, x: &Vector, rve: &Rve) -> Result<(), String> {
+        let (Some(dir), Some(gather)) = (self.dir, self.gather.as_mut()) else { return Ok(()) };
+        if step % self.every != 0 {
+            return Ok(());
+        }
+        let u = gather.gather(x).map_err(|e| e.to_string())?.to_vec();
+        if self.rank == 0 {
+            let name = format!("step_{step:05}.vts");
+            vtk::write_snapshot(&dir.join(&name), &rve.patch, &rve.space, &u)
+                .map_err(|e| format!("writing {}: {e}", dir.join(&name).display()))?;
+            self.written.push((time, name));
+            vtk::write_collection(&dir.join("rve.pvd"), &self.written)
+                .map_err(|e| format!("writing {}: {e}", dir.join("rve.pvd").display()))?;
+        }
+        Ok(())
+    }
 }
 
 /// Solves one output step from `prev` to `target` with adaptive cutback.

@@ -42,7 +42,7 @@ impl Plot {
 
     /// Renders the plot as an SVG document.
     pub fn to_svg(&self) -> String {
-        let (w, h, ml, mr, mt, mb) = (720.0, 460.0, 80.0, 170.0, 40.0, 60.0);
+        let (w, h, ml, mr, mt, mb) = (900.0, 460.0, 80.0, 300.0, 40.0, 60.0);
         let tx = |x: f64| if self.log_x { x.max(f64::MIN_POSITIVE).log10() } else { x };
         let pts = || self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);

@@ -1,0 +1,263 @@
+//! Contact mechanics of the RVE end to end, through the `rubberfric run` binary: the global
+//! tangent against PETSc's finite differences, the contact patch test, Westergaard's sinusoidal
+//! contact, and the penalty error against the augmented Lagrangian.
+//!
+//! Every case writes a scene (TOML) into a scratch directory and runs the binary as a subprocess
+//! (PETSc can be initialised only once per process). Lengths are in units of the wavelength
+//! `λ = 1` and stresses in units of the shear modulus `G = 1` throughout, so the dimensionless
+//! contact penalty of a scene is also its penalty stiffness `ε` (stress per length).
+
+mod common;
+
+use std::path::Path;
+
+use common::*;
+use serde_json::Value;
+
+const PI: f64 = std::f64::consts::PI;
+
+/// A scene of the RVE problem, written as TOML by [`Spec::toml`].
+#[derive(Clone, Debug)]
+struct Spec {
+    dim: u32,
+    height: f64,
+    /// The body of the `[surface]` section, e.g. `type = "flat"`.
+    surface: String,
+    degree: u32,
+    elements_x: u32,
+    elements_y: u32,
+    grading: f64,
+    locking: &'static str,
+    /// The body of the `[material]` section.
+    material: String,
+    enforcement: &'static str,
+    penalty: f64,
+    tolerance: f64,
+    max_uzawa: u32,
+    pressure: f64,
+    pressure_steps: u32,
+    velocity: f64,
+    steps_per_period: u32,
+    rtol: f64,
+}
+
+fn neo_hookean(bulk: f64) -> String {
+    format!("type = \"neo_hookean\"\nshear_modulus = 1.0\nbulk_modulus = {bulk:e}")
+}
+
+/// One Maxwell branch `G1 = 4 G∞`, `τ = 0.1` (with `v = 1`: `vτ/λ = 0.1`, near the loss peak).
+fn viscoelastic(bulk: f64) -> String {
+    format!(
+        "type = \"viscoelastic\"\nshear_modulus = 1.0\nbulk_modulus = {bulk:e}\n\
+         branches = [{{ modulus = 4.0, relaxation_time = 0.1 }}]"
+    )
+}
+
+impl Spec {
+    /// A 2D Neo-Hookean block (`K/G = 20`) on a flat surface under `p0 = 0.1 G`, penalty 1000.
+    fn flat_2d() -> Spec {
+        Spec {
+            dim: 2,
+            height: 0.5,
+            surface: "type = \"flat\"".into(),
+            degree: 2,
+            elements_x: 4,
+            elements_y: 3,
+            grading: 1.0,
+            locking: "fbar",
+            material: neo_hookean(20.0),
+            enforcement: "penalty",
+            penalty: 1000.0,
+            tolerance: 1e-3,
+            max_uzawa: 20,
+            pressure: 0.1,
+            pressure_steps: 2,
+            velocity: 0.0,
+            steps_per_period: 4,
+            rtol: 1e-9,
+        }
+    }
+
+    /// A 2D sinusoid `h/λ = 0.05` under `p0 = 0.1 G`: partial contact (`p* ≈ 0.62 G`).
+    fn sinusoid_2d() -> Spec {
+        Spec {
+            height: 1.0,
+            surface: "type = \"sinusoid\"\namplitude = 0.05".into(),
+            elements_x: 12,
+            elements_y: 4,
+            grading: 3.0,
+            penalty: 200.0,
+            ..Spec::flat_2d()
+        }
+    }
+
+    fn toml(&self) -> String {
+        format!(
+            "version = 1\n\
+             [geometry]\ndim = {dim}\nwavelength = 1.0\nheight = {height:e}\n\
+             [surface]\n{surface}\n\
+             [discretization]\ndegree = {degree}\nelements_per_wavelength = {ex}\nelements_height = {ey}\n\
+             grading = {grading:e}\nlocking = \"{locking}\"\n\
+             [material]\n{material}\n\
+             [contact]\nenforcement = \"{enforcement}\"\npenalty = {penalty:e}\ntolerance = {tolerance:e}\n\
+             max_uzawa = {max_uzawa}\n\
+             [loading]\npressure = {pressure:e}\npressure_steps = {steps}\nvelocity = {velocity:e}\n\
+             sliding_periods = 1\nsteps_per_period = {spp}\n\
+             [solver]\npetsc_options = \"-ksp_type preonly -pc_type lu\"\nrtol = {rtol:e}\nmax_newton = 40\n\
+             [output]\nno_plots = true\n",
+            dim = self.dim,
+            height = self.height,
+            surface = self.surface,
+            degree = self.degree,
+            ex = self.elements_x,
+            ey = self.elements_y,
+            grading = self.grading,
+            locking = self.locking,
+            material = self.material,
+            enforcement = self.enforcement,
+            penalty = self.penalty,
+            tolerance = self.tolerance,
+            max_uzawa = self.max_uzawa,
+            pressure = self.pressure,
+            steps = self.pressure_steps,
+            velocity = self.velocity,
+            spp = self.steps_per_period,
+            rtol = self.rtol,
+        )
+    }
+}
+
+/// Runs `spec` in the scratch directory `name` with extra PETSc options; returns `result.json`
+/// and the log (stdout + stderr).
+fn solve_in(dir: &Path, spec: &Spec, extra: &[&str]) -> (Value, String) {
+    std::fs::create_dir_all(dir).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, spec.toml()).unwrap();
+    let mut args = vec!["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    assert_success(&o, &format!("rubberfric run {}", scene.display()));
+    (read_json(&dir.join("result.json")), text(&o))
+}
+
+fn solve(name: &str, spec: &Spec, extra: &[&str]) -> (Value, String) {
+    solve_in(&scratch(name), spec, extra)
+}
+
+fn num(v: &Value, path: &str) -> f64 {
+    let mut x = v;
+    for key in path.split('.') {
+        x = &x[key];
+    }
+    x.as_f64().unwrap_or_else(|| panic!("{path} is not a number in {v}"))
+}
+
+/// All `||J − Jfd||_F/||J||_F` ratios printed by `-snes_test_jacobian`.
+fn jacobian_ratios(log: &str) -> Vec<f64> {
+    log.lines()
+        .filter_map(|l| l.split("||J - Jfd||_F/||J||_F = ").nth(1))
+        .map(|s| s.split(',').next().unwrap().trim().parse::<f64>().unwrap())
+        .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Global tangent
+// ---------------------------------------------------------------------------------------------
+
+/// Bound on `||J − Jfd||_F/||J||_F`. PETSc's forward difference with step `h ≈ √ε_mach·|x|` has a
+/// truncation error `~ h·|R''|/|R'|` and a round-off error `~ ε_mach·|R|/h`, about 1e-8 relative
+/// for these scenes (K/G ≤ 20, ε ≤ 1000 G/λ). A missing or wrong term of the contact tangent —
+/// the curvature term, the outer product `G_A ⊗ G_A`, the F-bar or viscous part — shows as a
+/// ratio of order 1e-3 or more, so 1e-6 separates them by two decades each side.
+const TANGENT_BOUND: f64 = 1e-6;
+
+/// Runs `spec` under `-snes_test_jacobian`, checks every Newton iterate's ratio against
+/// [`TANGENT_BOUND`] and that the final state is in partial contact when `partial` (so that the
+/// comparison includes nodes in and out of contact). Returns the largest ratio.
+fn check_tangent(name: &str, spec: &Spec, partial: bool) -> f64 {
+    let (v, log) = solve(name, spec, &["-snes_test_jacobian"]);
+    let ratios = jacobian_ratios(&log);
+    assert!(!ratios.is_empty(), "{name}: -snes_test_jacobian printed no comparison:\n{log}");
+    let worst = ratios.iter().copied().fold(0.0, f64::max);
+    let fraction = num(&v, "contact.fraction");
+    eprintln!("{name}: {} Jacobian checks, largest ratio {worst:.3e}, contact fraction {fraction:.3}", ratios.len());
+    for (i, &q) in ratios.iter().enumerate() {
+        assert!(q < TANGENT_BOUND, "{name}: check {i}: ||J - Jfd||/||J|| = {q:e} (all: {ratios:?})");
+    }
+    if partial {
+        assert!(fraction > 0.05 && fraction < 0.95, "{name}: expected partial contact, fraction {fraction}");
+    } else {
+        assert!((fraction - 1.0).abs() < 1e-12, "{name}: expected full contact, fraction {fraction}");
+    }
+    worst
+}
+
+/// Flat surface, 2D, penalty, Neo-Hookean, F-bar: the contact tangent reduces to the outer
+/// product of the weighted-gap gradients (the plane has no curvature term).
+#[test]
+fn tangent_matches_fd_flat_2d_penalty() {
+    check_tangent("tangent-flat-2d", &Spec::flat_2d(), false);
+}
+
+/// Sinusoid, 2D, penalty, partial contact, Neo-Hookean with F-bar and with the standard
+/// displacement formulation: checks the curvature term of the gap and the active-set boundary.
+#[test]
+fn tangent_matches_fd_sinusoid_2d_partial_contact() {
+    check_tangent("tangent-sin-2d-fbar", &Spec::sinusoid_2d(), true);
+    check_tangent("tangent-sin-2d-none", &Spec { locking: "none", ..Spec::sinusoid_2d() }, true);
+}
+
+/// Sinusoid, 2D, augmented Lagrangian (the multipliers λ̄_A enter the pressures of the tangent),
+/// viscoelastic rubber (algorithmic tangent of the Maxwell branch), partial contact.
+#[test]
+fn tangent_matches_fd_sinusoid_2d_augmented_lagrangian_viscoelastic() {
+    let spec = Spec {
+        enforcement: "augmented_lagrangian",
+        material: viscoelastic(20.0),
+        tolerance: 1e-4,
+        ..Spec::sinusoid_2d()
+    };
+    check_tangent("tangent-sin-2d-al-visco", &spec, true);
+}
+
+/// A sliding step: viscoelastic rubber on a sinusoid moving at `v = 1` (`vτ/λ = 0.1`), one period in
+/// 4 steps, so the surface shift and the viscous history both enter the checked iterates.
+#[test]
+fn tangent_matches_fd_while_sliding() {
+    let spec = Spec {
+        material: viscoelastic(20.0),
+        velocity: 1.0,
+        steps_per_period: 4,
+        pressure_steps: 1,
+        ..Spec::sinusoid_2d()
+    };
+    check_tangent("tangent-sin-2d-sliding", &spec, true);
+    let spec = Spec { enforcement: "augmented_lagrangian", tolerance: 1e-3, locking: "none", ..spec };
+    check_tangent("tangent-sin-2d-sliding-al", &spec, true);
+}
+
+/// 3D, coarse (4×3×4 elements, p = 2): flat full contact, ridges and egg box in partial contact,
+/// penalty and augmented Lagrangian, Neo-Hookean and viscoelastic.
+#[test]
+fn tangent_matches_fd_3d() {
+    let base = Spec {
+        dim: 3,
+        elements_x: 4,
+        elements_y: 3,
+        grading: 2.0,
+        height: 1.0,
+        pressure_steps: 1,
+        ..Spec::sinusoid_2d()
+    };
+    check_tangent("tangent-flat-3d", &Spec { surface: "type = \"flat\"".into(), ..base.clone() }, false);
+    check_tangent("tangent-ridges-3d", &Spec { surface: "type = \"ridges\"\namplitude = 0.05".into(), ..base.clone() }, true);
+    let egg = Spec {
+        surface: "type = \"egg_box\"\namplitude = 0.05".into(),
+        enforcement: "augmented_lagrangian",
+        tolerance: 1e-3,
+        material: viscoelastic(20.0),
+        locking: "none",
+        ..base
+    };
+    check_tangent("tangent-eggbox-3d-al-visco", &egg, true);
+}

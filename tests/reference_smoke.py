@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Coarse checks of the FEniCSx reference (scripts/reference/solve.py), small enough for a 2-core CI
+machine (well under 2 minutes including the JIT compilation of the forms).
+
+1. Linear limit: ``scripts/reference/scenes/linear_small_amplitude.toml`` at ``--h-factor 2``
+   (8 × 6 Q2 elements) gives μ within 1 % of ``(k h)² Im E*(kv)/(4 p0)`` (DESIGN.md §3), the
+   prediction recomputed here from the scene by ``scripts/reference/analytic.py``.
+2. Parallel consistency: the default scene at ``--h-factor 2`` gives the same μ serially and under
+   ``mpirun -n 2`` (relative difference ≤ 1e-8), and a steady, positive μ.
+
+Run: ``/usr/bin/python3 tests/reference_smoke.py`` (or under pytest).
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SOLVE = os.path.join(ROOT, "scripts", "reference", "solve.py")
+SCENES = os.path.join(ROOT, "scripts", "reference", "scenes")
+sys.path.insert(0, os.path.join(ROOT, "scripts", "reference"))
+
+from scene import load_scene  # noqa: E402
+import analytic  # noqa: E402
+
+
+def solve(scene, out, *args, ranks=1):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    cmd = (["mpirun", "-n", str(ranks)] if ranks > 1 else []) + \
+        ["/usr/bin/python3", SOLVE, scene, "--out", out, "--quiet", *args]
+    subprocess.run(cmd, check=True, env=env, cwd=ROOT)
+    with open(os.path.join(out, "result.json")) as fh:
+        return json.load(fh)
+
+
+def test_linear_limit():
+    scene = os.path.join(SCENES, "linear_small_amplitude.toml")
+    expected = analytic.predictions(load_scene(scene))["mu_linear"]
+    assert expected is not None, "the linear scene must be in full contact"
+    with tempfile.TemporaryDirectory() as out:
+        r = solve(scene, out, "--h-factor", "2")
+    mu = r["mu"]["mean"]
+    rel = (mu - expected) / expected
+    print(f"linear limit: mu = {mu:.6g}, analytic {expected:.6g}, rel. diff {rel:+.3%}, "
+          f"{r['solver']['dofs']} DOFs, {r['timing']['wall_s']:.1f} s")
+    assert abs(rel) <= 0.01, f"mu = {mu} differs from the analytic {expected} by {rel:+.3%}"
+    assert r["mu"]["steady"] is True
+
+
+def test_serial_equals_two_ranks():
+    scene = os.path.join(ROOT, "src", "scene", "default.toml")
+    with tempfile.TemporaryDirectory() as out1, tempfile.TemporaryDirectory() as out2:
+        r1 = solve(scene, out1, "--h-factor", "2")
+        r2 = solve(scene, out2, "--h-factor", "2", ranks=2)
+    m1, m2 = r1["mu"]["mean"], r2["mu"]["mean"]
+    rel = abs(m1 - m2) / abs(m1)
+    print(f"default scene (coarse): mu = {m1:.8g} serial, {m2:.8g} on 2 ranks, rel. diff {rel:.1e}, "
+          f"contact fraction {r1['contact']['fraction']:.3f}")
+    assert m1 > 0
+    assert r2["solver"]["ranks"] == 2
+    assert rel <= 1e-8, f"serial {m1} and 2-rank {m2} differ by {rel:.2e}"
+
+
+if __name__ == "__main__":
+    test_linear_limit()
+    test_serial_equals_two_ranks()
+    print("reference smoke tests: ok")

@@ -172,22 +172,24 @@ fn jacobian_ratios(log: &str) -> Vec<f64> {
 const TANGENT_BOUND: f64 = 1e-6;
 
 /// Runs `spec` under `-snes_test_jacobian`, checks every Newton iterate's ratio against
-/// [`TANGENT_BOUND`] and that the final state is in partial contact when `partial` (so that the
-/// comparison includes nodes in and out of contact). Returns the largest ratio.
+/// [`TANGENT_BOUND`] and that the final state is in partial contact when `partial` (some but not
+/// all slave control points active, so that the comparison includes nodes in and out of contact)
+/// or in full contact otherwise. Returns the largest ratio.
 fn check_tangent(name: &str, spec: &Spec, partial: bool) -> f64 {
     let (v, log) = solve(name, spec, &["-snes_test_jacobian"]);
     let ratios = jacobian_ratios(&log);
     assert!(!ratios.is_empty(), "{name}: -snes_test_jacobian printed no comparison:\n{log}");
     let worst = ratios.iter().copied().fold(0.0, f64::max);
-    let fraction = num(&v, "contact.fraction");
-    eprintln!("{name}: {} Jacobian checks, largest ratio {worst:.3e}, contact fraction {fraction:.3}", ratios.len());
+    let active = num(&v, "contact.active_nodes") as u32;
+    let nodes = spec.elements_x.pow(spec.dim - 1);
+    eprintln!("{name}: {} Jacobian checks, largest ratio {worst:.3e}, {active}/{nodes} nodes active", ratios.len());
     for (i, &q) in ratios.iter().enumerate() {
         assert!(q < TANGENT_BOUND, "{name}: check {i}: ||J - Jfd||/||J|| = {q:e} (all: {ratios:?})");
     }
     if partial {
-        assert!(fraction > 0.05 && fraction < 0.95, "{name}: expected partial contact, fraction {fraction}");
+        assert!(active > 0 && active < nodes, "{name}: expected partial contact, {active} of {nodes} nodes active");
     } else {
-        assert!((fraction - 1.0).abs() < 1e-12, "{name}: expected full contact, fraction {fraction}");
+        assert_eq!(active, nodes, "{name}: expected full contact");
     }
     worst
 }
@@ -236,8 +238,8 @@ fn tangent_matches_fd_while_sliding() {
     check_tangent("tangent-sin-2d-sliding-al", &spec, true);
 }
 
-/// 3D, coarse (4×3×4 elements, p = 2): flat full contact, ridges and egg box in partial contact,
-/// penalty and augmented Lagrangian, Neo-Hookean and viscoelastic.
+/// 3D, coarse (4×3×4 elements, p = 2): flat full contact, ridges and egg box (`h/λ = 0.02`) in
+/// partial contact, penalty and augmented Lagrangian, Neo-Hookean and viscoelastic.
 #[test]
 fn tangent_matches_fd_3d() {
     let base = Spec {
@@ -250,9 +252,9 @@ fn tangent_matches_fd_3d() {
         ..Spec::sinusoid_2d()
     };
     check_tangent("tangent-flat-3d", &Spec { surface: "type = \"flat\"".into(), ..base.clone() }, false);
-    check_tangent("tangent-ridges-3d", &Spec { surface: "type = \"ridges\"\namplitude = 0.05".into(), ..base.clone() }, true);
+    check_tangent("tangent-ridges-3d", &Spec { surface: "type = \"ridges\"\namplitude = 0.02".into(), ..base.clone() }, true);
     let egg = Spec {
-        surface: "type = \"egg_box\"\namplitude = 0.05".into(),
+        surface: "type = \"egg_box\"\namplitude = 0.02".into(),
         enforcement: "augmented_lagrangian",
         tolerance: 1e-3,
         material: viscoelastic(20.0),

@@ -8,8 +8,8 @@ of the Rust reader. Fields that only steer rubberfric's own discretization (``de
 ``locking``) are read and reported but do not change the reference's Lagrange discretization.
 
 Only what the reference solves is accepted: ``geometry.dim = 2`` (plane strain), surfaces ``flat``,
-``sinusoid`` and ``sum``, contact ``enforcement = "penalty"``, ``loading.velocity > 0``. Anything else
-is rejected with a message naming the field.
+``sinusoid`` and ``sum``, contact ``enforcement = "penalty"`` or ``"augmented_lagrangian"``,
+``loading.velocity > 0``. Anything else is rejected with a message naming the field.
 """
 
 from __future__ import annotations
@@ -59,7 +59,10 @@ class Scene:
     bulk_modulus: float                 # K
     branch_moduli: list[float]          # G_i
     branch_times: list[float]           # τ_i
+    enforcement: str                    # "penalty" | "augmented_lagrangian"
     penalty: float                      # dimensionless: ε = penalty·G∞/λ
+    contact_tolerance: float            # Uzawa: largest penetration ≤ tolerance·h (λ if flat)
+    max_uzawa: int
     pressure: float
     pressure_steps: int
     hold_time: float
@@ -279,10 +282,15 @@ def load_scene(path: str | Path) -> Scene:
     c = r.section("contact")
     r.keys("contact", c, {"enforcement", "penalty", "tolerance", "max_uzawa"})
     enforcement = c.get("enforcement", "penalty")
-    if enforcement != "penalty":
-        r.fail("contact.enforcement", f"the FEniCSx reference implements \"penalty\" only, found {enforcement!r}")
+    if enforcement not in ("penalty", "augmented_lagrangian"):
+        r.fail("contact.enforcement", f"unknown variant {enforcement!r}, expected \"penalty\" or \"augmented_lagrangian\"")
     penalty = r.num("contact", c, "penalty")
     r.positive("contact.penalty", penalty)
+    contact_tolerance = r.num("contact", c, "tolerance", 1e-3)
+    r.positive("contact.tolerance", contact_tolerance)
+    max_uzawa = r.num("contact", c, "max_uzawa", 20, int)
+    if max_uzawa == 0:
+        r.fail("contact.max_uzawa", "expected at least 1 update, found 0")
 
     lo = r.section("loading")
     r.keys("loading", lo, {"pressure", "pressure_steps", "hold_time", "velocity", "sliding_periods",
@@ -323,6 +331,7 @@ def load_scene(path: str | Path) -> Scene:
 
     title = data.get("title", "")
     return Scene(file, title, units, wavelength, periods, height, stype, components, degree, epw, eh,
-                 grading, locking, mtype, g_inf, kb, moduli, times, penalty, pressure, pressure_steps,
+                 grading, locking, mtype, g_inf, kb, moduli, times, enforcement, penalty,
+                 contact_tolerance, max_uzawa, pressure, pressure_steps,
                  hold_time, velocity, sliding_periods, steps_per_period, steady_tolerance, max_cutbacks,
                  petsc_options, rtol, atol, max_newton)

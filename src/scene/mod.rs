@@ -332,7 +332,8 @@ pub struct Solver {
     /// Relative residual tolerance of Newton.
     #[serde(default = "Solver::default_rtol")]
     pub rtol: f64,
-    /// Absolute residual tolerance of Newton (force units).
+    /// Absolute residual tolerance of Newton, relative to the force scale `G∞·λ^(dim−1)` (so that
+    /// scenes in different units converge alike).
     #[serde(default = "Solver::default_atol")]
     pub atol: f64,
     /// Maximum Newton iterations per step.

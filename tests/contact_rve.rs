@@ -263,3 +263,99 @@ fn tangent_matches_fd_3d() {
     };
     check_tangent("tangent-eggbox-3d-al-visco", &egg, true);
 }
+
+// ---------------------------------------------------------------------------------------------
+// 2. Contact patch test
+// ---------------------------------------------------------------------------------------------
+
+/// Bound on the relative deviation of the nodal contact pressures from `p0`. Under a uniform
+/// pressure on a flat surface the exact solution (uniform compression, `u_x = 0`) lies in every
+/// NURBS space, and the mortar weighted gaps of a uniform gap are `g·m_A` at every node, so the
+/// nodal pressures equal `p0` up to round-off and the Newton residual; 1e-10 leaves about four
+/// decades above the round-off of `p0·(1 + κ ε_mach)` for these small, well-conditioned systems.
+const PATCH_BOUND: f64 = 1e-10;
+
+/// Presses a block on a flat surface with `p0 = 0.1 G` and checks that every slave node is active
+/// and carries `p0`: returns `(max − min)/p0` and `max |p_A − p0|/p0`.
+fn check_patch(name: &str, spec: &Spec) -> (f64, f64) {
+    let (v, _) = solve(name, spec, &[]);
+    let p0 = spec.pressure;
+    let (lo, hi) = (num(&v, "contact.nodal_pressure_min"), num(&v, "contact.nodal_pressure_max"));
+    let spread = (hi - lo) / p0;
+    let error = ((hi - p0).abs()).max((lo - p0).abs()) / p0;
+    let active = num(&v, "contact.active_nodes") as u32;
+    let nodes = spec.elements_x.pow(spec.dim - 1);
+    eprintln!(
+        "{name}: p = {}, {}x{} elements, grading {}, {}: spread {spread:.2e}, |p_A - p0|/p0 ≤ {error:.2e}, F_N = {}",
+        spec.degree, spec.elements_x, spec.elements_y, spec.grading, spec.enforcement, num(&v, "forces.normal")
+    );
+    assert_eq!(active, nodes, "{name}: every slave node must be in contact");
+    assert!(spread <= PATCH_BOUND, "{name}: nodal pressures range over [{lo:e}, {hi:e}], spread {spread:e}");
+    assert!(error <= PATCH_BOUND, "{name}: nodal pressures [{lo:e}, {hi:e}] differ from p0 = {p0:e} by {error:e}");
+    // The top face has area λ (2D, per unit depth) or λ² (3D) with λ = 1.
+    let force = num(&v, "forces.normal");
+    assert!((force - p0).abs() <= PATCH_BOUND * p0, "{name}: total contact force {force:e} ≠ p0·A = {p0:e}");
+    (spread, error)
+}
+
+/// The meshes of the 2D patch test: (elements along x, elements over the height, grading).
+/// Several x-to-y ratios and a geometrically graded mesh; degree p needs at least p + 1 elements
+/// along the periodic x direction.
+const PATCH_MESHES_2D: [(u32, u32, f64); 4] = [(4, 5, 1.0), (7, 2, 1.0), (5, 4, 6.0), (9, 3, 2.5)];
+
+/// 2D contact patch test, penalty, p = 1, 2, 3 on all meshes of [`PATCH_MESHES_2D`].
+#[test]
+fn patch_test_uniform_pressure_2d_penalty() {
+    for degree in 1..=3 {
+        for (ex, ey, grading) in PATCH_MESHES_2D {
+            let spec = Spec { degree, elements_x: ex, elements_y: ey, grading, rtol: 1e-13, ..Spec::flat_2d() };
+            check_patch(&format!("patch-2d-pen-p{degree}-{ex}x{ey}"), &spec);
+        }
+    }
+}
+
+/// 2D contact patch test with the augmented Lagrangian (multipliers after Uzawa updates), with
+/// the standard displacement formulation and F-bar.
+#[test]
+fn patch_test_uniform_pressure_2d_augmented_lagrangian() {
+    for degree in 1..=3 {
+        for (k, (ex, ey, grading)) in PATCH_MESHES_2D.into_iter().enumerate() {
+            let spec = Spec {
+                degree,
+                elements_x: ex,
+                elements_y: ey,
+                grading,
+                enforcement: "augmented_lagrangian",
+                penalty: 100.0,
+                tolerance: 1e-8,
+                locking: if k % 2 == 0 { "fbar" } else { "none" },
+                rtol: 1e-13,
+                ..Spec::flat_2d()
+            };
+            check_patch(&format!("patch-2d-al-p{degree}-{ex}x{ey}"), &spec);
+        }
+    }
+}
+
+/// 3D contact patch test, p = 1, 2, 3, penalty and augmented Lagrangian, on a uniform and a
+/// graded mesh with different element counts along x (= z) and y.
+#[test]
+fn patch_test_uniform_pressure_3d() {
+    for degree in 1..=3 {
+        for (k, (ex, ey, grading)) in [(4u32, 2u32, 1.0), (5, 3, 4.0)].into_iter().enumerate() {
+            let spec = Spec {
+                dim: 3,
+                degree,
+                elements_x: ex,
+                elements_y: ey,
+                grading,
+                enforcement: if k == 0 { "penalty" } else { "augmented_lagrangian" },
+                tolerance: 1e-8,
+                pressure_steps: 1,
+                rtol: 1e-13,
+                ..Spec::flat_2d()
+            };
+            check_patch(&format!("patch-3d-p{degree}-{ex}x{ey}x{ex}"), &spec);
+        }
+    }
+}

@@ -5,8 +5,9 @@ machine (well under 2 minutes including the JIT compilation of the forms).
 1. Linear limit: ``scripts/reference/scenes/linear_small_amplitude.toml`` at ``--h-factor 2``
    (8 × 6 Q2 elements) gives μ within 1 % of ``(k h)² Im E*(kv)/(4 p0)`` (DESIGN.md §3), the
    prediction recomputed here from the scene by ``scripts/reference/analytic.py``.
-2. Parallel consistency: the default scene at ``--h-factor 2`` gives the same μ serially and under
-   ``mpirun -n 2`` (relative difference ≤ 1e-8), and a steady, positive μ.
+2. Parallel consistency: ``scripts/reference/scenes/ci_coarse.toml`` (augmented Lagrangian, 8 × 6
+   Q2 elements) gives the same μ serially and under ``mpirun -n 2`` (relative difference ≤ 1e-8),
+   and a positive μ with partial contact.
 
 Run: ``/usr/bin/python3 tests/reference_smoke.py`` (or under pytest).
 """
@@ -50,15 +51,17 @@ def test_linear_limit():
 
 
 def test_serial_equals_two_ranks():
-    scene = os.path.join(ROOT, "src", "scene", "default.toml")
+    scene = os.path.join(SCENES, "ci_coarse.toml")
     with tempfile.TemporaryDirectory() as out1, tempfile.TemporaryDirectory() as out2:
-        r1 = solve(scene, out1, "--h-factor", "2")
-        r2 = solve(scene, out2, "--h-factor", "2", ranks=2)
+        r1 = solve(scene, out1)
+        r2 = solve(scene, out2, ranks=2)
     m1, m2 = r1["mu"]["mean"], r2["mu"]["mean"]
     rel = abs(m1 - m2) / abs(m1)
-    print(f"default scene (coarse): mu = {m1:.8g} serial, {m2:.8g} on 2 ranks, rel. diff {rel:.1e}, "
-          f"contact fraction {r1['contact']['fraction']:.3f}")
+    frac = r1["contact"]["fraction"]
+    print(f"ci_coarse: mu = {m1:.8g} serial ({r1['timing']['wall_s']:.1f} s), {m2:.8g} on 2 ranks "
+          f"({r2['timing']['wall_s']:.1f} s), rel. diff {rel:.1e}, contact fraction {frac:.3f}")
     assert m1 > 0
+    assert 0 < frac < 1, f"expected partial contact, found contact fraction {frac}"
     assert r2["solver"]["ranks"] == 2
     assert rel <= 1e-8, f"serial {m1} and 2-rank {m2} differ by {rel:.2e}"
 

@@ -38,6 +38,14 @@ exerts the traction ``p n`` per reference length, so the contact contribution to
 ``−∫ p n·v dΓ₀`` and the resultant on the rubber is ``F = ∫ p n dΓ₀``; its tangent is the UFL
 derivative of that term (not symmetric, LU is used).
 
+*Augmented Lagrangian* (``enforcement = "augmented_lagrangian"``): ``p = ⟨λ̄_h − ε g⟩`` with the
+multiplier ``λ̄_h`` a scalar Lagrange function of the displacement's order (nodal values, the
+counterpart of rubberfric's per-control-point ``λ̄_A``). Per step: Newton at fixed ``λ̄``; if the
+largest nodal penetration ``max(−g)`` on the face exceeds ``contact.tolerance·h`` (λ for a flat
+surface), the Uzawa update ``λ̄ ← ⟨λ̄ − ε g⟩`` at the face nodes (interpolation of the UFL
+expression) and Newton again, at most ``contact.max_uzawa`` updates (more is a failed step). The
+multiplier of the previous step is the start of the next.
+
 **Boundary conditions.** Periodic in x (dolfinx_mpc geometric constraint, right face slave of the
 left face); top ``Y = H``: ``u_x = 0`` and the uniform dead pressure ``p`` (traction ``(0, −p)``).
 This replaces rubberfric's rigid plate: the two differ by the periodic field that reaches the top,
@@ -212,14 +220,32 @@ class RVEProblem:
         gap = (xc[1] - s) / wslope
         normal = ufl.as_vector([-ds_dx / wslope, 1.0 / wslope])
         eps = scene.penalty * g_inf / lam
-        pressure = ufl.conditional(ufl.lt(gap, 0.0), -eps * gap, 0.0)
+        self.augmented = scene.enforcement == "augmented_lagrangian"
+        if self.augmented:
+            self.L = fem.FunctionSpace(msh, ("Lagrange", order))
+            self.multiplier = fem.Function(self.L, name="multiplier")
+            self.multiplier_saved = self.multiplier.vector.copy()
+            trial_pressure = self.multiplier - eps * gap
+        else:
+            trial_pressure = -eps * gap
+        pressure = ufl.conditional(ufl.gt(trial_pressure, 0.0), trial_pressure, 0.0)
         residual += -pressure * ufl.dot(normal, v) * ds_bottom
 
         self.residual_form = fem.form(residual)
         self.jacobian_form = fem.form(ufl.derivative(residual, u, du))
         self.force_forms = [fem.form(pressure * normal[0] * ds_bottom),
                             fem.form(pressure * normal[1] * ds_bottom),
-                            fem.form(ufl.conditional(ufl.lt(gap, 0.0), 1.0, 0.0) * ds_bottom)]
+                            fem.form(ufl.conditional(ufl.gt(trial_pressure, 0.0), 1.0, 0.0) * ds_bottom)]
+        if self.augmented:
+            nodes = self.L.element.interpolation_points()
+            self.gap_expr = fem.Expression(gap, nodes)
+            self.pressure_expr = fem.Expression(pressure, nodes)
+            bottom_facets = facet_tags.indices[facet_tags.values == rve2d.BOTTOM]
+            self.face_dofs = fem.locate_dofs_topological(self.L, fdim, bottom_facets)
+            self.face_dofs_owned = self.face_dofs[self.face_dofs < self.L.dofmap.index_map.size_local]
+            self.gap_h = fem.Function(self.L)
+            self.pressure_h = fem.Function(self.L)
+            self.penetration_limit = scene.contact_tolerance * (scene.max_height if scene.max_height > 0 else lam)
 
         # History update expressions at the quadrature points of dx.
         cell_type = basix.cell.string_to_type(msh.topology.cell_name())
@@ -313,13 +339,46 @@ class RVEProblem:
                 return it
         raise NewtonFailure(f"no convergence in solver.max_newton = {sc.max_newton} iterations", history)
 
+    def solve_contact(self) -> tuple[int, int]:
+        """Newton (penalty), or Newton with Uzawa updates (augmented Lagrangian).
+
+        Returns (Newton iterations, Uzawa updates); raises :class:`NewtonFailure`.
+        """
+        its = self.solve()
+        if not self.augmented:
+            return its, 0
+        for update in range(self.scene.max_uzawa + 1):
+            pen = self.max_penetration()
+            if pen <= self.penetration_limit:
+                return its, update
+            if update == self.scene.max_uzawa:
+                break
+            self.pressure_h.interpolate(self.pressure_expr)
+            self.multiplier.x.array[self.face_dofs] = self.pressure_h.x.array[self.face_dofs]
+            self.multiplier.x.scatter_forward()
+            its += self.solve()
+        raise NewtonFailure(f"largest penetration {pen:.3e} above contact.tolerance·h = {self.penetration_limit:.3e} "
+                            f"after contact.max_uzawa = {self.scene.max_uzawa} updates", [])
+
+    def max_penetration(self) -> float:
+        """max(−g) over the face nodes (0 if none penetrates)."""
+        self.gap_h.interpolate(self.gap_expr)
+        local = self.gap_h.x.array[self.face_dofs_owned]
+        pen = float(-local.min()) if local.size else 0.0
+        return max(0.0, self.comm.allreduce(pen, op=MPI.MAX))
+
     def save(self):
-        """Keeps the current displacement (restored by :meth:`restore` after a failed step)."""
+        """Keeps the current displacement and multiplier (restored by :meth:`restore`)."""
         self.u.vector.copy(self.u_saved)
+        if self.augmented:
+            self.multiplier.vector.copy(self.multiplier_saved)
 
     def restore(self):
         self.u_saved.copy(self.u.vector)
         self.u.x.scatter_forward()
+        if self.augmented:
+            self.multiplier_saved.copy(self.multiplier.vector)
+            self.multiplier.x.scatter_forward()
 
     def commit(self):
         """Updates the history (Q_i, S_iso) at every volume quadrature point after convergence."""

@@ -92,6 +92,7 @@ class Run:
         self.rows = []
         self.newton_total = 0
         self.cutbacks = 0
+        self.uzawa_total = 0
 
     def say(self, text: str):
         if self.rank == 0 and not self.quiet:
@@ -104,11 +105,11 @@ class Run:
         pb.save()
         pb.set_state(dt, p_new, c_new)
         try:
-            its = pb.solve()
+            its, uzawa = pb.solve_contact()
         except NewtonFailure as e:
             pb.restore()
             if depth >= self.scene.max_cutbacks:
-                res = ", ".join(f"{r:.3e}" for r in e.residuals)
+                res = ", ".join(f"{r:.3e}" for r in e.residuals) or "—"
                 raise RuntimeError(f"step to t = {self.t + dt:.6g} failed after loading.max_cutbacks = "
                                    f"{self.scene.max_cutbacks} halvings: {e} (residuals {res})") from None
             self.cutbacks += 1
@@ -118,6 +119,7 @@ class Run:
             its += self.advance(0.5 * dt, p_new, c_new, depth + 1)
             return its
         pb.commit()
+        self.uzawa_total += uzawa
         self.t += dt
         self.p, self.c = p_new, c_new
         self.newton_total += its
@@ -215,6 +217,7 @@ def main(argv=None) -> int:
                    "F_T_mean": sum(r[3] for r in last) / len(last)},
         "solver": {"dofs": pb.dofs, "dofs_with_slaves": pb.dofs_total, "ranks": comm.size,
                    "newton_iterations": run.newton_total, "cutbacks": run.cutbacks,
+                   "uzawa_updates": run.uzawa_total, "enforcement": scene.enforcement,
                    "steps": len(run.rows)},
         "mesh": {"nx": nx, "ny": ny, "cell": args.cell, "order": args.order, "grading": scene.grading,
                  "h_factor": args.h_factor, "quadrature_degree": pb.qdeg,

@@ -57,6 +57,8 @@ pub struct RunSummary {
     pub wall_s: f64,
     pub history_values: usize,
     pub final_contact: ContactSummary,
+    /// Reaction on the rubber at the fixed top DOFs at the final state (balances the contact force).
+    pub top_reaction: [f64; 3],
 }
 
 /// Runs a scene and writes its results into `out`.
@@ -197,6 +199,7 @@ pub fn simulate(
         }
     }
     let final_contact = problem.contact_summary(&x).map_err(|e| format!("contact at the final state: {e:?}"))?;
+    let top_reaction = problem.top_reaction();
     Ok(RunSummary {
         steps,
         periods,
@@ -209,6 +212,7 @@ pub fn simulate(
         wall_s: start.elapsed().as_secs_f64(),
         history_values: problem.history_values(),
         final_contact,
+        top_reaction,
     })
 }
 

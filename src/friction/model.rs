@@ -213,6 +213,9 @@ pub struct RveProblem<'a> {
     /// Trial history written by the last residual/Jacobian evaluation.
     trial_history: Vec<f64>,
     contact: MortarContact,
+    /// Sum of the element internal forces on the fixed (top) DOFs per component, from the last
+    /// residual pass on this rank: the reaction that holds the plate.
+    fixed_force: [f64; 3],
     /// `(current x, p_h)` at every face point of the last contact pass.
     pressure_profile: Vec<(f64, f64)>,
     ghost_position: Vec<usize>,
@@ -311,6 +314,7 @@ impl<'a> RveProblem<'a> {
             trial_history,
             contact,
             pressure_profile: Vec::new(),
+            fixed_force: [0.0; 3],
             ghost_position,
             scatter,
             scratch: Scratch::default(),
@@ -525,6 +529,19 @@ impl<'a> RveProblem<'a> {
         })
     }
 
+    /// Reaction force of the plate on the rubber's fixed top DOFs (summed over ranks) at the state
+    /// of the last residual evaluation — after a converged solve, the converged state with the
+    /// history update of that step. Equilibrium demands `−reaction = contact force` (the element
+    /// internal forces sum to zero by partition of unity).
+    pub fn top_reaction(&self) -> [f64; 3] {
+        use mpi::collective::SystemOperation;
+        use mpi::traits::CommunicatorCollectives;
+        let local = self.fixed_force.map(|f| -f);
+        let mut total = [0.0; 3];
+        mpi::topology::SimpleCommunicator::world().all_reduce_into(&local[..], &mut total[..], SystemOperation::sum());
+        total
+    }
+
     /// Augmented Lagrangian: one Uzawa update of the multipliers at the converged state; returns
     /// whether the constraint tolerance was already met before the update.
     pub fn uzawa_step(&mut self, x: &Vector) -> Result<bool, CallbackError> {
@@ -553,6 +570,9 @@ impl<'a> RveProblem<'a> {
         let kernel = SolidKernel::new(&self.material, dim, self.locking);
         let hl = self.history_len * self.points_per_element;
         let mut s = std::mem::take(&mut self.scratch);
+        if vec_out.is_some() {
+            self.fixed_force = [0.0; 3];
+        }
         let result = (|| {
             for (k, e) in self.elements.clone().enumerate() {
                 let ev = self.volume.evaluate(e);
@@ -589,6 +609,8 @@ impl<'a> RveProblem<'a> {
                     for (i, &g) in s.rows.iter().enumerate() {
                         if g >= 0 {
                             out.push((g, s.r_local[i]));
+                        } else {
+                            self.fixed_force[i % dim] += s.r_local[i];
                         }
                     }
                 }

@@ -69,6 +69,8 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
         "forces": {
             "normal": s.steps.last().map(|r| r.normal_force),
             "tangential_mean": last.map(|p| p.mean_tangential_force),
+            "tangential_final": s.steps.last().map(|r| r.tangential_force),
+            "top_reaction_tangential": s.top_reaction[0],
         },
         "energy": {
             "dissipated_per_period": last.map(|p| p.mean_tangential_force * scene.geometry.wavelength),

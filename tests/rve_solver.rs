@@ -1,0 +1,133 @@
+//! End-to-end properties of the RVE solver that hold for every scene: global equilibrium (the
+//! plate reaction balances the contact force), scenes pulling in only what they need (no history
+//! for elastic rubber), quiet progress when the output is not a terminal, and divergence reported
+//! with step, time and residual without touching earlier results.
+
+mod common;
+
+use common::*;
+
+const BASE: &str = r#"
+version = 1
+title = "coarse viscoelastic RVE"
+[geometry]
+dim = 2
+wavelength = 1.0
+height = 1.0
+[surface]
+type = "sinusoid"
+amplitude = 0.05
+[discretization]
+degree = 2
+elements_per_wavelength = 12
+elements_height = 6
+grading = 3.0
+locking = "fbar"
+[material]
+type = "viscoelastic"
+shear_modulus = 1.0
+bulk_modulus = 50.0
+branches = [{ modulus = 4.0, relaxation_time = 0.05 }]
+[contact]
+penalty = 500.0
+[loading]
+pressure = 0.3
+pressure_steps = 3
+velocity = 3.0
+sliding_periods = 1
+steps_per_period = 12
+[solver]
+petsc_options = "-ksp_type preonly -pc_type lu"
+"#;
+
+fn run_scene(name: &str, text: &str, extra: &[&str]) -> (std::process::Output, std::path::PathBuf) {
+    let dir = scratch(name);
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.join("out");
+    let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    (o, out)
+}
+
+/// The element internal forces sum to zero (partition of unity), so at a converged state the
+/// reaction at the fixed top DOFs must balance the tangential contact force, and the normal
+/// contact force must equal the plate load p·L.
+#[test]
+fn plate_reaction_balances_contact_force() {
+    let (o, out) = run_scene("equilibrium", BASE, &[]);
+    assert_success(&o, "coarse RVE");
+    let r = read_json(&out.join("result.json"));
+    let f_n = r["forces"]["normal"].as_f64().unwrap();
+    let f_t = r["forces"]["tangential_final"].as_f64().unwrap();
+    let reaction = r["forces"]["top_reaction_tangential"].as_f64().unwrap();
+    assert!((f_n - 0.3).abs() <= 1e-9, "F_N = {f_n}, expected p·L = 0.3");
+    assert!(f_t.abs() > 1e-4, "a viscoelastic slide has friction, F_T = {f_t}");
+    assert!((reaction - f_t).abs() <= 1e-8 * f_n, "reaction {reaction} vs contact {f_t}");
+    let mu = r["mu"]["mean"].as_f64().unwrap();
+    assert!(mu > 0.0 && mu < 0.3, "mu = {mu}");
+}
+
+/// An elastic scene allocates no history; a viscoelastic one does.
+#[test]
+fn elastic_scene_allocates_no_history() {
+    let elastic = BASE.replace("type = \"viscoelastic\"", "type = \"neo_hookean\"").replace(
+        "branches = [{ modulus = 4.0, relaxation_time = 0.05 }]\n",
+        "",
+    );
+    let (o, out) = run_scene("no-history", &elastic, &[]);
+    assert_success(&o, "elastic RVE");
+    assert_eq!(read_json(&out.join("result.json"))["solver"]["history_values"], 0);
+    let (o, out) = run_scene("history", BASE, &[]);
+    assert_success(&o, "viscoelastic RVE");
+    assert!(read_json(&out.join("result.json"))["solver"]["history_values"].as_u64().unwrap() > 0);
+}
+
+/// Without a terminal, a run prints a summary per phase and period, not a line per step.
+#[test]
+fn progress_is_quiet_without_a_terminal() {
+    let (o, _) = run_scene("quiet", BASE, &[]);
+    assert_success(&o, "coarse RVE");
+    let lines = String::from_utf8_lossy(&o.stdout).lines().count();
+    assert!(lines <= 8, "{lines} lines of progress:\n{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("period  1: mu ="));
+}
+
+/// A solve that cannot converge stops with the step, the time and the last residual, exits
+/// non-zero, and leaves the earlier result in place.
+#[test]
+fn divergence_is_reported_and_earlier_results_survive() {
+    let (o, out) = run_scene("diverge-first", BASE, &[]);
+    assert_success(&o, "coarse RVE");
+    let before = std::fs::read_to_string(out.join("result.json")).unwrap();
+    let scene = out.parent().unwrap().join("scene.toml");
+    let hard = BASE.replace("[solver]", "[solver]\nmax_newton = 1").replace("sliding_periods = 1", "sliding_periods = 1\nmax_cutbacks = 1");
+    std::fs::write(&scene, hard).unwrap();
+    let o = run(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success(), "a one-iteration Newton should not converge:\n{}", text(&o));
+    let t = text(&o);
+    assert!(t.contains("Newton diverged at step 1 (t = "), "{t}");
+    assert!(t.contains("last residual norm"), "{t}");
+    assert!(t.contains("after 1 cutbacks"), "{t}");
+    assert!(!t.contains("panicked"), "{t}");
+    assert_eq!(std::fs::read_to_string(out.join("result.json")).unwrap(), before);
+}
+
+/// The solver tangent of the full RVE problem (F-bar solid + mortar contact, partial contact,
+/// sliding with viscous history) agrees with PETSc's finite-difference Jacobian.
+#[test]
+fn rve_jacobian_matches_finite_differences() {
+    let small = BASE.replace("elements_per_wavelength = 12", "elements_per_wavelength = 6").replace("elements_height = 6", "elements_height = 3").replace("steps_per_period = 12", "steps_per_period = 3");
+    let (o, _) = run_scene("testjac", &small, &["-snes_test_jacobian"]);
+    assert_success(&o, "RVE with -snes_test_jacobian");
+    let t = text(&o);
+    let ratios: Vec<f64> = t
+        .lines()
+        .filter_map(|l| l.split("||J - Jfd||_F/||J||_F = ").nth(1))
+        .map(|s| s.split(',').next().unwrap().trim().parse::<f64>().unwrap())
+        .collect();
+    assert!(ratios.len() > 10, "too few Jacobian tests:\n{t}");
+    let worst = ratios.iter().cloned().fold(0.0, f64::max);
+    assert!(worst < 1e-6, "worst ||J - Jfd||/||J|| = {worst:e}");
+}

@@ -253,7 +253,11 @@ fn tangent_matches_fd_3d() {
     };
     check_tangent("tangent-flat-3d", &Spec { surface: "type = \"flat\"".into(), ..base.clone() }, false);
     check_tangent("tangent-ridges-3d", &Spec { surface: "type = \"ridges\"\namplitude = 0.02".into(), ..base.clone() }, true);
+    // Six elements per wavelength: the egg box touches at isolated crests, and on four elements
+    // the weighted gaps of the first iterate are all positive (see the report on the initial
+    // guess); partial contact is reached on six.
     let egg = Spec {
+        elements_x: 6,
         surface: "type = \"egg_box\"\namplitude = 0.02".into(),
         enforcement: "augmented_lagrangian",
         tolerance: 1e-3,
@@ -358,4 +362,115 @@ fn patch_test_uniform_pressure_3d() {
             check_patch(&format!("patch-3d-p{degree}-{ex}x{ey}x{ex}"), &spec);
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Westergaard: elastic half-plane on a sinusoid
+// ---------------------------------------------------------------------------------------------
+
+/// Small-strain plane-strain modulus of the Neo-Hookean law (`U''(1) = K`, shear modulus G):
+/// `E* = E/(1 − ν²) = 4G(3K + G)/(3K + 4G)`.
+fn plane_strain_modulus(g: f64, k: f64) -> f64 {
+    4.0 * g * (3.0 * k + g) / (3.0 * k + 4.0 * g)
+}
+
+/// The Westergaard scene: Neo-Hookean `K/G = 100`, `h/λ = 0.001` (strains ~ kh ≈ 0.6 %, so the
+/// finite-strain law is in its linear range), `H = 2λ` (the periodic field decays to ~5e-5),
+/// p = 2 with 64 elements per wavelength and 16 over the height graded 8:1 toward the contact
+/// face, augmented Lagrangian (ε = 1e4 G/λ) to a penetration tolerance of 1e-4·h, so that the
+/// constraint error is negligible against the contact width.
+fn westergaard(p0: f64) -> Spec {
+    Spec {
+        height: 2.0,
+        surface: "type = \"sinusoid\"\namplitude = 0.001".into(),
+        degree: 2,
+        elements_x: 64,
+        elements_y: 16,
+        grading: 8.0,
+        material: neo_hookean(100.0),
+        enforcement: "augmented_lagrangian",
+        penalty: 1e4,
+        tolerance: 1e-4,
+        max_uzawa: 40,
+        pressure: p0,
+        pressure_steps: 2,
+        ..Spec::flat_2d()
+    }
+}
+
+/// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction_interpolated`)
+/// must match `p0 = p*·sin²(πa/λ)` within 1 % at p0/p* = 0.1, 0.3, 0.6 (Johnson 1985, §13.2).
+#[test]
+fn westergaard_contact_half_width_below_full_contact_pressure() {
+    let p_star = PI * plane_strain_modulus(1.0, 100.0) * 0.001;
+    let mut failures = Vec::new();
+    for ratio in [0.1, 0.3, 0.6] {
+        let (v, _) = solve(&format!("westergaard-{ratio}"), &westergaard(ratio * p_star), &[]);
+        let exact = 2.0 * ratio.sqrt().asin() / PI;
+        let computed = num(&v, "contact.fraction_interpolated");
+        let rel = (computed - exact) / exact;
+        eprintln!(
+            "westergaard p0/p* = {ratio}: 2a/λ = {computed:.5} vs {exact:.5} ({:+.2} %), {} Newton, {} Uzawa, {:.1} s",
+            100.0 * rel,
+            num(&v, "solver.newton_iterations"),
+            num(&v, "solver.uzawa_updates"),
+            num(&v, "timing.wall_s")
+        );
+        if rel.abs() > 0.01 {
+            failures.push(format!("p0/p* = {ratio}: 2a/λ = {computed} vs {exact} ({:+.2} %)", 100.0 * rel));
+        }
+    }
+    assert!(failures.is_empty(), "Westergaard contact width off by more than 1 %: {failures:?}");
+}
+
+/// At and above `p*` the contact is complete: every slave node active, contact fraction 1, and
+/// the smallest nodal pressure positive (at p0 = 1.2 p*, Westergaard's pressure minimum is
+/// `p0 − p* = 0.2 p*`).
+#[test]
+fn westergaard_full_contact_above_full_contact_pressure() {
+    let p_star = PI * plane_strain_modulus(1.0, 100.0) * 0.001;
+    let spec = Spec { elements_x: 32, elements_y: 12, ..westergaard(1.2 * p_star) };
+    let (v, _) = solve("westergaard-full", &spec, &[]);
+    let active = num(&v, "contact.active_nodes") as u32;
+    let (fraction, pmin) = (num(&v, "contact.fraction_interpolated"), num(&v, "contact.nodal_pressure_min"));
+    eprintln!("westergaard p0/p* = 1.2: {active}/{} active, fraction {fraction}, min nodal pressure {:.3} p*", spec.elements_x, pmin / p_star);
+    assert_eq!(active, spec.elements_x, "all slave nodes in contact at 1.2 p*");
+    assert!((fraction - 1.0).abs() < 1e-12, "contact fraction {fraction} at 1.2 p*");
+    assert!(pmin > 0.1 * p_star, "smallest nodal pressure {pmin:e} ≤ 0.1 p* at p0 = 1.2 p*");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Penalty error
+// ---------------------------------------------------------------------------------------------
+
+/// The largest nodal penetration of the pure penalty method decays as O(1/ε): the fitted log–log
+/// slope over ε = 1e2, 1e3, 1e4 G/λ (partial contact on a sinusoid h/λ = 0.01 at p0 = 0.3 p*)
+/// lies in [−1.2, −0.8]. The full study is `scripts/penalty-study` → `docs/penalty-study.md`.
+#[test]
+fn penalty_penetration_decays_as_inverse_penalty() {
+    let p_star = PI * plane_strain_modulus(1.0, 100.0) * 0.01;
+    let base = Spec {
+        height: 1.0,
+        surface: "type = \"sinusoid\"\namplitude = 0.01".into(),
+        elements_x: 16,
+        elements_y: 4,
+        grading: 4.0,
+        material: neo_hookean(100.0),
+        pressure: 0.3 * p_star,
+        ..Spec::flat_2d()
+    };
+    let penalties = [1e2, 1e3, 1e4];
+    let mut logs = Vec::new();
+    for eps in penalties {
+        let (v, _) = solve(&format!("penalty-{eps:e}"), &Spec { penalty: eps, ..base.clone() }, &[]);
+        let delta = num(&v, "contact.max_penetration");
+        eprintln!("penalty ε = {eps:e}: max penetration {:.4e} h, {} Newton", delta / 0.01, num(&v, "solver.newton_iterations"));
+        assert!(delta > 0.0, "penalty ε = {eps:e}: no penetration at all");
+        logs.push((eps.log10(), delta.log10()));
+    }
+    let n = logs.len() as f64;
+    let (mx, my) = (logs.iter().map(|l| l.0).sum::<f64>() / n, logs.iter().map(|l| l.1).sum::<f64>() / n);
+    let slope = logs.iter().map(|l| (l.0 - mx) * (l.1 - my)).sum::<f64>() / logs.iter().map(|l| (l.0 - mx).powi(2)).sum::<f64>();
+    eprintln!("penalty study: fitted slope {slope:.3}");
+    assert!((-1.2..=-0.8).contains(&slope), "max penetration ~ ε^{slope:.3}, expected ε^-1");
 }

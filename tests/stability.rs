@@ -1,0 +1,167 @@
+//! The fast subset of the numerical-stability suite (issue 8; the whole suite is
+//! `scripts/stability`, its report `docs/stability.md`).
+//!
+//! Each case is a scene of `tests/scenes/stability/` (written by `scripts/stability
+//! --write-scenes` from one small base scene: 2D, one period, p = 2, 12 × 6 elements, `G∞ = 1`,
+//! `λ = 1`, `τ = 1`), run through the `rubberfric` binary under a timeout. A case passes when it
+//! either
+//! - converges with a sane friction coefficient: μ finite (period mean, min, max and every step of
+//!   `timeseries.csv`), period mean `≥ −1e-6` (steady sliding dissipates), and
+//!   `|μ(t)| ≤ 2·2πh/λ` (frictionless contact: the traction is normal to the rigid surface, whose
+//!   largest slope is `2πh/λ`; the factor 2 is a safety margin), or
+//! - stops with `rubberfric: error:` naming the step, the time and the last residual,
+//!
+//! and never panics, never hangs (the timeout), never returns NaN.
+
+mod common;
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+use rubberfric::scene::Scene;
+
+/// Safety factor on the slope bound `2πh/λ`.
+const SAFETY: f64 = 2.0;
+/// Tolerance on a negative period mean of μ.
+const NEGATIVE_TOLERANCE: f64 = 1e-6;
+/// Per-case wall-clock limit (a hang is a failure).
+const TIMEOUT: Duration = Duration::from_secs(90);
+
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/stability").join(format!("{name}.toml"))
+}
+
+/// Runs the binary with a timeout; returns (exit success, combined output) or panics on a hang.
+fn run_with_timeout(args: &[&str], what: &str) -> (Option<i32>, String) {
+    let mut child = Command::new(binary())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the rubberfric binary starts");
+    // Drain both pipes on threads so that a verbose run cannot block on a full pipe.
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let t_out = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out.read_to_string(&mut s);
+        s
+    });
+    let t_err = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("waiting for rubberfric") {
+            break status;
+        }
+        if start.elapsed() > TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: no result after {TIMEOUT:?} (hang)");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let log = format!("{}{}", t_out.join().unwrap(), t_err.join().unwrap());
+    (status.code(), log)
+}
+
+/// What a case did.
+#[derive(Debug)]
+enum Outcome {
+    Converged { mu: f64, steps: u64 },
+    Diagnosed(String),
+}
+
+/// Runs the stability case `name` and asserts the suite's contract; returns its outcome.
+fn check_case(name: &str) -> Outcome {
+    let path = scene_path(name);
+    let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let bound = SAFETY * 2.0 * std::f64::consts::PI * scene.surface.max_height() / scene.geometry.wavelength;
+    let dir = scratch(&format!("stability_{name}"));
+    let (code, log) = run_with_timeout(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], name);
+    assert!(!log.contains("panicked"), "{name}: panic:\n{log}");
+    match code {
+        Some(0) => {}
+        Some(1) => {
+            let msg = log
+                .lines()
+                .rev()
+                .find_map(|l| l.split("rubberfric: error:").nth(1))
+                .unwrap_or_else(|| panic!("{name}: non-zero exit without `rubberfric: error:`:\n{log}"))
+                .trim()
+                .to_string();
+            let names_step = msg.split("step ").skip(1).any(|s| s.starts_with(|c: char| c.is_ascii_digit()));
+            assert!(
+                names_step && msg.contains("t = ") && msg.contains("residual"),
+                "{name}: the error message must name step, time and residual: {msg}"
+            );
+            eprintln!("{name}: failed with a diagnosis: {msg}");
+            return Outcome::Diagnosed(msg);
+        }
+        other => panic!("{name}: abnormal exit {other:?} (signal or abort):\n{log}"),
+    }
+
+    let r = read_json(&dir.join("result.json"));
+    let num = |p: &str| -> f64 {
+        let mut v = &r;
+        for k in p.split('.') {
+            v = &v[k];
+        }
+        v.as_f64().unwrap_or_else(|| panic!("{name}: {p} is not a number (NaN or null): {}", r))
+    };
+    let (mean, min, max) = (num("mu.mean"), num("mu.min"), num("mu.max"));
+    for (what, v) in [("mean", mean), ("min", min), ("max", max)] {
+        assert!(v.is_finite(), "{name}: mu.{what} = {v}");
+        assert!(v.abs() <= bound, "{name}: |mu.{what}| = {v:e} exceeds the slope bound {bound:e}");
+    }
+    assert!(mean >= -NEGATIVE_TOLERANCE, "{name}: negative period mean mu = {mean:e}");
+    let fraction = num("contact.fraction");
+    assert!(fraction.is_finite() && (0.0..=1.0 + 1e-12).contains(&fraction), "{name}: contact fraction {fraction}");
+
+    // Every step: finite forces, |mu| within the bound while sliding.
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').map(str::trim).collect();
+    let col = |k: &str| header.iter().position(|&h| h == k).unwrap_or_else(|| panic!("{name}: no column {k}"));
+    let (c_t, c_mu, c_fn, c_ft, c_phase) = (col("t"), col("mu"), col("F_N"), col("F_T"), col("phase"));
+    let mut steps = 0;
+    for line in lines.filter(|l| !l.trim().is_empty()) {
+        steps += 1;
+        let v: Vec<f64> = line.split(',').map(|s| s.trim().parse::<f64>().unwrap_or(f64::NAN)).collect();
+        for (k, c) in [("F_N", c_fn), ("F_T", c_ft), ("mu", c_mu)] {
+            assert!(v[c].is_finite(), "{name}: {k} = {} at t = {}", v[c], v[c_t]);
+        }
+        if v[c_phase] == 1.0 {
+            assert!(v[c_mu].abs() <= bound, "{name}: |mu| = {:e} > {bound:e} at t = {}", v[c_mu], v[c_t]);
+        }
+    }
+    eprintln!("{name}: converged, mu = {mean:.6} ({min:.6} … {max:.6}), {steps} steps, bound {bound:.4}");
+    Outcome::Converged { mu: mean, steps }
+}
+
+fn converged(name: &str) -> f64 {
+    match check_case(name) {
+        Outcome::Converged { mu, .. } => mu,
+        Outcome::Diagnosed(msg) => panic!("{name}: expected to converge (it did in docs/stability.md): {msg}"),
+    }
+}
+
+#[test]
+fn every_stability_scene_is_valid() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/stability");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            Scene::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 50, "expected the whole suite's scenes in {}, found {n}", dir.display());
+}

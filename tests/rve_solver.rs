@@ -131,3 +131,49 @@ fn rve_jacobian_matches_finite_differences() {
     let worst = ratios.iter().cloned().fold(0.0, f64::max);
     assert!(worst < 1e-6, "worst ||J - Jfd||/||J|| = {worst:e}");
 }
+
+/// PETSc's binary matrix format: big-endian header (class id, rows, columns, non-zeros), row
+/// lengths, column indices, values.
+fn read_petsc_matrix(path: &std::path::Path) -> (Vec<i32>, Vec<i32>, Vec<f64>) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let int = |k: usize| i32::from_be_bytes(b[4 * k..4 * k + 4].try_into().unwrap());
+    assert_eq!(int(0), 1211216, "not a PETSc matrix file");
+    let (m, nz) = (int(1) as usize, int(3) as usize);
+    let lengths: Vec<i32> = (0..m).map(|i| int(4 + i)).collect();
+    let cols: Vec<i32> = (0..nz).map(|i| int(4 + m + i)).collect();
+    let off = 4 * (4 + m + nz);
+    let vals: Vec<f64> = (0..nz).map(|i| f64::from_be_bytes(b[off + 8 * i..off + 8 * i + 8].try_into().unwrap())).collect();
+    (lengths, cols, vals)
+}
+
+/// Distributed assembly (slab-partitioned elements, row-owned contact, off-rank entries through
+/// PETSc's stash) produces the serial Jacobian to round-off and the same converged state.
+#[test]
+fn one_and_two_ranks_assemble_the_same_jacobian() {
+    let scene = BASE.replace("velocity = 3.0", "velocity = 0.0").replace("pressure_steps = 3", "pressure_steps = 1");
+    let dir = scratch("mpi-jacobian");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let mut results = Vec::new();
+    for ranks in [1, 2] {
+        let out = dir.join(format!("out{ranks}"));
+        let mat = dir.join(format!("J{ranks}.bin"));
+        let view = format!("binary:{}", mat.display());
+        let args = ["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "-mat_view", &view];
+        let o = if ranks == 1 { run(&args) } else { mpirun(2, &args) };
+        assert_success(&o, &format!("{ranks} rank(s)"));
+        results.push((read_petsc_matrix(&mat), read_json(&out.join("result.json"))));
+    }
+    let ((l1, c1, v1), r1) = &results[0];
+    let ((l2, c2, v2), r2) = &results[1];
+    assert_eq!(r2["solver"]["ranks"], 2);
+    assert_eq!(l1, l2, "row lengths differ");
+    assert_eq!(c1, c2, "column indices differ");
+    let vmax = v1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = v1.iter().zip(v2).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(diff <= 1e-12 * vmax, "Jacobians differ by {diff:e} (max entry {vmax:e})");
+    let (f1, f2) = (r1["contact"]["fraction_interpolated"].as_f64().unwrap(), r2["contact"]["fraction_interpolated"].as_f64().unwrap());
+    assert!((f1 - f2).abs() <= 1e-10, "contact fraction {f1} vs {f2}");
+    let (p1, p2) = (r1["contact"]["max_penetration"].as_f64().unwrap(), r2["contact"]["max_penetration"].as_f64().unwrap());
+    assert!((p1 - p2).abs() <= 1e-9 * p1.abs(), "penetration {p1} vs {p2}");
+}

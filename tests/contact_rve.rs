@@ -376,7 +376,8 @@ fn plane_strain_modulus(g: f64, k: f64) -> f64 {
 
 /// The Westergaard scene: Neo-Hookean `K/G = 100`, `h/λ = 0.001` (strains ~ kh ≈ 0.6 %, so the
 /// finite-strain law is in its linear range), `H = 2λ` (the periodic field decays to ~5e-5),
-/// p = 2 with 64 elements per wavelength and 16 over the height graded 8:1 toward the contact
+/// p = 2 with 256 elements per wavelength (the contact edge must be located to a fraction of an
+/// element: 128 elements leave −1.8 %) and 8 over the height graded 8:1 toward the contact
 /// face, augmented Lagrangian (ε = 1e4 G/λ) to a penetration tolerance of 1e-4·h, so that the
 /// constraint error is negligible against the contact width.
 fn westergaard(p0: f64) -> Spec {
@@ -384,8 +385,8 @@ fn westergaard(p0: f64) -> Spec {
         height: 2.0,
         surface: "type = \"sinusoid\"\namplitude = 0.001".into(),
         degree: 2,
-        elements_x: 64,
-        elements_y: 16,
+        elements_x: 256,
+        elements_y: 8,
         grading: 8.0,
         material: neo_hookean(100.0),
         enforcement: "augmented_lagrangian",
@@ -393,7 +394,7 @@ fn westergaard(p0: f64) -> Spec {
         tolerance: 1e-4,
         max_uzawa: 40,
         pressure: p0,
-        pressure_steps: 2,
+        pressure_steps: 1,
         ..Spec::flat_2d()
     }
 }

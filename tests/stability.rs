@@ -73,6 +73,7 @@ fn run_with_timeout(args: &[&str], what: &str) -> (Option<i32>, String) {
 
 /// What a case did.
 #[derive(Debug)]
+#[allow(dead_code)] // the fields are shown by Debug in failure messages
 enum Outcome {
     Converged { mu: f64, steps: u64 },
     Diagnosed(String),
@@ -145,13 +146,6 @@ fn check_case(name: &str) -> Outcome {
     Outcome::Converged { mu: mean, steps }
 }
 
-fn converged(name: &str) -> f64 {
-    match check_case(name) {
-        Outcome::Converged { mu, .. } => mu,
-        Outcome::Diagnosed(msg) => panic!("{name}: expected to converge (it did in docs/stability.md): {msg}"),
-    }
-}
-
 #[test]
 fn every_stability_scene_is_valid() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/stability");
@@ -164,4 +158,87 @@ fn every_stability_scene_is_valid() {
         }
     }
     assert!(n >= 50, "expected the whole suite's scenes in {}, found {n}", dir.display());
+}
+
+/// Runs each case of a group; every one must meet the contract of [`check_case`].
+fn check_all(names: &[&str]) {
+    for name in names {
+        check_case(name);
+    }
+}
+
+// Each test takes a few seconds in release on a loaded 2-core machine; the subset covers every
+// axis of the suite, with the cheapest representative(s) of each.
+
+#[test]
+fn near_incompressibility() {
+    check_all(&["incompressibility_K10_none", "incompressibility_K1000_fbar"]);
+}
+
+#[test]
+fn viscous_contrast() {
+    check_all(&["viscous_G0_2", "viscous_G0_100"]);
+}
+
+/// vτ/λ = 1e-4: the first sliding step relaxes G0 → G∞ at once (Δt = 625 τ) and stops with a
+/// diagnosis (docs/stability.md); vτ/λ = 1e-2 needs a cutback.
+#[test]
+fn extreme_velocities() {
+    check_all(&["velocity_1e-4", "velocity_1e-2", "velocity_1e2"]);
+}
+
+/// p/G∞ = 1e-4 (barely touching) stops with a diagnosis; p/G∞ = 3 is deep full contact.
+#[test]
+fn extreme_pressures() {
+    check_all(&["pressure_0.0001", "pressure_3"]);
+}
+
+#[test]
+fn steep_surface() {
+    check_all(&["steep_h0.2"]);
+}
+
+/// Penalty over the decades: 1e1 (soft), 1e4 (stops at step 1 with a diagnosis), 1e5 (cutbacks),
+/// 1e6 (stiff).
+#[test]
+fn penalty_decades() {
+    check_all(&["penalty_pen_1e1", "penalty_pen_1e4", "penalty_pen_1e5", "penalty_pen_1e6"]);
+}
+
+#[test]
+fn coarse_time_steps_and_low_degree() {
+    check_all(&["dt_5", "degree_1"]);
+}
+
+/// The augmented Lagrangian with a soft penalty: the Uzawa loop ends after `max_uzawa` updates
+/// with the penetration 100× above its tolerance and the step is accepted (μ = 0.006 instead of
+/// 0.059). Must stop with a diagnosis or converge to the constraint.
+#[test]
+#[ignore = "issue 8: Uzawa non-convergence is accepted silently (src/friction/mod.rs, advance)"]
+fn augmented_lagrangian_soft_penalty_meets_its_tolerance() {
+    let dir = scratch("stability_penalty_al_1e1_check");
+    let path = scene_path("penalty_al_1e1");
+    let (code, log) = run_with_timeout(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], "penalty_al_1e1");
+    if code == Some(0) {
+        let r = read_json(&dir.join("result.json"));
+        let pen = r["contact"]["max_penetration"].as_f64().unwrap();
+        assert!(pen <= 1e-3 * 0.05 * 1.0001, "accepted with penetration {pen:e} > tolerance 5e-5:\n{log}");
+    }
+    check_case("penalty_al_1e1");
+}
+
+/// h/λ = 0.25: bt line search stalls (active-set chattering) in every sliding step; the run
+/// crawls through cutbacks and exceeds the timeout.
+#[test]
+#[ignore = "issue 8: steep surface h/λ = 0.25 too slow (chattering), see docs/stability.md"]
+fn steepest_surface() {
+    check_case("steep_h0.25");
+}
+
+/// The glassy limit in partial contact: the mean of μ over 16 steps aliases the element-periodic
+/// force ripple of an under-resolved contact zone and comes out negative.
+#[test]
+#[ignore = "issue 8: negative period mean from mesh-ripple aliasing, see docs/stability.md"]
+fn glassy_limit_mean_is_non_negative() {
+    check_case("velocity_1e3");
 }

@@ -1,7 +1,7 @@
 """The plane-strain RVE as a dolfinx 0.5 / dolfinx_mpc 0.5 problem: mesh, Lagrange space, rubber
 law, contact, boundary conditions and a Newton solver.
 
-**Kinematics** (plane strain). Displacement ``u`` in vector Lagrange P1/P2 on the gmsh mesh of
+**Kinematics** (plane strain). Displacement ``u`` in vector Lagrange Q1/Q2 (quadrilaterals) or P1/P2 (triangles) on the gmsh mesh of
 ``meshes/rve2d.py``; ``F = I + ∇u`` padded to 3×3 with ``F₃₃ = 1``; ``C = FᵀF``, ``J = det F``,
 ``I₁ = tr C``.
 
@@ -22,9 +22,9 @@ quadrature-element functions (in-plane components ``[11, 22, 12]``; the out-of-p
 enter the in-plane residual because ``C₃₃ ≡ 1`` and ``F₁₃ = F₂₃ = 0``). ``Δt = 0`` is the glassy
 response (modulus G0 = G∞ + Σ G_i). A Neo-Hookean scene is the case without branches. The scene's
 ``locking = "fbar"`` is not reproduced: near-incompressibility is handled by the element order
-(P2 recommended; P1 locks for K/G∞ ≫ 1).
+(order 2 recommended; order 1 locks for K/G∞ ≫ 1).
 
-**Contact** (frictionless penalty, pointwise at the face quadrature points of the reference bottom
+**Contact** (frictionless, pointwise at the face quadrature points of the reference bottom
 ``Y = 0``). The rigid surface moved by ``c`` along x is ``y = s(x − c)`` with
 ``s(ξ) = Σ_j h_j cos(2π n_j ξ/λ + φ_j) − Σ_j |h_j|`` (so the crests touch ``y = 0``). At the current
 position ``x = X + u`` of a face point:
@@ -33,7 +33,8 @@ position ``x = X + u`` of a face point:
 
 with ``ε = penalty·G∞/λ``, ``⟨·⟩`` the Macaulay bracket (``ufl.conditional``) and ``s'`` taken at
 ``x_x − c``: the vertical gap scaled by the slope factor, the first-order approximation of the normal
-gap of the closest-point projection (exact for a flat surface; error O(g² s'')). The surface
+gap of the closest-point projection (exact for a flat surface; the error is of second order in g
+times the curvature s''). The surface
 exerts the traction ``p n`` per reference length, so the contact contribution to the residual is
 ``−∫ p n·v dΓ₀`` and the resultant on the rubber is ``F = ∫ p n dΓ₀``; its tangent is the UFL
 derivative of that term (not symmetric, LU is used).

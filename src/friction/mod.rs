@@ -54,6 +54,9 @@ pub struct RunSummary {
     pub newton_iterations: usize,
     pub cutbacks: usize,
     pub uzawa_updates: usize,
+    /// Steps accepted with the augmented-Lagrangian penetration still above its tolerance after
+    /// `contact.max_uzawa` updates.
+    pub uzawa_unconverged_steps: usize,
     pub wall_s: f64,
     pub history_values: usize,
     pub final_contact: ContactSummary,
@@ -92,6 +95,13 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
             ),
             None => println!("no sliding phase (velocity 0): contact established, {:.1} s", summary.wall_s),
         }
+        if summary.uzawa_unconverged_steps > 0 {
+            println!(
+                "warning: in {} steps the penetration stayed above contact.tolerance after contact.max_uzawa = {} \
+                 Uzawa updates; raise contact.max_uzawa or contact.penalty",
+                summary.uzawa_unconverged_steps, scene.contact.max_uzawa
+            );
+        }
         println!("results: {}", written.join(", "));
     }
     Ok(())
@@ -125,14 +135,17 @@ pub fn simulate(
     let p0 = load.pressure;
     let eps = scene.contact.penalty * g_inf / lambda;
     let first = p0 / load.pressure_steps as f64;
-    let depth = first / eps + 0.25 * scene.surface.max_height() + first / g_inf * scene.geometry.height * 0.05;
+    // First iterate: translate the RVE down until the nodes nearest the crests are in contact,
+    // plus twice the penalty penetration of the first load, so the first Jacobian is regular.
+    let min_gap = problem.undeformed_min_gap().map_err(|e| format!("initial contact: {e:?}"))?;
+    let depth = min_gap.max(0.0) + 2.0 * first / eps + 1e-3 * scene.surface.max_height();
     problem.initial_guess(&mut x, depth).map_err(|e| e.to_string())?;
 
     let tty = std::io::stdout().is_terminal() && rank == 0;
     let mut snapshots = Snapshots::new(&x, vtk_dir, scene.output.vtk_every as usize, rank).map_err(|e| e.to_string())?;
     let mut steps: Vec<StepRecord> = Vec::new();
     let mut periods: Vec<PeriodStats> = Vec::new();
-    let mut totals = (0usize, 0usize, 0usize); // newton, cutbacks, uzawa
+    let mut totals = (0usize, 0usize, 0usize, 0usize); // newton, cutbacks, uzawa updates, steps with Uzawa unconverged
     let mut prev = StepState { pressure: 0.0, shift: 0.0, dt: 0.0 };
     let mut time = 0.0;
 
@@ -209,6 +222,7 @@ pub fn simulate(
         newton_iterations: totals.0,
         cutbacks: totals.1,
         uzawa_updates: totals.2,
+        uzawa_unconverged_steps: totals.3,
         wall_s: start.elapsed().as_secs_f64(),
         history_values: problem.history_values(),
         final_contact,
@@ -267,7 +281,7 @@ fn advance(
     scene: &Scene,
     step: usize,
     time: f64,
-    totals: &mut (usize, usize, usize),
+    totals: &mut (usize, usize, usize, usize),
 ) -> Result<StepRecord, String> {
     let max_cutbacks = scene.loading.max_cutbacks as usize;
     let max_uzawa = scene.contact.max_uzawa as usize;
@@ -287,9 +301,13 @@ fn advance(
         let mut outcome = snes.solve(problem, x).map_err(|e| format!("step {step} (t = {time:.6e}): {e}"))?;
         newton += outcome.iterations;
         if outcome.converged() && problem.is_augmented_lagrangian() {
+            let mut satisfied = false;
             for _ in 0..max_uzawa {
                 match problem.uzawa_step(x) {
-                    Ok(true) => break,
+                    Ok(true) => {
+                        satisfied = true;
+                        break;
+                    }
                     Ok(false) => {
                         totals.2 += 1;
                         outcome = snes.solve(problem, x).map_err(|e| format!("step {step} (t = {time:.6e}): {e}"))?;
@@ -299,6 +317,13 @@ fn advance(
                         }
                     }
                     Err(e) => return Err(format!("step {step} (t = {time:.6e}): Uzawa update: {e:?}")),
+                }
+            }
+            if outcome.converged() && !satisfied {
+                // The last update's solve converged but its penetration is unchecked.
+                satisfied = problem.penetration_within_tolerance(x).map_err(|e| format!("step {step}: Uzawa check: {e:?}"))?;
+                if !satisfied {
+                    totals.3 += 1;
                 }
             }
         }

@@ -181,9 +181,9 @@ pub struct ContactSummary {
     /// Contact area fraction: measure of the quadrature points where the interpolated pressure
     /// `p_h = Σ N_A p_A` is positive, over the face measure.
     pub fraction: f64,
-    /// 2D: contact length fraction from the zero crossings of `p_h(x)`, linearly interpolated
-    /// between neighbouring quadrature points (resolves the contact edges below the point
-    /// spacing); equals `fraction` in 3D.
+    /// 2D: contact length fraction from the zero crossings of the unbracketed pressure
+    /// `p̃_h = Σ N_A (λ̄_A − ε g̃_A/m_A)` (which, unlike `p_h ≥ 0`, changes sign at the contact
+    /// edge), linearly interpolated between neighbouring quadrature points; equals `fraction` in 3D.
     pub fraction_interpolated: f64,
     /// Largest penetration `max_A |min(g̃_A/m_A, 0)|`.
     pub max_penetration: f64,
@@ -216,8 +216,9 @@ pub struct RveProblem<'a> {
     /// Sum of the element internal forces on the fixed (top) DOFs per component, from the last
     /// residual pass on this rank: the reaction that holds the plate.
     fixed_force: [f64; 3],
-    /// `(current x, p_h)` at every face point of the last contact pass.
+    /// `(current x, p̃_h)` (unbracketed) at every face point of the last contact pass.
     pressure_profile: Vec<(f64, f64)>,
+
     ghost_position: Vec<usize>,
     scatter: GhostScatter,
     scratch: Scratch,
@@ -365,6 +366,16 @@ impl<'a> RveProblem<'a> {
             .collect())
     }
 
+    /// The smallest normalized weighted gap `min_A g̃_A/m_A` of the undeformed RVE over the
+    /// surface at rest: the translation that brings the first node into contact.
+    pub fn undeformed_min_gap(&mut self) -> Result<f64, CallbackError> {
+        self.state.shift = 0.0;
+        self.set_surface_shift()?;
+        let zeros = vec![0.0; self.ghost_position.iter().filter(|&&p| p != usize::MAX).count()];
+        self.contact_pass(&zeros, None, None)?;
+        Ok((0..self.contact.n_nodes()).map(|a| self.contact.normalized_gap(a)).fold(f64::INFINITY, f64::min))
+    }
+
     /// The initial guess: a uniform downward translation by `depth`.
     pub fn initial_guess(&self, x: &mut Vector, depth: f64) -> petsc::Result<()> {
         let rve = self.rve;
@@ -449,13 +460,19 @@ impl<'a> RveProblem<'a> {
         let mut resultants = ContactResultants::default();
         let owned = self.owned.clone();
         self.pressure_profile.clear();
+        // Unbracketed nodal pressures λ̄_A − ε g̃_A/m_A: they change sign at the contact edge.
+        let eps = self.contact_params.enforcement.penalty();
+        let trial: Vec<f64> = (0..self.contact.n_nodes())
+            .map(|a| self.contact.multipliers()[a] - eps * self.contact.normalized_gap(a))
+            .collect();
         if tangent.is_some() {
             self.contact.begin_gradient_pass();
         }
         for (_, nodes, shape, weight, x, gap) in &points {
             let fp = FacePoint { nodes, shape, weight: *weight, position: *x };
             self.contact.add_point_resultants(&fp, gap, &mut resultants);
-            self.pressure_profile.push((x[0], self.contact.point_pressure(&fp)));
+            let trial_h: f64 = nodes.iter().zip(shape.iter()).map(|(&a, &na)| na * trial[a]).sum();
+            self.pressure_profile.push((x[0], trial_h));
             if let Some(res) = residual.as_deref_mut() {
                 let mut r = vec![nalgebra::Vector3::zeros(); nodes.len()];
                 self.contact.add_point_residual(&fp, gap, &mut r).map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
@@ -545,12 +562,16 @@ impl<'a> RveProblem<'a> {
     /// Augmented Lagrangian: one Uzawa update of the multipliers at the converged state; returns
     /// whether the constraint tolerance was already met before the update.
     pub fn uzawa_step(&mut self, x: &Vector) -> Result<bool, CallbackError> {
-        let summary = self.contact_summary(x)?;
-        if summary.max_penetration <= self.contact_params.gap_tolerance {
+        if self.penetration_within_tolerance(x)? {
             return Ok(true);
         }
         self.contact.uzawa_update();
         Ok(false)
+    }
+
+    /// Whether the largest penetration at `x` is within the augmented-Lagrangian tolerance.
+    pub fn penetration_within_tolerance(&mut self, x: &Vector) -> Result<bool, CallbackError> {
+        Ok(self.contact_summary(x)?.max_penetration <= self.contact_params.gap_tolerance)
     }
 
     pub fn multipliers(&self) -> Vec<f64> {

@@ -37,9 +37,9 @@ fn equal_dimensionless_groups_in_other_units_give_equal_friction() {
                 ("material.bulk_modulus", Set::F(1e8)),
                 ("loading.pressure", Set::F(5e5)),
                 ("loading.velocity", Set::F(lambda / (2.0 * std::f64::consts::PI * tau))),
+                ("material.branches", Set::Branches(&[(9e6, 10.0)])),
             ],
-        )
-        .replace("modulus = 9.0, relaxation_time = 0.01", "modulus = 9000000.0, relaxation_time = 10.0"),
+        ),
         1,
     );
     for (k, va) in a["dimensionless"].as_object().unwrap() {
@@ -88,6 +88,7 @@ fn ridges_in_3d_reproduce_plane_strain_and_the_serial_run() {
                 Set::F(x) => Set::F(*x),
                 Set::I(i) => Set::I(*i),
                 Set::Remove => Set::Remove,
+                Set::Branches(b) => Set::Branches(b),
             }));
         }
         scene(SCENE, &sets)

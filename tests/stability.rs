@@ -97,10 +97,14 @@ fn check_case(name: &str) -> Outcome {
                 .unwrap_or_else(|| panic!("{name}: non-zero exit without `rubberfric: error:`:\n{log}"))
                 .trim()
                 .to_string();
+            // Either the scene is rejected before any solve (the message names the field and what
+            // was expected), or the run stops with the step, the time and the last residual (or,
+            // for the augmented Lagrangian, the penetration against its tolerance).
+            let rejected = msg.contains(": expected") || msg.contains("expected penalty");
             let names_step = msg.split("step ").skip(1).any(|s| s.starts_with(|c: char| c.is_ascii_digit()));
             assert!(
-                names_step && msg.contains("t = ") && msg.contains("residual"),
-                "{name}: the error message must name step, time and residual: {msg}"
+                rejected || (names_step && msg.contains("t = ") && (msg.contains("residual") || msg.contains("penetration"))),
+                "{name}: the error message must name step, time and residual (or the offending field): {msg}"
             );
             eprintln!("{name}: failed with a diagnosis: {msg}");
             return Outcome::Diagnosed(msg);
@@ -146,18 +150,25 @@ fn check_case(name: &str) -> Outcome {
     Outcome::Converged { mu: mean, steps }
 }
 
+/// Every case parses; the only ones validation rejects are the penalties so soft that the
+/// penalty penetration exceeds 10 % of the amplitude (penalty 1e0 and 1e1 on h/λ = 0.05).
 #[test]
-fn every_stability_scene_is_valid() {
+fn every_stability_scene_parses_and_only_too_soft_penalties_are_rejected() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/stability");
-    let mut n = 0;
+    let (mut n, mut rejected) = (0, Vec::new());
     for entry in std::fs::read_dir(&dir).unwrap() {
         let p = entry.unwrap().path();
         if p.extension().is_some_and(|e| e == "toml") {
-            Scene::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
+            if let Err(e) = Scene::from_file(&p) {
+                assert_eq!(e.field, "contact.penalty", "{e}");
+                rejected.push(p.file_stem().unwrap().to_string_lossy().into_owned());
+            }
             n += 1;
         }
     }
+    rejected.sort();
     assert!(n >= 50, "expected the whole suite's scenes in {}, found {n}", dir.display());
+    assert_eq!(rejected, ["penalty_al_1e0", "penalty_al_1e1", "penalty_pen_1e0", "penalty_pen_1e1"]);
 }
 
 /// Runs each case of a group; every one must meet the contract of [`check_case`].
@@ -198,11 +209,12 @@ fn steep_surface() {
     check_all(&["steep_h0.2"]);
 }
 
-/// Penalty over the decades: 1e1 (soft), 1e4 (stops at step 1 with a diagnosis), 1e5 (cutbacks),
-/// 1e6 (stiff).
+/// Penalty over the decades (1e0 and 1e1 are rejected by validation: their penetration exceeds
+/// 10 % of h): 1e2,
+/// 1e4, 1e5 (cutbacks), 1e6 (stiff).
 #[test]
 fn penalty_decades() {
-    check_all(&["penalty_pen_1e1", "penalty_pen_1e4", "penalty_pen_1e5", "penalty_pen_1e6"]);
+    check_all(&["penalty_pen_1e2", "penalty_pen_1e4", "penalty_pen_1e5", "penalty_pen_1e6"]);
 }
 
 #[test]
@@ -210,27 +222,29 @@ fn coarse_time_steps_and_low_degree() {
     check_all(&["dt_5", "degree_1"]);
 }
 
-/// The augmented Lagrangian with a soft penalty: the Uzawa loop ends after `max_uzawa` updates
-/// with the penetration 100× above its tolerance and the step is accepted (μ = 0.006 instead of
-/// 0.059). Must stop with a diagnosis or converge to the constraint.
+/// The augmented Lagrangian with a soft penalty (1e2: Uzawa converges slowly): a run either meets
+/// the penetration tolerance (1e-3·h) or stops with the Uzawa diagnosis; it never accepts a step
+/// above the tolerance (which gave μ = 0.006 instead of 0.059 at penalty 1e1).
 #[test]
-#[ignore = "issue 8: Uzawa non-convergence is accepted silently (src/friction/mod.rs, advance)"]
-fn augmented_lagrangian_soft_penalty_meets_its_tolerance() {
-    let dir = scratch("stability_penalty_al_1e1_check");
-    let path = scene_path("penalty_al_1e1");
-    let (code, log) = run_with_timeout(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], "penalty_al_1e1");
-    if code == Some(0) {
-        let r = read_json(&dir.join("result.json"));
-        let pen = r["contact"]["max_penetration"].as_f64().unwrap();
-        assert!(pen <= 1e-3 * 0.05 * 1.0001, "accepted with penetration {pen:e} > tolerance 5e-5:\n{log}");
+fn augmented_lagrangian_soft_penalty_meets_its_tolerance_or_stops() {
+    let dir = scratch("stability_penalty_al_1e2_check");
+    let path = scene_path("penalty_al_1e2");
+    let (code, log) = run_with_timeout(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], "penalty_al_1e2");
+    match code {
+        Some(0) => {
+            let r = read_json(&dir.join("result.json"));
+            let pen = r["contact"]["max_penetration"].as_f64().unwrap();
+            assert!(pen <= 1e-3 * 0.05 * 1.0001, "accepted with penetration {pen:e} > tolerance 5e-5:\n{log}");
+        }
+        _ => assert!(log.contains("did not reach the penetration tolerance"), "{log}"),
     }
-    check_case("penalty_al_1e1");
 }
 
-/// h/λ = 0.25: bt line search stalls (active-set chattering) in every sliding step; the run
-/// crawls through cutbacks and exceeds the timeout.
+/// h/λ = 0.25: the first iterate (a rigid translation that brings the crest nodes into contact)
+/// puts face points below the centre of curvature of the troughs' flanks, where the closest-point
+/// projection is ill-posed; the run stops at step 1 with that diagnosis.
 #[test]
-#[ignore = "issue 8: steep surface h/λ = 0.25 too slow (chattering), see docs/stability.md"]
+#[ignore = "issue 8: h/λ = 0.25 stops at the first pressure step (ill-posed projection), see docs/stability.md"]
 fn steepest_surface() {
     check_case("steep_h0.25");
 }

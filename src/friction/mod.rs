@@ -54,9 +54,6 @@ pub struct RunSummary {
     pub newton_iterations: usize,
     pub cutbacks: usize,
     pub uzawa_updates: usize,
-    /// Steps accepted with the augmented-Lagrangian penetration still above its tolerance after
-    /// `contact.max_uzawa` updates.
-    pub uzawa_unconverged_steps: usize,
     pub wall_s: f64,
     pub history_values: usize,
     pub final_contact: ContactSummary,
@@ -71,6 +68,15 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         println!("rubberfric: {}", if scene.title.is_empty() { "scene" } else { &scene.title });
         let groups: Vec<String> = scene.dimensionless_groups().iter().map(|(k, v)| format!("{k} = {v:.4}")).collect();
         println!("  {}", groups.join(", "));
+        let elements = scene.discretization.elements_per_wavelength;
+        if scene.loading.velocity > 0.0 && scene.loading.steps_per_period < 2 * elements {
+            println!(
+                "  warning: loading.steps_per_period = {} < 2 × elements_per_wavelength = {}: the contact force \
+                 ripples with the element passing period, and fewer than two samples per ripple bias the period mean",
+                scene.loading.steps_per_period,
+                2 * elements
+            );
+        }
     }
     let vtk_dir = (scene.output.vtk_every > 0).then(|| out.join("vtk"));
     let summary = simulate(petsc, scene, vtk_dir.as_deref(), &mut |line| {
@@ -94,13 +100,6 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
                 summary.wall_s
             ),
             None => println!("no sliding phase (velocity 0): contact established, {:.1} s", summary.wall_s),
-        }
-        if summary.uzawa_unconverged_steps > 0 {
-            println!(
-                "warning: in {} steps the penetration stayed above contact.tolerance after contact.max_uzawa = {} \
-                 Uzawa updates; raise contact.max_uzawa or contact.penalty",
-                summary.uzawa_unconverged_steps, scene.contact.max_uzawa
-            );
         }
         println!("results: {}", written.join(", "));
     }
@@ -145,7 +144,7 @@ pub fn simulate(
     let mut snapshots = Snapshots::new(&x, vtk_dir, scene.output.vtk_every as usize, rank).map_err(|e| e.to_string())?;
     let mut steps: Vec<StepRecord> = Vec::new();
     let mut periods: Vec<PeriodStats> = Vec::new();
-    let mut totals = (0usize, 0usize, 0usize, 0usize); // newton, cutbacks, uzawa updates, steps with Uzawa unconverged
+    let mut totals = Totals { newton: 0, cutbacks: 0, uzawa: 0, fraction: 1.0 };
     let mut prev = StepState { pressure: 0.0, shift: 0.0, dt: 0.0 };
     let mut time = 0.0;
 
@@ -154,7 +153,8 @@ pub fn simulate(
     for k in 1..=load.pressure_steps {
         let target = StepState { pressure: p0 * k as f64 / load.pressure_steps as f64, shift: 0.0, dt: dt_p };
         time += dt_p;
-        let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals)?;
+        let phase = format!("pressure phase, load {:.0} % of p0", 100.0 * k as f64 / load.pressure_steps as f64);
+        let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals, &phase)?;
         let rec = StepRecord { phase: 0, ..rec };
         if tty {
             println!("  press {k:>3}/{}  t = {time:.4e}  Newton {:>2}  F_N = {:.4e}  contact {:.3}", load.pressure_steps, rec.newton_iterations, rec.normal_force, rec.contact_fraction);
@@ -166,7 +166,7 @@ pub fn simulate(
     progress(&format!(
         "  pressure phase: p0 = {p0}, contact fraction {:.4}, {} Newton iterations",
         steps.last().map_or(0.0, |s| s.contact_fraction),
-        totals.0
+        totals.newton
     ));
 
     // Sliding phase.
@@ -182,7 +182,8 @@ pub fn simulate(
                 let step_in_run = period * n + j;
                 let target = StepState { pressure: p0, shift: load.velocity * dt * step_in_run as f64, dt };
                 time = t0 + dt * step_in_run as f64;
-                let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals)?;
+                let phase = format!("sliding period {}, step {j}/{n}", period + 1);
+                let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals, &phase)?;
                 let rec = StepRecord { phase: 1, ..rec };
                 if tty {
                     println!("  slide {:>3}/{} period {}  t = {time:.4e}  Newton {:>2}  mu = {:+.6}  contact {:.3}", j, n, period + 1, rec.newton_iterations, rec.mu, rec.contact_fraction);
@@ -199,7 +200,7 @@ pub fn simulate(
                 stats.mean,
                 stats.min,
                 stats.max,
-                totals.0
+                totals.newton
             ));
             if let Some(last) = periods.last() {
                 if is_steady(last, &stats, load.steady_tolerance) {
@@ -219,10 +220,9 @@ pub fn simulate(
         steady,
         dofs: rve.n_dofs(),
         ranks: size,
-        newton_iterations: totals.0,
-        cutbacks: totals.1,
-        uzawa_updates: totals.2,
-        uzawa_unconverged_steps: totals.3,
+        newton_iterations: totals.newton,
+        cutbacks: totals.cutbacks,
+        uzawa_updates: totals.uzawa,
         wall_s: start.elapsed().as_secs_f64(),
         history_values: problem.history_values(),
         final_contact,
@@ -270,7 +270,17 @@ impl<'d> Snapshots<'d> {
     }
 }
 
-/// Solves one output step from `prev` to `target` with adaptive cutback.
+/// Counters of a run, and the sub-step size (fraction of an output step) carried from step to step.
+struct Totals {
+    newton: usize,
+    cutbacks: usize,
+    uzawa: usize,
+    fraction: f64,
+}
+
+/// Solves one output step from `prev` to `target` with adaptive cutback: a failed (sub-)step is
+/// halved; after each success the sub-step doubles again, and the next output step starts from
+/// the last successful sub-step size.
 #[allow(clippy::too_many_arguments)]
 fn advance(
     problem: &mut RveProblem,
@@ -281,12 +291,14 @@ fn advance(
     scene: &Scene,
     step: usize,
     time: f64,
-    totals: &mut (usize, usize, usize, usize),
+    totals: &mut Totals,
+    phase: &str,
 ) -> Result<StepRecord, String> {
     let max_cutbacks = scene.loading.max_cutbacks as usize;
     let max_uzawa = scene.contact.max_uzawa as usize;
     let mut saved = x.duplicate().map_err(|e| e.to_string())?;
-    let (mut done, mut frac) = (0.0f64, 1.0f64);
+    let (mut done, mut frac) = (0.0f64, totals.fraction);
+    let where_ = format!("step {step} ({phase}, t = {time:.6e})");
     let (mut consecutive, mut cutbacks, mut newton) = (0usize, 0usize, 0usize);
     while done < 1.0 - 1e-12 {
         let f = frac.min(1.0 - done);
@@ -298,7 +310,7 @@ fn advance(
         };
         x.copy_to(&mut saved).map_err(|e| e.to_string())?;
         let multipliers = problem.multipliers();
-        let mut outcome = snes.solve(problem, x).map_err(|e| format!("step {step} (t = {time:.6e}): {e}"))?;
+        let mut outcome = snes.solve(problem, x).map_err(|e| format!("{where_}: {e}"))?;
         newton += outcome.iterations;
         if outcome.converged() && problem.is_augmented_lagrangian() {
             let mut satisfied = false;
@@ -309,21 +321,28 @@ fn advance(
                         break;
                     }
                     Ok(false) => {
-                        totals.2 += 1;
-                        outcome = snes.solve(problem, x).map_err(|e| format!("step {step} (t = {time:.6e}): {e}"))?;
+                        totals.uzawa += 1;
+                        outcome = snes.solve(problem, x).map_err(|e| format!("{where_}: {e}"))?;
                         newton += outcome.iterations;
                         if !outcome.converged() {
                             break;
                         }
                     }
-                    Err(e) => return Err(format!("step {step} (t = {time:.6e}): Uzawa update: {e:?}")),
+                    Err(e) => return Err(format!("{where_}: Uzawa update: {e:?}")),
                 }
             }
             if outcome.converged() && !satisfied {
                 // The last update's solve converged but its penetration is unchecked.
                 satisfied = problem.penetration_within_tolerance(x).map_err(|e| format!("step {step}: Uzawa check: {e:?}"))?;
                 if !satisfied {
-                    totals.3 += 1;
+                    let c = problem.contact_summary(x).map_err(|e| format!("step {step}: {e:?}"))?;
+                    return Err(format!(
+                        "{where_}: the augmented Lagrangian did not reach the penetration tolerance after \
+                         contact.max_uzawa = {max_uzawa} updates (penetration {:.3e} > tolerance {:.3e}); raise \
+                         contact.penalty (faster Uzawa convergence) or contact.max_uzawa",
+                        c.max_penetration,
+                        problem.contact_params.gap_tolerance
+                    ));
                 }
             }
         }
@@ -331,6 +350,7 @@ fn advance(
             problem.commit_history();
             done = s;
             consecutive = 0;
+            totals.fraction = f;
             frac = (2.0 * frac).min(1.0);
         } else {
             saved.copy_to(x).map_err(|e| e.to_string())?;
@@ -338,12 +358,22 @@ fn advance(
             consecutive += 1;
             cutbacks += 1;
             if consecutive > max_cutbacks {
+                let tau_min = scene.material.branches().iter().map(|b| b.relaxation_time).fold(f64::INFINITY, f64::min);
+                let relaxation_hint = if target.dt > tau_min && phase.starts_with("sliding") {
+                    format!(
+                        " The step Δt = {:.3e} exceeds the shortest relaxation time {tau_min:.3e}: the rubber relaxes \
+                         from its instantaneous to its long-term modulus within one step; let it relax first \
+                         with loading.hold_time ≥ 10·τ.",
+                        target.dt
+                    )
+                } else {
+                    String::new()
+                };
                 return Err(format!(
-                    "Newton diverged at step {step} (t = {time:.6e}, sub-step {:.3e} of the step) after {max_cutbacks} cutbacks: \
+                    "Newton diverged at {where_}, sub-step {f:.3e} of the step, after {max_cutbacks} cutbacks: \
                      {} after {} iterations, last residual norm {:.3e}{}. Try more steps (loading.pressure_steps / \
                      loading.steps_per_period), more cutbacks (loading.max_cutbacks), a smaller contact.penalty, or \
-                     -snes_linesearch_type bt.",
-                    f,
+                     -snes_linesearch_type l2.{relaxation_hint}",
                     outcome.reason_name(),
                     outcome.iterations,
                     outcome.final_residual(),
@@ -353,8 +383,8 @@ fn advance(
             frac *= 0.5;
         }
     }
-    totals.0 += newton;
-    totals.1 += cutbacks;
+    totals.newton += newton;
+    totals.cutbacks += cutbacks;
     let c = problem.contact_summary(x).map_err(|e| format!("step {step}: contact forces: {e:?}"))?;
     let (fx, fy) = (c.force[0], c.force[1]);
     Ok(StepRecord {

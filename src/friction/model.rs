@@ -731,6 +731,15 @@ impl NonlinearProblem for RveProblem<'_> {
         let ghosts = self.scatter.gather(x).map_err(fail)?.to_vec();
         jac.zero_entries().map_err(fail)?;
         let local = self.volume_pass(&ghosts, None, Some(jac)).and_then(|_| self.contact_pass(&ghosts, None, Some(jac)).map(|_| ()));
+        if local.is_ok() && self.owned.contains(&self.rve.plate_dof) {
+            // The plate's vertical mode is held by contact alone; when a Newton iterate lifts the
+            // last nodes off the surface it is singular. A spring of 1e-6 of the full-contact
+            // penalty stiffness on the Jacobian only (not the residual) keeps the linear systems
+            // regular without changing the converged state.
+            let k = 1e-6 * self.contact_params.enforcement.penalty() * self.rve.top_area;
+            let g = self.rve.plate_dof as Int;
+            jac.add_values(&[g], &[g], &[k]).map_err(fail)?;
+        }
         jac.assemble().map_err(fail)?;
         local
     }

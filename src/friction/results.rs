@@ -81,7 +81,6 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
             "newton_iterations": s.newton_iterations,
             "cutbacks": s.cutbacks,
             "uzawa_updates": s.uzawa_updates,
-            "uzawa_unconverged_steps": s.uzawa_unconverged_steps,
             "steps": s.steps.len(),
             "history_values": s.history_values,
         },

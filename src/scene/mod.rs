@@ -531,6 +531,20 @@ impl Scene {
 
         let c = &self.contact;
         positive("contact.penalty", c.penalty)?;
+        // The penalty penetration under the nominal pressure must stay small against the surface.
+        let eps = c.penalty * self.material.shear_modulus() / g.wavelength;
+        let scale = if hmax > 0.0 { hmax } else { g.wavelength };
+        if self.loading.pressure / eps > 0.1 * scale {
+            return err(
+                "contact.penalty",
+                format!(
+                    "the penalty penetration p0/ε = {:.3e} exceeds 10 % of the surface amplitude {scale:.3e} \
+                     (ε = penalty·G∞/λ); expected penalty ≥ {:.3e}",
+                    self.loading.pressure / eps,
+                    10.0 * self.loading.pressure * g.wavelength / (self.material.shear_modulus() * scale)
+                ),
+            );
+        }
         positive("contact.tolerance", c.tolerance)?;
         if c.max_uzawa == 0 {
             return err("contact.max_uzawa", "expected at least 1 update, found 0".into());

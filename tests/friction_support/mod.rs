@@ -19,6 +19,8 @@ pub enum Set {
     S(&'static str),
     /// Removes the key.
     Remove,
+    /// Prony branches `(modulus, relaxation_time)`.
+    Branches(&'static [(f64, f64)]),
 }
 
 /// The text of `tests/scenes/verification/NAME` with each `("section.key", value)` replaced (or
@@ -42,6 +44,16 @@ pub fn scene(name: &str, sets: &[(&str, Set)]) -> String {
             Set::F(x) => toml::Value::Float(*x),
             Set::I(i) => toml::Value::Integer(*i),
             Set::S(s) => toml::Value::String(s.to_string()),
+            Set::Branches(b) => toml::Value::Array(
+                b.iter()
+                    .map(|&(g, tau)| {
+                        let mut t = toml::Table::new();
+                        t.insert("modulus".into(), toml::Value::Float(g));
+                        t.insert("relaxation_time".into(), toml::Value::Float(tau));
+                        toml::Value::Table(t)
+                    })
+                    .collect(),
+            ),
         };
         table.insert(key.to_string(), v);
     }

@@ -94,8 +94,9 @@ fn friction_peak_sits_at_kv_tau_equal_one() {
 
 /// μ → 0 on both sides of the loss peak: at vτ/λ = 1e-3 the rubber is nearly relaxed, at 1e3
 /// nearly glassy; both are elastic limits. The linear theory gives μ/μ_peak = 1.26e-2 and
-/// 3.2e-4. The slow run keeps Δt/τ = 0.5 (2000 steps per period): with Δt ≫ τ every step ends
-/// relaxed and μ collapses for a numerical reason, which the lower bound 5e-3 rejects. The upper
+/// 3.2e-4. The slow run keeps Δt/τ = 1 (1000 steps per period, on 4 × 4 elements to afford
+/// them): with Δt ≫ τ every step ends relaxed and μ collapses for a numerical reason (Δt/τ = 31
+/// gives μ/μ_peak = 4.6e-4), which the lower bound 5e-3 rejects. The upper
 /// bounds 3e-2 and 2e-3 exclude any O(1) remnant; dissipation keeps μ positive.
 #[test]
 fn friction_vanishes_far_below_and_far_above_the_peak() {
@@ -108,8 +109,10 @@ fn friction_vanishes_far_below_and_far_above_the_peak() {
                 ("loading.velocity", Set::F(1e-3 / TAU)),
                 ("loading.hold_time", Set::F(2000.0 * TAU)),
                 ("loading.pressure_steps", Set::I(8)),
-                ("loading.steps_per_period", Set::I(2000)),
+                ("loading.steps_per_period", Set::I(1000)),
                 ("loading.sliding_periods", Set::I(1)),
+                ("discretization.elements_per_wavelength", Set::I(4)),
+                ("discretization.elements_height", Set::I(4)),
             ],
         ),
         1,

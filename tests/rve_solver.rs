@@ -107,7 +107,7 @@ fn divergence_is_reported_and_earlier_results_survive() {
     let o = run(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(!o.status.success(), "a one-iteration Newton should not converge:\n{}", text(&o));
     let t = text(&o);
-    assert!(t.contains("Newton diverged at step 1 (t = "), "{t}");
+    assert!(t.contains("Newton diverged at step 1 (pressure phase, load 33 % of p0, t = "), "{t}");
     assert!(t.contains("last residual norm"), "{t}");
     assert!(t.contains("after 1 cutbacks"), "{t}");
     assert!(!t.contains("panicked"), "{t}");

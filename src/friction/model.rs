@@ -733,10 +733,10 @@ impl NonlinearProblem for RveProblem<'_> {
         let local = self.volume_pass(&ghosts, None, Some(jac)).and_then(|_| self.contact_pass(&ghosts, None, Some(jac)).map(|_| ()));
         if local.is_ok() && self.owned.contains(&self.rve.plate_dof) {
             // The plate's vertical mode is held by contact alone; when a Newton iterate lifts the
-            // last nodes off the surface it is singular. A spring of 1e-6 of the full-contact
+            // last nodes off the surface it is singular. A spring of 1e-8 of the full-contact
             // penalty stiffness on the Jacobian only (not the residual) keeps the linear systems
             // regular without changing the converged state.
-            let k = 1e-6 * self.contact_params.enforcement.penalty() * self.rve.top_area;
+            let k = 1e-8 * self.contact_params.enforcement.penalty() * self.rve.top_area;
             let g = self.rve.plate_dof as Int;
             jac.add_values(&[g], &[g], &[k]).map_err(fail)?;
         }

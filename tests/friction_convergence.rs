@@ -29,6 +29,11 @@ fn friction_converges_under_mesh_refinement_at_degree_two() {
         (a.join().unwrap(), b.join().unwrap())
     });
     let (a, b) = (mu(&coarse), mu(&fine));
-    println!("p = 2: μ(16 × 8) = {a:.6e} ({:.1} s), μ(32 × 16) = {b:.6e} ({:.1} s), difference {:.3} %", wall_s(&coarse), wall_s(&fine), 100.0 * (a / b - 1.0).abs());
+    println!(
+        "p = 2: μ(16 × 8) = {a:.6e} ({:.1} s), μ(32 × 16) = {b:.6e} ({:.1} s), difference {:.3} %",
+        wall_s(&coarse),
+        wall_s(&fine),
+        100.0 * (a / b - 1.0).abs()
+    );
     assert!((a / b - 1.0).abs() < 0.02, "μ(16) = {a:e}, μ(32) = {b:e}");
 }

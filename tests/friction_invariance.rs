@@ -36,18 +36,30 @@ fn equal_dimensionless_groups_in_other_units_give_equal_friction() {
                 ("material.shear_modulus", Set::F(1e6)),
                 ("material.bulk_modulus", Set::F(1e8)),
                 ("loading.pressure", Set::F(5e5)),
-                ("loading.velocity", Set::F(lambda / (2.0 * std::f64::consts::PI * tau))),
+                (
+                    "loading.velocity",
+                    Set::F(lambda / (2.0 * std::f64::consts::PI * tau)),
+                ),
                 ("material.branches", Set::Branches(&[(9e6, 10.0)])),
             ],
         ),
         1,
     );
     for (k, va) in a["dimensionless"].as_object().unwrap() {
-        let (x, y) = (va.as_f64().unwrap(), b["dimensionless"][k].as_f64().unwrap());
-        assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "group {k}: {x} vs {y}");
+        let (x, y) = (
+            va.as_f64().unwrap(),
+            b["dimensionless"][k].as_f64().unwrap(),
+        );
+        assert!(
+            (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+            "group {k}: {x} vs {y}"
+        );
     }
     let (ma, mb) = (mu(&a), mu(&b));
-    println!("μ(mm, MPa, s) = {ma:.15e}, μ(m, Pa, ms) = {mb:.15e}, relative difference {:e}", (ma - mb).abs() / ma.abs());
+    println!(
+        "μ(mm, MPa, s) = {ma:.15e}, μ(m, Pa, ms) = {mb:.15e}, relative difference {:e}",
+        (ma - mb).abs() / ma.abs()
+    );
     assert!(ma > 1e-2, "the scene should show friction, μ = {ma:e}");
     assert!((ma - mb).abs() <= 1e-6 * ma.abs(), "μ = {ma:e} vs {mb:e}");
 }
@@ -62,8 +74,15 @@ fn two_ranks_reproduce_the_serial_friction_in_2d() {
     let parallel = run_scene("friction-mpi-2d-parallel", &text, 2);
     assert_eq!(parallel["solver"]["ranks"], 2);
     let (a, b) = (mu(&serial), mu(&parallel));
-    println!("2D: serial μ = {a:.15e} ({:.1} s), 2 ranks μ = {b:.15e} ({:.1} s)", wall_s(&serial), wall_s(&parallel));
-    assert!((a - b).abs() <= 1e-8 * a.abs(), "serial μ = {a:e}, 2 ranks μ = {b:e}");
+    println!(
+        "2D: serial μ = {a:.15e} ({:.1} s), 2 ranks μ = {b:.15e} ({:.1} s)",
+        wall_s(&serial),
+        wall_s(&parallel)
+    );
+    assert!(
+        (a - b).abs() <= 1e-8 * a.abs(),
+        "serial μ = {a:e}, 2 ranks μ = {b:e}"
+    );
 }
 
 /// The coarse 3D ridges scene (4 × 4 × 4 elements, p = 2) on two ranks against serial (1e-8
@@ -80,16 +99,23 @@ fn ridges_in_3d_reproduce_plane_strain_and_the_serial_run() {
             ("loading.steps_per_period", Set::I(8)),
         ];
         if dim3 {
-            sets.extend([("geometry.dim", Set::I(3)), ("geometry.width_periods", Set::I(1)), ("surface.type", Set::S("ridges"))]);
+            sets.extend([
+                ("geometry.dim", Set::I(3)),
+                ("geometry.width_periods", Set::I(1)),
+                ("surface.type", Set::S("ridges")),
+            ]);
         }
         for (k, v) in extra {
-            sets.push((k, match v {
-                Set::S(s) => Set::S(s),
-                Set::F(x) => Set::F(*x),
-                Set::I(i) => Set::I(*i),
-                Set::Remove => Set::Remove,
-                Set::Branches(b) => Set::Branches(b),
-            }));
+            sets.push((
+                k,
+                match v {
+                    Set::S(s) => Set::S(s),
+                    Set::F(x) => Set::F(*x),
+                    Set::I(i) => Set::I(*i),
+                    Set::Remove => Set::Remove,
+                    Set::Branches(b) => Set::Branches(b),
+                },
+            ));
         }
         scene(SCENE, &sets)
     };
@@ -108,7 +134,16 @@ fn ridges_in_3d_reproduce_plane_strain_and_the_serial_run() {
         wall_s(&parallel),
         m3p / m2 - 1.0
     );
-    assert!((m3s - m3p).abs() <= 1e-8 * m3s.abs(), "3D serial μ = {m3s:e}, 2 ranks μ = {m3p:e}");
-    assert!((m3p / m2 - 1.0).abs() < 0.02, "3D μ = {m3p:e} vs plane strain {m2:e}");
-    assert!((n3 - n2).abs() <= 1e-8 * n2.abs(), "without F-bar: 3D μ = {n3:e} vs plane strain {n2:e}");
+    assert!(
+        (m3s - m3p).abs() <= 1e-8 * m3s.abs(),
+        "3D serial μ = {m3s:e}, 2 ranks μ = {m3p:e}"
+    );
+    assert!(
+        (m3p / m2 - 1.0).abs() < 0.02,
+        "3D μ = {m3p:e} vs plane strain {m2:e}"
+    );
+    assert!(
+        (n3 - n2).abs() <= 1e-8 * n2.abs(),
+        "without F-bar: 3D μ = {n3:e} vs plane strain {n2:e}"
+    );
 }

@@ -33,7 +33,10 @@ fn at_velocity(vt: f64) -> Value {
             ("loading.pressure_steps", Set::I(8)),
         ]);
     } else {
-        sets.extend([("loading.steps_per_period", Set::I(16)), ("loading.sliding_periods", Set::I(8))]);
+        sets.extend([
+            ("loading.steps_per_period", Set::I(16)),
+            ("loading.sliding_periods", Set::I(8)),
+        ]);
     }
     run_scene(&format!("friction-linear-v{vt}"), &scene(SCENE, &sets), 1)
 }
@@ -46,7 +49,10 @@ fn sweep() -> &'static Vec<(f64, Value)> {
         let mut out: Vec<(f64, Value)> = Vec::new();
         for pair in vts.chunks(2) {
             std::thread::scope(|s| {
-                let handles: Vec<_> = pair.iter().map(|&vt| s.spawn(move || (vt, at_velocity(vt)))).collect();
+                let handles: Vec<_> = pair
+                    .iter()
+                    .map(|&vt| s.spawn(move || (vt, at_velocity(vt))))
+                    .collect();
                 out.extend(handles.into_iter().map(|h| h.join().expect("a run thread")));
             });
         }
@@ -55,7 +61,11 @@ fn sweep() -> &'static Vec<(f64, Value)> {
 }
 
 fn run_at(vt: f64) -> &'static Value {
-    &sweep().iter().find(|(v, _)| *v == vt).expect("the velocity is in the sweep").1
+    &sweep()
+        .iter()
+        .find(|(v, _)| *v == vt)
+        .expect("the velocity is in the sweep")
+        .1
 }
 
 /// μ agrees with the linear viscoelastic full-contact prediction within 3 % at vτ/λ = 0.03, 0.16
@@ -67,11 +77,26 @@ fn small_amplitude_full_contact_matches_linear_viscoelasticity() {
         let r = run_at(vt);
         let (m, ml) = (mu(r), mu_linear(r));
         let p_full = r["analytic"]["full_contact_pressure"].as_f64().unwrap();
-        assert!(2.0 >= 1.5 * p_full, "vτ/λ = {vt}: p0 = 2 is not above 1.5·p_full = {}", 1.5 * p_full);
+        assert!(
+            2.0 >= 1.5 * p_full,
+            "vτ/λ = {vt}: p0 = 2 is not above 1.5·p_full = {}",
+            1.5 * p_full
+        );
         let fraction = r["contact"]["fraction"].as_f64().unwrap();
-        assert!(fraction > 0.999, "vτ/λ = {vt}: contact fraction {fraction}, expected full contact");
-        report.push(format!("vτ/λ = {vt}: μ = {m:.6e}, μ_lin = {ml:.6e}, error {:+.3}% ({:.1} s)", 100.0 * (m / ml - 1.0), wall_s(r)));
-        assert!((m / ml - 1.0).abs() < 0.03, "vτ/λ = {vt}: μ = {m:e} vs μ_lin = {ml:e}\n{}", report.join("\n"));
+        assert!(
+            fraction > 0.999,
+            "vτ/λ = {vt}: contact fraction {fraction}, expected full contact"
+        );
+        report.push(format!(
+            "vτ/λ = {vt}: μ = {m:.6e}, μ_lin = {ml:.6e}, error {:+.3}% ({:.1} s)",
+            100.0 * (m / ml - 1.0),
+            wall_s(r)
+        ));
+        assert!(
+            (m / ml - 1.0).abs() < 0.03,
+            "vτ/λ = {vt}: μ = {m:e} vs μ_lin = {ml:e}\n{}",
+            report.join("\n")
+        );
     }
     println!("{}", report.join("\n"));
 }
@@ -80,8 +105,14 @@ fn small_amplitude_full_contact_matches_linear_viscoelasticity() {
 /// within 15 % of the one-branch loss peak vτ/λ = 1/(2π) (kvτ = 1).
 #[test]
 fn friction_peak_sits_at_kv_tau_equal_one() {
-    let pts: Vec<(f64, f64)> = [0.1, 0.16, 0.25].iter().map(|&vt| (f64::ln(vt), mu(run_at(vt)))).collect();
-    assert!(pts[1].1 > pts[0].1 && pts[1].1 > pts[2].1, "μ at vτ/λ = 0.16 is not the largest of {pts:?}");
+    let pts: Vec<(f64, f64)> = [0.1, 0.16, 0.25]
+        .iter()
+        .map(|&vt| (f64::ln(vt), mu(run_at(vt))))
+        .collect();
+    assert!(
+        pts[1].1 > pts[0].1 && pts[1].1 > pts[2].1,
+        "μ at vτ/λ = 0.16 is not the largest of {pts:?}"
+    );
     let [(x1, y1), (x2, y2), (x3, y3)] = [pts[0], pts[1], pts[2]];
     let d = (x1 - x2) * (x1 - x3) * (x2 - x3);
     let a = (x3 * (y2 - y1) + x2 * (y1 - y3) + x1 * (y3 - y2)) / d;
@@ -89,7 +120,10 @@ fn friction_peak_sits_at_kv_tau_equal_one() {
     let peak = (-b / (2.0 * a)).exp();
     let expected = 1.0 / (2.0 * std::f64::consts::PI);
     println!("peak of μ(log v) at vτ/λ = {peak:.5} (1/(2π) = {expected:.5})");
-    assert!((peak / expected - 1.0).abs() < 0.15, "peak at vτ/λ = {peak}, expected {expected} within 15 %");
+    assert!(
+        (peak / expected - 1.0).abs() < 0.15,
+        "peak at vτ/λ = {peak}, expected {expected} within 15 %"
+    );
 }
 
 /// μ → 0 on both sides of the loss peak: at vτ/λ = 1e-3 the rubber is nearly relaxed, at 1e3
@@ -119,7 +153,13 @@ fn friction_vanishes_far_below_and_far_above_the_peak() {
     );
     let fast = run_scene(
         "friction-linear-fast",
-        &scene(SCENE, &[("loading.velocity", Set::F(1e3 / TAU)), ("loading.steady_tolerance", Set::F(1e-2))]),
+        &scene(
+            SCENE,
+            &[
+                ("loading.velocity", Set::F(1e3 / TAU)),
+                ("loading.steady_tolerance", Set::F(1e-2)),
+            ],
+        ),
         1,
     );
     let (ms, mf) = (mu(&slow), mu(&fast));
@@ -130,8 +170,14 @@ fn friction_vanishes_far_below_and_far_above_the_peak() {
         mf / peak,
         wall_s(&fast)
     );
-    assert!(ms / peak > 5e-3 && ms / peak < 3e-2, "vτ/λ = 1e-3: μ = {ms:e}, μ_peak = {peak:e}");
-    assert!(mf > 0.0 && mf / peak < 2e-3, "vτ/λ = 1e3: μ = {mf:e}, μ_peak = {peak:e}");
+    assert!(
+        ms / peak > 5e-3 && ms / peak < 3e-2,
+        "vτ/λ = 1e-3: μ = {ms:e}, μ_peak = {peak:e}"
+    );
+    assert!(
+        mf > 0.0 && mf / peak < 2e-3,
+        "vτ/λ = 1e3: μ = {mf:e}, μ_peak = {peak:e}"
+    );
 }
 
 /// An elastic (Neo-Hookean) rubber dissipates nothing: on the finite-strain partial-contact scene
@@ -143,12 +189,26 @@ fn elastic_rubber_has_zero_friction() {
     let short = [("loading.steps_per_period", Set::I(16))];
     let elastic = scene(
         "friction_finite_strain.toml",
-        &[("material.type", Set::S("neo_hookean")), ("material.branches", Set::Remove), ("loading.steps_per_period", Set::I(16))],
+        &[
+            ("material.type", Set::S("neo_hookean")),
+            ("material.branches", Set::Remove),
+            ("loading.steps_per_period", Set::I(16)),
+        ],
     );
     let r = run_scene("friction-elastic", &elastic, 1);
-    let v = run_scene("friction-elastic-viscous-twin", &scene("friction_finite_strain.toml", &short), 1);
+    let v = run_scene(
+        "friction-elastic-viscous-twin",
+        &scene("friction_finite_strain.toml", &short),
+        1,
+    );
     let (m, mv) = (mu(&r), mu(&v));
-    println!("elastic μ = {m:e} ({:.1} s); viscoelastic twin μ = {mv:e}", wall_s(&r));
-    assert!(mv > 1e-2, "the viscoelastic twin should show friction, μ = {mv:e}");
+    println!(
+        "elastic μ = {m:e} ({:.1} s); viscoelastic twin μ = {mv:e}",
+        wall_s(&r)
+    );
+    assert!(
+        mv > 1e-2,
+        "the viscoelastic twin should show friction, μ = {mv:e}"
+    );
     assert!(m.abs() <= 1e-6, "elastic μ = {m:e}");
 }

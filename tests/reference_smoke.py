@@ -67,6 +67,14 @@ def test_serial_equals_two_ranks():
 
 
 if __name__ == "__main__":
-    test_linear_limit()
-    test_serial_equals_two_ranks()
-    print("reference smoke tests: ok")
+    import traceback
+    passed = failed = 0
+    for test in (test_linear_limit, test_serial_equals_two_ranks):
+        try:
+            test()
+            passed += 1
+        except Exception:  # noqa: BLE001 - report every failing check, then fail
+            traceback.print_exc()
+            failed += 1
+    print(f"reference: {passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)

@@ -12,7 +12,10 @@ pub fn binary() -> PathBuf {
 
 /// `rubberfric ARGS`.
 pub fn run(args: &[&str]) -> Output {
-    Command::new(binary()).args(args).output().expect("the rubberfric binary runs")
+    Command::new(binary())
+        .args(args)
+        .output()
+        .expect("the rubberfric binary runs")
 }
 
 /// `mpirun -n RANKS rubberfric ARGS` (allowed as root, oversubscription allowed).
@@ -29,7 +32,11 @@ pub fn mpirun(ranks: usize, args: &[&str]) -> Output {
 }
 
 pub fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
 }
 
 pub fn assert_success(o: &Output, what: &str) {
@@ -45,6 +52,8 @@ pub fn scratch(name: &str) -> PathBuf {
 }
 
 pub fn read_json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    serde_json::from_str(
+        &std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }

@@ -26,9 +26,12 @@ pub enum Set {
 /// The text of `tests/scenes/verification/NAME` with each `("section.key", value)` replaced (or
 /// added).
 pub fn scene(name: &str, sets: &[(&str, Set)]) -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/verification").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenes/verification")
+        .join(name);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut doc: toml::Table = toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut doc: toml::Table =
+        toml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     for (dotted, value) in sets {
         let (section, key) = dotted.split_once('.').expect("keys are section.key");
         let table = doc
@@ -67,7 +70,11 @@ pub fn run_scene(name: &str, text: &str, ranks: usize) -> Value {
     std::fs::write(&file, text).unwrap();
     let (f, d) = (file.to_str().unwrap(), dir.to_str().unwrap());
     let args = ["run", f, "--out", d];
-    let o = if ranks == 1 { run(&args) } else { mpirun(ranks, &args) };
+    let o = if ranks == 1 {
+        run(&args)
+    } else {
+        mpirun(ranks, &args)
+    };
     assert_success(&o, &format!("rubberfric run {name} on {ranks} rank(s)"));
     read_json(&dir.join("result.json"))
 }
@@ -79,7 +86,9 @@ pub fn mu(r: &Value) -> f64 {
 
 /// `analytic.mu_linear` (panics where the scene is outside full contact).
 pub fn mu_linear(r: &Value) -> f64 {
-    r["analytic"]["mu_linear"].as_f64().expect("analytic.mu_linear is a number: the scene is in full contact")
+    r["analytic"]["mu_linear"]
+        .as_f64()
+        .expect("analytic.mu_linear is a number: the scene is in full contact")
 }
 
 pub fn wall_s(r: &Value) -> f64 {

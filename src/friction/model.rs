@@ -122,7 +122,7 @@ impl Rve {
             Patch::rectangle(length, g.height, degree, [nx, ny], &grading, true)
         } else {
             let width = g.wavelength * g.width_periods as f64;
-            let nz = (d.elements_per_wavelength * g.width_periods) as usize;
+            let nz = d.elements_width.unwrap_or(d.elements_per_wavelength * g.width_periods) as usize;
             Patch::cuboid([length, g.height, width], degree, [nx, ny, nz], &grading, true)
         }
         .map_err(|e| model_err("discretization")(&e))?;

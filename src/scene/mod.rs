@@ -165,6 +165,10 @@ pub struct Discretization {
     pub elements_per_wavelength: u32,
     /// Elements over the height.
     pub elements_height: u32,
+    /// 3D: elements along z over the whole width (default: `elements_per_wavelength ×
+    /// width_periods`); a z-invariant surface (ridges) needs only `degree + 1`.
+    #[serde(default)]
+    pub elements_width: Option<u32>,
     /// Geometric grading toward the contact face: top element height / bottom element height (≥ 1).
     #[serde(default = "unit_grading")]
     pub grading: f64,
@@ -514,6 +518,17 @@ impl Scene {
                     d.degree + 1
                 ),
             );
+        }
+        if let Some(nz) = d.elements_width {
+            if g.dim != 3 {
+                return err("discretization.elements_width", format!("only 3D scenes have a width, but geometry.dim = {}", g.dim));
+            }
+            if nz < d.degree + 1 {
+                return err(
+                    "discretization.elements_width",
+                    format!("a periodic spline of degree {} needs at least {} elements along z, found {nz}", d.degree, d.degree + 1),
+                );
+            }
         }
         if !(d.grading.is_finite() && d.grading >= 1.0) {
             return err("discretization.grading", format!("expected a ratio ≥ 1 (top/bottom element height), found {}", d.grading));

@@ -155,15 +155,25 @@ fn write_outputs(base: &Scene, points: &[SweepPoint], pressures: &[f64], velocit
         write_atomic(&out.join("mu_vs_velocity.svg"), plot.to_svg().as_bytes())?;
     }
     if pressures.len() > 1 {
+        let positive = pressures.iter().all(|&p| p > 0.0);
         let mut plot = Plot::new("friction coefficient against nominal pressure", "p0 / G_inf", "mu");
+        if positive {
+            plot = plot.log_x();
+        }
+        let (pmin, pmax) = (pressures.iter().cloned().fold(f64::INFINITY, f64::min), pressures.iter().cloned().fold(0.0, f64::max));
         for &v in velocities {
             let pts: Vec<(f64, f64)> =
                 points.iter().filter(|r| r.velocity == v).filter_map(|r| r.mu.map(|m| (r.pressure / g_inf, m))).collect();
             plot = plot.markers(&format!("rubberfric, v = {v:.3e}"), pts.clone());
-            let lin: Vec<(f64, f64)> = points
-                .iter()
-                .filter(|r| r.velocity == v)
-                .filter_map(|r| r.mu_linear.map(|m| (r.pressure / g_inf, m)))
+            // The analytic curve where full contact holds, on a fine grid.
+            let lin: Vec<(f64, f64)> = (0..=80)
+                .filter_map(|i| {
+                    let p = if positive { pmin * (pmax / pmin).powf(i as f64 / 80.0) } else { pmin + (pmax - pmin) * i as f64 / 80.0 };
+                    let mut s = base.clone();
+                    s.loading.pressure = p;
+                    s.loading.velocity = v;
+                    results::analytic(&s).1.map(|m| (p / g_inf, m))
+                })
                 .collect();
             if !lin.is_empty() {
                 plot = plot.line(&format!("linear theory (full contact), v = {v:.3e}"), lin);

@@ -393,7 +393,7 @@ fn advance(
         mu: if fy != 0.0 { fx / fy } else { f64::NAN },
         normal_force: fy,
         tangential_force: fx,
-        contact_fraction: c.fraction,
+        contact_fraction: c.fraction_interpolated,
         newton_iterations: newton,
         cutbacks,
     })

@@ -173,7 +173,9 @@ pub struct StepState {
     pub dt: f64,
 }
 
-/// What the contact does at a converged state.
+/// What the contact does at a converged state. The contact fraction reported per step (and as
+/// `contact.fraction`) is `fraction_interpolated`: the quadrature-point measure `fraction` counts
+/// whole node supports and overestimates the contact length by up to `(p+1)/2` elements per edge.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactSummary {
     /// Total force exerted by the surface on the rubber.

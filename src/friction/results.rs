@@ -61,6 +61,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
         "contact": {
             "fraction": fraction,
             "fraction_interpolated": s.final_contact.fraction_interpolated,
+            "fraction_pointwise": s.final_contact.fraction,
             "max_penetration": s.final_contact.max_penetration,
             "active_nodes": s.final_contact.active_nodes,
             "nodal_pressure_min": s.final_contact.nodal_pressure_range[0],

@@ -240,11 +240,10 @@ fn augmented_lagrangian_soft_penalty_meets_its_tolerance_or_stops() {
     }
 }
 
-/// h/λ = 0.25: the first iterate (a rigid translation that brings the crest nodes into contact)
-/// puts face points below the centre of curvature of the troughs' flanks, where the closest-point
-/// projection is ill-posed; the run stops at step 1 with that diagnosis.
+/// h/λ = 0.25: the pressure phase converges, but in sliding the line search stalls (the active set
+/// chatters between Newton iterates) and the run crawls through cutbacks past the time limit.
 #[test]
-#[ignore = "issue 8: h/λ = 0.25 stops at the first pressure step (ill-posed projection), see docs/stability.md"]
+#[ignore = "issue 8: h/λ = 0.25 too slow in sliding (active-set chattering), see docs/stability.md"]
 fn steepest_surface() {
     check_case("steep_h0.25");
 }

@@ -134,10 +134,10 @@ pub fn simulate(
     let p0 = load.pressure;
     let eps = scene.contact.penalty * g_inf / lambda;
     let first = p0 / load.pressure_steps as f64;
-    // First iterate: translate the RVE down until the nodes nearest the crests are in contact,
-    // plus twice the penalty penetration of the first load, so the first Jacobian is regular.
-    let min_gap = problem.undeformed_min_gap().map_err(|e| format!("initial contact: {e:?}"))?;
-    let depth = min_gap.max(0.0) + 2.0 * first / eps + 1e-3 * scene.surface.max_height();
+    // First iterate: translate the RVE down until the nodes nearest the crests are in contact by
+    // twice the penalty penetration of the first load, so the first Jacobian is regular.
+    let margin = 2.0 * first / eps + 1e-3 * scene.surface.max_height();
+    let depth = problem.contact_translation(margin).map_err(|e| format!("initial contact: {e:?}"))?;
     problem.initial_guess(&mut x, depth).map_err(|e| e.to_string())?;
 
     let tty = std::io::stdout().is_terminal() && rank == 0;

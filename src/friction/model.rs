@@ -368,14 +368,36 @@ impl<'a> RveProblem<'a> {
             .collect())
     }
 
-    /// The smallest normalized weighted gap `min_A g̃_A/m_A` of the undeformed RVE over the
-    /// surface at rest: the translation that brings the first node into contact.
-    pub fn undeformed_min_gap(&mut self) -> Result<f64, CallbackError> {
+    /// The smallest normalized weighted gap `min_A g̃_A/m_A` of the RVE translated rigidly down by
+    /// `depth` over the surface at rest.
+    pub fn translated_min_gap(&mut self, depth: f64) -> Result<f64, CallbackError> {
         self.state.shift = 0.0;
         self.set_surface_shift()?;
-        let zeros = vec![0.0; self.ghost_position.iter().filter(|&&p| p != usize::MAX).count()];
-        self.contact_pass(&zeros, None, None)?;
+        let mut ghosts = vec![0.0; self.ghost_position.iter().filter(|&&p| p != usize::MAX).count()];
+        for cp in 0..self.rve.patch.n_control_points() {
+            if let Dof::Free(g) = self.rve.space.dof(cp, 1) {
+                if self.ghost_position[g] != usize::MAX {
+                    ghosts[self.ghost_position[g]] = -depth;
+                }
+            }
+        }
+        self.contact_pass(&ghosts, None, None)?;
         Ok((0..self.contact.n_nodes()).map(|a| self.contact.normalized_gap(a)).fold(f64::INFINITY, f64::min))
+    }
+
+    /// The rigid downward translation at which the most penetrated node's normalized weighted gap
+    /// is `−margin`: a few secant-free fixed-point updates `δ ← δ + min_gap(δ) + margin` (the gap
+    /// of a translated face falls by about `δ·n_y`, so this converges in a few updates).
+    pub fn contact_translation(&mut self, margin: f64) -> Result<f64, CallbackError> {
+        let mut depth = 0.0;
+        for _ in 0..20 {
+            let g = self.translated_min_gap(depth)?;
+            if g <= -0.5 * margin {
+                break;
+            }
+            depth += g + margin;
+        }
+        Ok(depth)
     }
 
     /// The initial guess: a uniform downward translation by `depth`.

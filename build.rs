@@ -33,7 +33,11 @@ fn main() {
     let ompi = pkg_config::Config::new()
         .cargo_metadata(false)
         .probe("ompi-c")
-        .unwrap_or_else(|e| fail(&format!("OpenMPI headers were not found by pkg-config ({e})")));
+        .unwrap_or_else(|e| {
+            fail(&format!(
+                "OpenMPI headers were not found by pkg-config ({e})"
+            ))
+        });
 
     check_petsc_configuration(&petsc.include_paths);
 
@@ -68,11 +72,13 @@ fn main() {
     }
 
     // bindgen panics when libclang cannot be loaded; turn that into the same clear message.
-    let generated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || builder.generate())).unwrap_or_else(|_| {
-        fail("bindgen could not load libclang (is libclang-dev installed?)")
-    });
-    let bindings = generated
-        .unwrap_or_else(|e| fail(&format!("bindgen failed on the PETSc headers ({e})")));
+    let generated =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || builder.generate()))
+            .unwrap_or_else(|_| {
+                fail("bindgen could not load libclang (is libclang-dev installed?)")
+            });
+    let bindings =
+        generated.unwrap_or_else(|e| fail(&format!("bindgen failed on the PETSc headers ({e})")));
     let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     bindings
         .write_to_file(out.join("petsc_bindings.rs"))
@@ -89,14 +95,17 @@ fn check_petsc_configuration(include_paths: &[PathBuf]) {
     let text = std::fs::read_to_string(&conf)
         .unwrap_or_else(|e| fail(&format!("cannot read {} ({e})", conf.display())));
     let defined = |name: &str| {
-        text.lines()
-            .any(|l| l.trim_start().starts_with("#define") && l.split_whitespace().nth(1) == Some(name))
+        text.lines().any(|l| {
+            l.trim_start().starts_with("#define") && l.split_whitespace().nth(1) == Some(name)
+        })
     };
     if defined("PETSC_USE_64BIT_INDICES") {
         fail("this PETSc uses 64-bit PetscInt; rubberfric needs the 32-bit build (libpetsc-real-dev)");
     }
     if defined("PETSC_USE_COMPLEX") {
-        fail("this PETSc uses complex scalars; rubberfric needs the real build (libpetsc-real-dev)");
+        fail(
+            "this PETSc uses complex scalars; rubberfric needs the real build (libpetsc-real-dev)",
+        );
     }
     if !defined("PETSC_USE_REAL_DOUBLE") {
         fail("this PETSc does not use double precision; rubberfric needs PetscReal = f64");

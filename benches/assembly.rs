@@ -20,9 +20,24 @@ fn vm_hwm_kib() -> Option<u64> {
 
 fn run_case(dim: usize, p: usize, n: usize, runs: usize, compare: bool) {
     let patch = if dim == 2 {
-        Patch::rectangle(1.0, 1.0, p, [n, n], &Grading::Geometric { ratio: 1.01 }, true).unwrap()
+        Patch::rectangle(
+            1.0,
+            1.0,
+            p,
+            [n, n],
+            &Grading::Geometric { ratio: 1.01 },
+            true,
+        )
+        .unwrap()
     } else {
-        Patch::cuboid([1.0, 1.0, 1.0], p, [n, n, n], &Grading::Geometric { ratio: 1.05 }, true).unwrap()
+        Patch::cuboid(
+            [1.0, 1.0, 1.0],
+            p,
+            [n, n, n],
+            &Grading::Geometric { ratio: 1.05 },
+            true,
+        )
+        .unwrap()
     };
     let mut b = Space::builder(&patch, dim).unwrap();
     for c in 0..dim {
@@ -43,9 +58,15 @@ fn run_case(dim: usize, p: usize, n: usize, runs: usize, compare: bool) {
     for _ in 0..runs {
         k.zero();
         let t = Instant::now();
-        assemble_elements(&mut ev, &space, 0..patch.n_elements(), None, &mut k, &mut Discard, |vals, ke, _| {
-            material.add_element_stiffness(vals, ke, &mut scratch)
-        })
+        assemble_elements(
+            &mut ev,
+            &space,
+            0..patch.n_elements(),
+            None,
+            &mut k,
+            &mut Discard,
+            |vals, ke, _| material.add_element_stiffness(vals, ke, &mut scratch),
+        )
         .unwrap();
         times.push(t.elapsed().as_secs_f64());
     }
@@ -53,18 +74,30 @@ fn run_case(dim: usize, p: usize, n: usize, runs: usize, compare: bool) {
     let median = times[times.len() / 2];
     // Point-kernel path (one run) for comparison, and a check that both agree.
     let t_point = if compare {
-    let reference: Vec<f64> = k.values().to_vec();
-    k.zero();
-    let t = Instant::now();
-    assemble(&mut ev, &space, 0..patch.n_elements(), None, &mut k, &mut Discard, |qp, ke, _| {
-        material.add_stiffness(qp, ke)
-    })
-    .unwrap();
-    let t_point = t.elapsed().as_secs_f64();
-    let max_diff = reference.iter().zip(k.values()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    let max_val = reference.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-    assert!(max_diff <= 1e-12 * max_val, "element and point kernels differ by {max_diff}");
-    t_point
+        let reference: Vec<f64> = k.values().to_vec();
+        k.zero();
+        let t = Instant::now();
+        assemble(
+            &mut ev,
+            &space,
+            0..patch.n_elements(),
+            None,
+            &mut k,
+            &mut Discard,
+            |qp, ke, _| material.add_stiffness(qp, ke),
+        )
+        .unwrap();
+        let t_point = t.elapsed().as_secs_f64();
+        let max_diff = reference
+            .iter()
+            .zip(k.values())
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let max_val = reference.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        assert!(
+            max_diff <= 1e-12 * max_val,
+            "element and point kernels differ by {max_diff}"
+        );
+        t_point
     } else {
         f64::NAN
     };
@@ -81,21 +114,45 @@ fn run_case(dim: usize, p: usize, n: usize, runs: usize, compare: bool) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--case") {
-        let v: Vec<usize> = args[i + 1..i + 5].iter().map(|s| s.parse().unwrap()).collect();
+        let v: Vec<usize> = args[i + 1..i + 5]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
         run_case(v[0], v[1], v[2], v[3], args.iter().any(|a| a == "compare"));
         return;
     }
     let quick = args.iter().any(|a| a == "quick");
     // (dim, p, elements per direction, runs): ~2·10^5 DOFs in 2D, ~10^5 in 3D.
     let cases: &[(usize, usize, usize, usize)] = if quick {
-        &[(2, 1, 100, 3), (2, 2, 100, 3), (2, 3, 100, 3), (3, 1, 15, 3), (3, 2, 15, 3), (3, 3, 15, 1)]
+        &[
+            (2, 1, 100, 3),
+            (2, 2, 100, 3),
+            (2, 3, 100, 3),
+            (3, 1, 15, 3),
+            (3, 2, 15, 3),
+            (3, 3, 15, 1),
+        ]
     } else {
-        &[(2, 1, 316, 3), (2, 2, 316, 3), (2, 3, 316, 3), (2, 2, 708, 3), (3, 1, 32, 3), (3, 2, 32, 3), (3, 3, 32, 1)]
+        &[
+            (2, 1, 316, 3),
+            (2, 2, 316, 3),
+            (2, 3, 316, 3),
+            (2, 2, 708, 3),
+            (3, 1, 32, 3),
+            (3, 2, 32, 3),
+            (3, 3, 32, 1),
+        ]
     };
     let exe = std::env::current_exe().expect("benchmark executable path");
     for &(dim, p, n, runs) in cases {
         let status = std::process::Command::new(&exe)
-            .args(["--case", &dim.to_string(), &p.to_string(), &n.to_string(), &runs.to_string()])
+            .args([
+                "--case",
+                &dim.to_string(),
+                &p.to_string(),
+                &n.to_string(),
+                &runs.to_string(),
+            ])
             .args(if quick { &["compare"][..] } else { &[][..] })
             .status()
             .expect("spawn benchmark case");

@@ -20,13 +20,13 @@
 //!
 //! Physics modules (`iga`, `material`, `contact`) know nothing about PETSc or the scene format.
 
-pub mod scene;
-pub mod iga;
 pub mod assembly;
-pub mod material;
 pub mod contact;
-pub mod mechanics;
-pub mod petsc;
-pub mod output;
-pub mod selfcheck;
 pub mod friction;
+pub mod iga;
+pub mod material;
+pub mod mechanics;
+pub mod output;
+pub mod petsc;
+pub mod scene;
+pub mod selfcheck;

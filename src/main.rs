@@ -22,7 +22,11 @@ use rubberfric::petsc::Petsc;
 use rubberfric::scene::Scene;
 
 #[derive(Parser, Debug)]
-#[command(name = "rubberfric", version, about = "Homogenized hysteretic rubber friction on rigid rough surfaces (NURBS IGA + mortar contact + PETSc)")]
+#[command(
+    name = "rubberfric",
+    version,
+    about = "Homogenized hysteretic rubber friction on rigid rough surfaces (NURBS IGA + mortar contact + PETSc)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -74,7 +78,10 @@ enum Command {
 /// Splits the arguments into rubberfric's and PETSc's (from the first single-dash option on).
 fn split_petsc_options(args: Vec<String>) -> (Vec<String>, Vec<String>) {
     let is_petsc = |a: &str| {
-        a.len() > 2 && a.starts_with('-') && !a.starts_with("--") && a.as_bytes()[1].is_ascii_alphabetic()
+        a.len() > 2
+            && a.starts_with('-')
+            && !a.starts_with("--")
+            && a.as_bytes()[1].is_ascii_alphabetic()
     };
     match args.iter().skip(1).position(|a| is_petsc(a)) {
         Some(i) => {
@@ -111,8 +118,11 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
         Command::Validate { scenes } => {
             for path in scenes {
                 let scene = Scene::from_file(&path).map_err(|e| e.to_string())?;
-                let groups: Vec<String> =
-                    scene.dimensionless_groups().iter().map(|(k, v)| format!("{k} = {v:.6}")).collect();
+                let groups: Vec<String> = scene
+                    .dimensionless_groups()
+                    .iter()
+                    .map(|(k, v)| format!("{k} = {v:.6}"))
+                    .collect();
                 println!("{}: valid ({})", path.display(), groups.join(", "));
             }
             Ok(())
@@ -124,10 +134,17 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
             };
             let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
             let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
-            petsc.set_default_options(&scene.solver.petsc_options).map_err(|e| e.to_string())?;
+            petsc
+                .set_default_options(&scene.solver.petsc_options)
+                .map_err(|e| e.to_string())?;
             rubberfric::friction::run_scene(&petsc, &scene, &out).map_err(|e| e.to_string())
         }
-        Command::Sweep { scene, velocity, pressure, out } => {
+        Command::Sweep {
+            scene,
+            velocity,
+            pressure,
+            out,
+        } => {
             let scene = match &scene {
                 Some(p) => Scene::from_file(p).map_err(|e| e.to_string())?,
                 None => Scene::default_scene(),
@@ -142,7 +159,9 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
             };
             let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
             let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
-            petsc.set_default_options(&scene.solver.petsc_options).map_err(|e| e.to_string())?;
+            petsc
+                .set_default_options(&scene.solver.petsc_options)
+                .map_err(|e| e.to_string())?;
             rubberfric::friction::sweep::run_sweep(&petsc, &scene, &pressures, &velocities, &out)?;
             if petsc.rank() == 0 {
                 println!("sweep: {}", out.join("sweep.csv").display());
@@ -155,7 +174,8 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
             }
             let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
             let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;
-            let report = rubberfric::selfcheck::solve_bratu(&petsc, n, lambda).map_err(|e| e.to_string())?;
+            let report =
+                rubberfric::selfcheck::solve_bratu(&petsc, n, lambda).map_err(|e| e.to_string())?;
             if petsc.rank() == 0 {
                 let info = &report.info;
                 println!(
@@ -177,8 +197,13 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
                         "residual_norms": info.residual_norms,
                         "solution": report.solution,
                     });
-                    write_atomic(&path, serde_json::to_string_pretty(&json).expect("JSON").as_bytes())
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                    write_atomic(
+                        &path,
+                        serde_json::to_string_pretty(&json)
+                            .expect("JSON")
+                            .as_bytes(),
+                    )
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
                 }
                 if !info.converged() {
                     return Err(format!("Bratu did not converge: {}", info.reason_name()));

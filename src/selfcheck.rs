@@ -12,7 +12,9 @@
 //! binding: initialisation on the rsmpi world, options, preallocated MPIAIJ, scatters, SNES
 //! callbacks, convergence history; it is run serially and under `mpirun` by the test suite.
 
-use crate::petsc::{self, CallbackError, GhostScatter, Int, Matrix, NonlinearProblem, Petsc, Snes, Vector};
+use crate::petsc::{
+    self, CallbackError, GhostScatter, Int, Matrix, NonlinearProblem, Petsc, Snes, Vector,
+};
 
 /// Outcome of a Bratu solve.
 #[derive(Clone, Debug)]
@@ -43,7 +45,12 @@ impl Bratu {
 impl NonlinearProblem for Bratu {
     fn residual(&mut self, x: &Vector, f: &mut Vector) -> Result<(), CallbackError> {
         let fail = |e: petsc::PetscError| CallbackError::Failure(e.to_string());
-        let (n, h2l, lo, glo) = (self.n, self.h2() * self.lambda, self.rows.start, self.ghost_lo);
+        let (n, h2l, lo, glo) = (
+            self.n,
+            self.h2() * self.lambda,
+            self.rows.start,
+            self.ghost_lo,
+        );
         let rows = self.rows.clone();
         let u = self.scatter.gather(x).map_err(fail)?;
         let at = |k: usize| u[k - glo];
@@ -64,7 +71,9 @@ impl NonlinearProblem for Bratu {
                 r -= at(k + 1);
             }
             if !r.is_finite() {
-                return Err(CallbackError::Domain(format!("non-finite residual at grid point ({i}, {j})")));
+                return Err(CallbackError::Domain(format!(
+                    "non-finite residual at grid point ({i}, {j})"
+                )));
             }
             out[k - lo] = r;
         }
@@ -143,15 +152,31 @@ pub fn solve_bratu(petsc: &Petsc, n: usize, lambda: f64) -> petsc::Result<BratuR
     let ghost_hi = (rows.end + n).min(total);
     let ghosts: Vec<Int> = (ghost_lo..ghost_hi).map(|k| k as Int).collect();
     let scatter = GhostScatter::new(&x, &ghosts)?;
-    let mut problem = Bratu { n, lambda, rows, ghost_lo, scatter };
+    let mut problem = Bratu {
+        n,
+        lambda,
+        rows,
+        ghost_lo,
+        scatter,
+    };
 
     x.set_all(0.0)?;
     let mut snes = Snes::new(world, &x, jac, None)?;
     snes.set_tolerances(1e-12, 1e-10, 50)?;
     let info = snes.solve(&mut problem, &mut x)?;
 
-    let all: Vec<Int> = if petsc.rank() == 0 { (0..total as Int).collect() } else { Vec::new() };
+    let all: Vec<Int> = if petsc.rank() == 0 {
+        (0..total as Int).collect()
+    } else {
+        Vec::new()
+    };
     let mut gather = GhostScatter::new(&x, &all)?;
     let solution = gather.gather(&x)?.to_vec();
-    Ok(BratuReport { n, lambda, ranks: petsc.size(), info, solution })
+    Ok(BratuReport {
+        n,
+        lambda,
+        ranks: petsc.size(),
+        info,
+        solution,
+    })
 }

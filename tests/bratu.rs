@@ -6,7 +6,14 @@ mod common;
 
 use common::*;
 
-const LU: [&str; 6] = ["-ksp_type", "preonly", "-pc_type", "lu", "-pc_factor_mat_solver_type", "mumps"];
+const LU: [&str; 6] = [
+    "-ksp_type",
+    "preonly",
+    "-pc_type",
+    "lu",
+    "-pc_factor_mat_solver_type",
+    "mumps",
+];
 
 fn solve(ranks: usize, dir: &std::path::Path, extra: &[&str]) -> (serde_json::Value, String) {
     let out = dir.join(format!("bratu-{ranks}.json"));
@@ -14,13 +21,22 @@ fn solve(ranks: usize, dir: &std::path::Path, extra: &[&str]) -> (serde_json::Va
     let mut args = vec!["bratu", "--n", "24", "--lambda", "6", "--out", &out_s];
     args.extend_from_slice(&LU);
     args.extend_from_slice(extra);
-    let o = if ranks == 1 { run(&args) } else { mpirun(ranks, &args) };
+    let o = if ranks == 1 {
+        run(&args)
+    } else {
+        mpirun(ranks, &args)
+    };
     assert_success(&o, &format!("bratu on {ranks} rank(s)"));
     (read_json(&out), text(&o))
 }
 
 fn solution(v: &serde_json::Value) -> Vec<f64> {
-    v["solution"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v["solution"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -32,9 +48,18 @@ fn serial_and_two_ranks_agree_to_round_off() {
     let (a, b) = (solution(&serial), solution(&parallel));
     assert_eq!(a.len(), 24 * 24);
     let umax = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(umax > 0.5, "the λ = 6 solution has a max well above 0.5, found {umax}");
-    let diff = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    assert!(diff <= 1e-12 * umax, "serial and 2-rank solutions differ by {diff:e}");
+    assert!(
+        umax > 0.5,
+        "the λ = 6 solution has a max well above 0.5, found {umax}"
+    );
+    let diff = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(
+        diff <= 1e-12 * umax,
+        "serial and 2-rank solutions differ by {diff:e}"
+    );
 }
 
 #[test]
@@ -42,13 +67,28 @@ fn newton_converges_quadratically() {
     let dir = scratch("bratu-quadratic");
     let (v, _) = solve(1, &dir, &[]);
     assert_eq!(v["converged"], true);
-    let r: Vec<f64> = v["residual_norms"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    assert!(r.len() >= 4, "expected a few Newton iterations, history {r:?}");
+    let r: Vec<f64> = v["residual_norms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(
+        r.len() >= 4,
+        "expected a few Newton iterations, history {r:?}"
+    );
     // In the asymptotic range (above round-off) r_{k+1} ≤ C·r_k² with a modest C.
-    let pairs: Vec<(f64, f64)> = r.windows(2).map(|w| (w[0], w[1])).filter(|&(a, b)| b > 1e-13 && a < 1e-2).collect();
+    let pairs: Vec<(f64, f64)> = r
+        .windows(2)
+        .map(|w| (w[0], w[1]))
+        .filter(|&(a, b)| b > 1e-13 && a < 1e-2)
+        .collect();
     assert!(pairs.len() >= 2, "too few asymptotic iterations in {r:?}");
     for (a, b) in pairs {
-        assert!(b <= 20.0 * a * a, "not quadratic: {b:e} after {a:e} (history {r:?})");
+        assert!(
+            b <= 20.0 * a * a,
+            "not quadratic: {b:e} after {a:e} (history {r:?})"
+        );
     }
     assert!(*r.last().unwrap() < 1e-12 * r[0].max(1.0));
 }
@@ -62,7 +102,10 @@ fn hand_coded_jacobian_matches_petsc_finite_differences() {
         .filter_map(|l| l.split("||J - Jfd||_F/||J||_F = ").nth(1))
         .map(|s| s.split(',').next().unwrap().trim().parse::<f64>().unwrap())
         .collect();
-    assert!(!ratios.is_empty(), "-snes_test_jacobian printed no comparison:\n{log}");
+    assert!(
+        !ratios.is_empty(),
+        "-snes_test_jacobian printed no comparison:\n{log}"
+    );
     for q in ratios {
         assert!(q < 1e-6, "||J - Jfd||/||J|| = {q:e}");
     }
@@ -70,11 +113,25 @@ fn hand_coded_jacobian_matches_petsc_finite_differences() {
 
 #[test]
 fn petsc_options_reach_petsc_untouched() {
-    let o = run(&["bratu", "--n", "8", "-snes_monitor", "-ksp_type", "gmres", "-snes_view"]);
+    let o = run(&[
+        "bratu",
+        "--n",
+        "8",
+        "-snes_monitor",
+        "-ksp_type",
+        "gmres",
+        "-snes_view",
+    ]);
     assert_success(&o, "bratu with options");
     let t = text(&o);
-    assert!(t.contains("0 SNES Function norm"), "-snes_monitor was not applied:\n{t}");
-    assert!(t.contains("type: gmres"), "-ksp_type gmres was not applied:\n{t}");
+    assert!(
+        t.contains("0 SNES Function norm"),
+        "-snes_monitor was not applied:\n{t}"
+    );
+    assert!(
+        t.contains("type: gmres"),
+        "-ksp_type gmres was not applied:\n{t}"
+    );
 }
 
 #[test]

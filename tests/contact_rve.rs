@@ -133,7 +133,12 @@ fn solve_in(dir: &Path, spec: &Spec, extra: &[&str]) -> (Value, String) {
     std::fs::create_dir_all(dir).unwrap();
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, spec.toml()).unwrap();
-    let mut args = vec!["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap()];
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     let o = run(&args);
     assert_success(&o, &format!("rubberfric run {}", scene.display()));
@@ -149,7 +154,8 @@ fn num(v: &Value, path: &str) -> f64 {
     for key in path.split('.') {
         x = &x[key];
     }
-    x.as_f64().unwrap_or_else(|| panic!("{path} is not a number in {v}"))
+    x.as_f64()
+        .unwrap_or_else(|| panic!("{path} is not a number in {v}"))
 }
 
 /// All `||J − Jfd||_F/||J||_F` ratios printed by `-snes_test_jacobian`.
@@ -178,16 +184,28 @@ const TANGENT_BOUND: f64 = 1e-6;
 fn check_tangent(name: &str, spec: &Spec, partial: bool) -> f64 {
     let (v, log) = solve(name, spec, &["-snes_test_jacobian"]);
     let ratios = jacobian_ratios(&log);
-    assert!(!ratios.is_empty(), "{name}: -snes_test_jacobian printed no comparison:\n{log}");
+    assert!(
+        !ratios.is_empty(),
+        "{name}: -snes_test_jacobian printed no comparison:\n{log}"
+    );
     let worst = ratios.iter().copied().fold(0.0, f64::max);
     let active = num(&v, "contact.active_nodes") as u32;
     let nodes = spec.elements_x.pow(spec.dim - 1);
-    eprintln!("{name}: {} Jacobian checks, largest ratio {worst:.3e}, {active}/{nodes} nodes active", ratios.len());
+    eprintln!(
+        "{name}: {} Jacobian checks, largest ratio {worst:.3e}, {active}/{nodes} nodes active",
+        ratios.len()
+    );
     for (i, &q) in ratios.iter().enumerate() {
-        assert!(q < TANGENT_BOUND, "{name}: check {i}: ||J - Jfd||/||J|| = {q:e} (all: {ratios:?})");
+        assert!(
+            q < TANGENT_BOUND,
+            "{name}: check {i}: ||J - Jfd||/||J|| = {q:e} (all: {ratios:?})"
+        );
     }
     if partial {
-        assert!(active > 0 && active < nodes, "{name}: expected partial contact, {active} of {nodes} nodes active");
+        assert!(
+            active > 0 && active < nodes,
+            "{name}: expected partial contact, {active} of {nodes} nodes active"
+        );
     } else {
         assert_eq!(active, nodes, "{name}: expected full contact");
     }
@@ -206,7 +224,14 @@ fn tangent_matches_fd_flat_2d_penalty() {
 #[test]
 fn tangent_matches_fd_sinusoid_2d_partial_contact() {
     check_tangent("tangent-sin-2d-fbar", &Spec::sinusoid_2d(), true);
-    check_tangent("tangent-sin-2d-none", &Spec { locking: "none", ..Spec::sinusoid_2d() }, true);
+    check_tangent(
+        "tangent-sin-2d-none",
+        &Spec {
+            locking: "none",
+            ..Spec::sinusoid_2d()
+        },
+        true,
+    );
 }
 
 /// Sinusoid, 2D, augmented Lagrangian (the multipliers λ̄_A enter the pressures of the tangent),
@@ -234,7 +259,12 @@ fn tangent_matches_fd_while_sliding() {
         ..Spec::sinusoid_2d()
     };
     check_tangent("tangent-sin-2d-sliding", &spec, true);
-    let spec = Spec { enforcement: "augmented_lagrangian", tolerance: 1e-3, locking: "none", ..spec };
+    let spec = Spec {
+        enforcement: "augmented_lagrangian",
+        tolerance: 1e-3,
+        locking: "none",
+        ..spec
+    };
     check_tangent("tangent-sin-2d-sliding-al", &spec, true);
 }
 
@@ -251,8 +281,22 @@ fn tangent_matches_fd_3d() {
         pressure_steps: 1,
         ..Spec::sinusoid_2d()
     };
-    check_tangent("tangent-flat-3d", &Spec { surface: "type = \"flat\"".into(), ..base.clone() }, false);
-    check_tangent("tangent-ridges-3d", &Spec { surface: "type = \"ridges\"\namplitude = 0.02".into(), ..base.clone() }, true);
+    check_tangent(
+        "tangent-flat-3d",
+        &Spec {
+            surface: "type = \"flat\"".into(),
+            ..base.clone()
+        },
+        false,
+    );
+    check_tangent(
+        "tangent-ridges-3d",
+        &Spec {
+            surface: "type = \"ridges\"\namplitude = 0.02".into(),
+            ..base.clone()
+        },
+        true,
+    );
     // Six elements per wavelength: the egg box touches at isolated crests, and on four elements
     // the weighted gaps of the first iterate are all positive (see the report on the initial
     // guess); partial contact is reached on six.
@@ -284,7 +328,10 @@ const PATCH_BOUND: f64 = 1e-10;
 fn check_patch(name: &str, spec: &Spec) -> (f64, f64) {
     let (v, _) = solve(name, spec, &[]);
     let p0 = spec.pressure;
-    let (lo, hi) = (num(&v, "contact.nodal_pressure_min"), num(&v, "contact.nodal_pressure_max"));
+    let (lo, hi) = (
+        num(&v, "contact.nodal_pressure_min"),
+        num(&v, "contact.nodal_pressure_max"),
+    );
     let spread = (hi - lo) / p0;
     let error = ((hi - p0).abs()).max((lo - p0).abs()) / p0;
     let active = num(&v, "contact.active_nodes") as u32;
@@ -294,11 +341,20 @@ fn check_patch(name: &str, spec: &Spec) -> (f64, f64) {
         spec.degree, spec.elements_x, spec.elements_y, spec.grading, spec.enforcement, num(&v, "forces.normal")
     );
     assert_eq!(active, nodes, "{name}: every slave node must be in contact");
-    assert!(spread <= PATCH_BOUND, "{name}: nodal pressures range over [{lo:e}, {hi:e}], spread {spread:e}");
-    assert!(error <= PATCH_BOUND, "{name}: nodal pressures [{lo:e}, {hi:e}] differ from p0 = {p0:e} by {error:e}");
+    assert!(
+        spread <= PATCH_BOUND,
+        "{name}: nodal pressures range over [{lo:e}, {hi:e}], spread {spread:e}"
+    );
+    assert!(
+        error <= PATCH_BOUND,
+        "{name}: nodal pressures [{lo:e}, {hi:e}] differ from p0 = {p0:e} by {error:e}"
+    );
     // The top face has area λ (2D, per unit depth) or λ² (3D) with λ = 1.
     let force = num(&v, "forces.normal");
-    assert!((force - p0).abs() <= PATCH_BOUND * p0, "{name}: total contact force {force:e} ≠ p0·A = {p0:e}");
+    assert!(
+        (force - p0).abs() <= PATCH_BOUND * p0,
+        "{name}: total contact force {force:e} ≠ p0·A = {p0:e}"
+    );
     (spread, error)
 }
 
@@ -312,7 +368,14 @@ const PATCH_MESHES_2D: [(u32, u32, f64); 4] = [(4, 5, 1.0), (7, 2, 1.0), (5, 4, 
 fn patch_test_uniform_pressure_2d_penalty() {
     for degree in 1..=3 {
         for (ex, ey, grading) in PATCH_MESHES_2D {
-            let spec = Spec { degree, elements_x: ex, elements_y: ey, grading, rtol: 1e-13, ..Spec::flat_2d() };
+            let spec = Spec {
+                degree,
+                elements_x: ex,
+                elements_y: ey,
+                grading,
+                rtol: 1e-13,
+                ..Spec::flat_2d()
+            };
             check_patch(&format!("patch-2d-pen-p{degree}-{ex}x{ey}"), &spec);
         }
     }
@@ -353,7 +416,11 @@ fn patch_test_uniform_pressure_3d() {
                 elements_x: ex,
                 elements_y: ey,
                 grading,
-                enforcement: if k == 0 { "penalty" } else { "augmented_lagrangian" },
+                enforcement: if k == 0 {
+                    "penalty"
+                } else {
+                    "augmented_lagrangian"
+                },
                 tolerance: 1e-8,
                 pressure_steps: 1,
                 rtol: 1e-13,
@@ -406,7 +473,11 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
     let p_star = PI * plane_strain_modulus(1.0, 100.0) * 0.001;
     let mut failures = Vec::new();
     for ratio in [0.1, 0.3, 0.6] {
-        let (v, _) = solve(&format!("westergaard-{ratio}"), &westergaard(ratio * p_star), &[]);
+        let (v, _) = solve(
+            &format!("westergaard-{ratio}"),
+            &westergaard(ratio * p_star),
+            &[],
+        );
         let exact = 2.0 * ratio.sqrt().asin() / PI;
         let computed = num(&v, "contact.fraction_interpolated");
         let rel = (computed - exact) / exact;
@@ -418,10 +489,16 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
             num(&v, "timing.wall_s")
         );
         if rel.abs() > 0.01 {
-            failures.push(format!("p0/p* = {ratio}: 2a/λ = {computed} vs {exact} ({:+.2} %)", 100.0 * rel));
+            failures.push(format!(
+                "p0/p* = {ratio}: 2a/λ = {computed} vs {exact} ({:+.2} %)",
+                100.0 * rel
+            ));
         }
     }
-    assert!(failures.is_empty(), "Westergaard contact width off by more than 1 %: {failures:?}");
+    assert!(
+        failures.is_empty(),
+        "Westergaard contact width off by more than 1 %: {failures:?}"
+    );
 }
 
 /// At and above `p*` the contact is complete: every slave node active, contact fraction 1, and
@@ -430,14 +507,30 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
 #[test]
 fn westergaard_full_contact_above_full_contact_pressure() {
     let p_star = PI * plane_strain_modulus(1.0, 100.0) * 0.001;
-    let spec = Spec { elements_x: 32, elements_y: 12, ..westergaard(1.2 * p_star) };
+    let spec = Spec {
+        elements_x: 32,
+        elements_y: 12,
+        ..westergaard(1.2 * p_star)
+    };
     let (v, _) = solve("westergaard-full", &spec, &[]);
     let active = num(&v, "contact.active_nodes") as u32;
-    let (fraction, pmin) = (num(&v, "contact.fraction_interpolated"), num(&v, "contact.nodal_pressure_min"));
+    let (fraction, pmin) = (
+        num(&v, "contact.fraction_interpolated"),
+        num(&v, "contact.nodal_pressure_min"),
+    );
     eprintln!("westergaard p0/p* = 1.2: {active}/{} active, fraction {fraction}, min nodal pressure {:.3} p*", spec.elements_x, pmin / p_star);
-    assert_eq!(active, spec.elements_x, "all slave nodes in contact at 1.2 p*");
-    assert!((fraction - 1.0).abs() < 1e-12, "contact fraction {fraction} at 1.2 p*");
-    assert!(pmin > 0.1 * p_star, "smallest nodal pressure {pmin:e} ≤ 0.1 p* at p0 = 1.2 p*");
+    assert_eq!(
+        active, spec.elements_x,
+        "all slave nodes in contact at 1.2 p*"
+    );
+    assert!(
+        (fraction - 1.0).abs() < 1e-12,
+        "contact fraction {fraction} at 1.2 p*"
+    );
+    assert!(
+        pmin > 0.1 * p_star,
+        "smallest nodal pressure {pmin:e} ≤ 0.1 p* at p0 = 1.2 p*"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -463,15 +556,33 @@ fn penalty_penetration_decays_as_inverse_penalty() {
     let penalties = [1e2, 1e3, 1e4];
     let mut logs = Vec::new();
     for eps in penalties {
-        let (v, _) = solve(&format!("penalty-{eps:e}"), &Spec { penalty: eps, ..base.clone() }, &[]);
+        let (v, _) = solve(
+            &format!("penalty-{eps:e}"),
+            &Spec {
+                penalty: eps,
+                ..base.clone()
+            },
+            &[],
+        );
         let delta = num(&v, "contact.max_penetration");
-        eprintln!("penalty ε = {eps:e}: max penetration {:.4e} h, {} Newton", delta / 0.01, num(&v, "solver.newton_iterations"));
+        eprintln!(
+            "penalty ε = {eps:e}: max penetration {:.4e} h, {} Newton",
+            delta / 0.01,
+            num(&v, "solver.newton_iterations")
+        );
         assert!(delta > 0.0, "penalty ε = {eps:e}: no penetration at all");
         logs.push((eps.log10(), delta.log10()));
     }
     let n = logs.len() as f64;
-    let (mx, my) = (logs.iter().map(|l| l.0).sum::<f64>() / n, logs.iter().map(|l| l.1).sum::<f64>() / n);
-    let slope = logs.iter().map(|l| (l.0 - mx) * (l.1 - my)).sum::<f64>() / logs.iter().map(|l| (l.0 - mx).powi(2)).sum::<f64>();
+    let (mx, my) = (
+        logs.iter().map(|l| l.0).sum::<f64>() / n,
+        logs.iter().map(|l| l.1).sum::<f64>() / n,
+    );
+    let slope = logs.iter().map(|l| (l.0 - mx) * (l.1 - my)).sum::<f64>()
+        / logs.iter().map(|l| (l.0 - mx).powi(2)).sum::<f64>();
     eprintln!("penalty study: fitted slope {slope:.3}");
-    assert!((-1.2..=-0.8).contains(&slope), "max penetration ~ ε^{slope:.3}, expected ε^-1");
+    assert!(
+        (-1.2..=-0.8).contains(&slope),
+        "max penetration ~ ε^{slope:.3}, expected ε^-1"
+    );
 }

@@ -11,7 +11,15 @@ fn spaces() -> Vec<(Patch, Space)> {
     let mut out = Vec::new();
     for (p, dim) in [(1, 2), (2, 2), (3, 2), (2, 3)] {
         let patch = if dim == 2 {
-            Patch::rectangle(2.0, 1.0, p, [p + 5, 4], &Grading::Geometric { ratio: 1.4 }, true).unwrap()
+            Patch::rectangle(
+                2.0,
+                1.0,
+                p,
+                [p + 5, 4],
+                &Grading::Geometric { ratio: 1.4 },
+                true,
+            )
+            .unwrap()
         } else {
             Patch::cuboid([1.0, 1.0, 1.0], p, [6, 4, 6], &Grading::Uniform, true).unwrap()
         };
@@ -28,7 +36,12 @@ fn spaces() -> Vec<(Patch, Space)> {
 
 /// Assembles `∫ R_a R_b` into every component pair: positive wherever supports overlap, so the
 /// assembled non-zeros are exactly the structural entries.
-fn assemble_full_coupling(patch: &Patch, space: &Space, items: std::ops::Range<usize>, m: &mut CsrMatrix) {
+fn assemble_full_coupling(
+    patch: &Patch,
+    space: &Space,
+    items: std::ops::Range<usize>,
+    m: &mut CsrMatrix,
+) {
     let nc = space.components();
     let mut ev = ElementEvaluator::new(patch, Domain::Volume, None).unwrap();
     assemble(&mut ev, space, items, None, m, &mut Discard, |qp, ke, _| {
@@ -54,10 +67,18 @@ fn predicted_pattern_equals_assembled_entries() {
         let pattern = space.row_pattern(0..n);
         let mut m = CsrMatrix::from_pattern(pattern.clone(), n);
         assemble_full_coupling(&patch, &space, 0..patch.n_elements(), &mut m);
-        let produced: BTreeSet<(usize, usize)> = m.nonzero_entries().iter().map(|e| (e.0, e.1)).collect();
-        let predicted: BTreeSet<(usize, usize)> =
-            (0..n).flat_map(|r| pattern.row(r).iter().map(move |&c| (r, c))).collect();
-        assert_eq!(produced, predicted, "dim {} p {:?}", patch.dim(), patch.degrees());
+        let produced: BTreeSet<(usize, usize)> =
+            m.nonzero_entries().iter().map(|e| (e.0, e.1)).collect();
+        let predicted: BTreeSet<(usize, usize)> = (0..n)
+            .flat_map(|r| pattern.row(r).iter().map(move |&c| (r, c)))
+            .collect();
+        assert_eq!(
+            produced,
+            predicted,
+            "dim {} p {:?}",
+            patch.dim(),
+            patch.degrees()
+        );
         // The tied DOF couples to (at least) every free DOF of the layers below the top face.
         let top = patch.side_control_points(Side::Top).unwrap();
         let g = space.dof(top[0], 1).free().unwrap();
@@ -66,11 +87,23 @@ fn predicted_pattern_equals_assembled_entries() {
         let material = LinearElasticity::new(1.0, 1.0, patch.dim()).unwrap();
         let mut k = CsrMatrix::from_pattern(pattern.clone(), n);
         let mut ev = ElementEvaluator::new(&patch, Domain::Volume, None).unwrap();
-        assemble(&mut ev, &space, 0..patch.n_elements(), None, &mut k, &mut Discard, |qp, ke, _| {
-            material.add_stiffness(qp, ke)
-        })
+        assemble(
+            &mut ev,
+            &space,
+            0..patch.n_elements(),
+            None,
+            &mut k,
+            &mut Discard,
+            |qp, ke, _| material.add_stiffness(qp, ke),
+        )
         .unwrap();
-        println!("dim {} p {:?}: {} DOFs, {} non-zeros", patch.dim(), patch.degrees(), n, pattern.nnz());
+        println!(
+            "dim {} p {:?}: {} DOFs, {} non-zeros",
+            patch.dim(),
+            patch.degrees(),
+            n,
+            pattern.nnz()
+        );
     }
 }
 
@@ -79,12 +112,26 @@ fn pattern_outside_entries_are_rejected() {
     let (patch, space) = spaces().remove(1);
     let n = space.n_free();
     // A pattern with only the diagonal cannot take element matrices.
-    let diag = rubberfric::iga::SparsityPattern { rows: 0..n, offsets: (0..=n).collect(), columns: (0..n).collect() };
+    let diag = rubberfric::iga::SparsityPattern {
+        rows: 0..n,
+        offsets: (0..=n).collect(),
+        columns: (0..n).collect(),
+    };
     let mut m = CsrMatrix::from_pattern(diag, n);
     let mut ev = ElementEvaluator::new(&patch, Domain::Volume, None).unwrap();
-    let r = assemble(&mut ev, &space, 0..1, None, &mut m, &mut Discard, |qp, ke, _| {
-        LinearElasticity::new(1.0, 1.0, 2).unwrap().add_stiffness(qp, ke)
-    });
+    let r = assemble(
+        &mut ev,
+        &space,
+        0..1,
+        None,
+        &mut m,
+        &mut Discard,
+        |qp, ke, _| {
+            LinearElasticity::new(1.0, 1.0, 2)
+                .unwrap()
+                .add_stiffness(qp, ke)
+        },
+    );
     assert!(r.is_err());
 }
 

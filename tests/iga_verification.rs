@@ -97,12 +97,15 @@ fn rate(ns: &[usize], errs: &[f64]) -> f64 {
 /// Geometric grading toward y = 0 with a fixed ratio 3 between largest and smallest element,
 /// so that the family is quasi-uniform under refinement.
 fn graded(n: usize) -> Grading {
-    Grading::Geometric { ratio: 3f64.powf(1.0 / (n as f64 - 1.0)) }
+    Grading::Geometric {
+        ratio: 3f64.powf(1.0 / (n as f64 - 1.0)),
+    }
 }
 
 fn solve(matrix: &CsrMatrix, rhs: &[f64]) -> Vec<f64> {
     let mut x = vec![0.0; rhs.len()];
-    let info = conjugate_gradient(matrix, rhs, &mut x, 1e-13, 20 * rhs.len() + 1000).expect("CG converges");
+    let info = conjugate_gradient(matrix, rhs, &mut x, 1e-13, 20 * rhs.len() + 1000)
+        .expect("CG converges");
     assert!(info.residual_norm <= 1e-13 * info.rhs_norm);
     x
 }
@@ -115,10 +118,18 @@ fn project(patch: &Patch, field: &TrigField) -> (f64, f64) {
     let n = space.n_free();
     let mut m = CsrMatrix::from_pattern(space.row_pattern(0..n), n);
     let mut b = vec![0.0; n];
-    assemble(&mut ev, &space, 0..patch.n_elements(), None, &mut m, &mut b, |qp, me, fe| {
-        add_mass(qp, nc, me);
-        add_load(qp, nc, field.value_gradient(qp.position).0, fe);
-    })
+    assemble(
+        &mut ev,
+        &space,
+        0..patch.n_elements(),
+        None,
+        &mut m,
+        &mut b,
+        |qp, me, fe| {
+            add_mass(qp, nc, me);
+            add_load(qp, nc, field.value_gradient(qp.position).0, fe);
+        },
+    )
     .unwrap();
     let u = space.expand(&solve(&m, &b), &[]);
     let e = error_norms(patch, nc, &u, |x| field.value_gradient(x), None).unwrap();
@@ -141,10 +152,18 @@ fn elasticity(patch: &Patch, field: &TrigField, material: &LinearElasticity) -> 
     let n = space.n_free();
     let mut k = CsrMatrix::from_pattern(space.row_pattern(0..n), n);
     let mut rhs = vec![0.0; n];
-    assemble(&mut ev, &space, 0..patch.n_elements(), None, &mut k, &mut rhs, |qp, ke, fe| {
-        material.add_stiffness(qp, ke);
-        material.add_body_force(qp, field.body_force(material, qp.position), fe);
-    })
+    assemble(
+        &mut ev,
+        &space,
+        0..patch.n_elements(),
+        None,
+        &mut k,
+        &mut rhs,
+        |qp, ke, fe| {
+            material.add_stiffness(qp, ke);
+            material.add_body_force(qp, field.body_force(material, qp.position), fe);
+        },
+    )
     .unwrap();
     let u = space.expand(&solve(&k, &rhs), &[]);
     let e = error_norms(patch, nc, &u, |x| field.value_gradient(x), None).unwrap();
@@ -155,8 +174,17 @@ fn check_rates(label: &str, p: usize, ns: &[usize], errs: &[(f64, f64)]) {
     let l2: Vec<f64> = errs.iter().map(|e| e.0).collect();
     let h1: Vec<f64> = errs.iter().map(|e| e.1).collect();
     let (rl2, rh1) = (rate(ns, &l2), rate(ns, &h1));
-    let fmt = |v: &[f64]| v.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>().join(", ");
-    println!("{label} p={p} n={ns:?} L2=[{}] H1=[{}] rates L2 {rl2:.3} H1 {rh1:.3}", fmt(&l2), fmt(&h1));
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|e| format!("{e:.3e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!(
+        "{label} p={p} n={ns:?} L2=[{}] H1=[{}] rates L2 {rl2:.3} H1 {rh1:.3}",
+        fmt(&l2),
+        fmt(&h1)
+    );
     assert!(rl2 >= p as f64 + 1.0 - 0.15, "{label} p={p}: L2 rate {rl2}");
     assert!(rh1 >= p as f64 - 0.15, "{label} p={p}: H1 rate {rh1}");
 }
@@ -178,7 +206,12 @@ fn l2_projection_2d_periodic_graded_converges_optimally() {
     for p in 1..=4 {
         let errs: Vec<(f64, f64)> = ns
             .iter()
-            .map(|&n| project(&Patch::rectangle(l, h, p, [n, n], &graded(n), true).unwrap(), &field))
+            .map(|&n| {
+                project(
+                    &Patch::rectangle(l, h, p, [n, n], &graded(n), true).unwrap(),
+                    &field,
+                )
+            })
             .collect();
         check_rates("L2-projection 2D periodic-x graded-y", p, &ns, &errs);
     }
@@ -197,7 +230,12 @@ fn l2_projection_3d_periodic_converges_optimally() {
     for p in 1..=3 {
         let errs: Vec<(f64, f64)> = ns
             .iter()
-            .map(|&n| project(&Patch::cuboid(e, p, [n, n, n], &Grading::Uniform, true).unwrap(), &field))
+            .map(|&n| {
+                project(
+                    &Patch::cuboid(e, p, [n, n, n], &Grading::Uniform, true).unwrap(),
+                    &field,
+                )
+            })
             .collect();
         check_rates("L2-projection 3D periodic-xz", p, &ns, &errs);
     }
@@ -216,7 +254,8 @@ fn elasticity_2d_dirichlet_square_converges_optimally() {
         let errs: Vec<(f64, f64)> = ns
             .iter()
             .map(|&n| {
-                let patch = Patch::rectangle(1.0, 1.0, p, [n, n], &Grading::Uniform, false).unwrap();
+                let patch =
+                    Patch::rectangle(1.0, 1.0, p, [n, n], &Grading::Uniform, false).unwrap();
                 elasticity(&patch, &field, &material)
             })
             .collect();
@@ -268,8 +307,14 @@ fn elasticity_3d_periodic_converges_optimally() {
 /// no body force is reproduced exactly on a distorted control net.
 fn patch_test(mut patch: Patch, quadrature: Option<usize>) -> f64 {
     let dim = patch.dim();
-    patch.distort_interior(0.08 / patch.n_elements_per_direction()[0] as f64, 42).unwrap();
-    let a = [[0.01, -0.02, 0.015], [0.03, 0.005, -0.01], [-0.02, 0.01, 0.02]];
+    patch
+        .distort_interior(0.08 / patch.n_elements_per_direction()[0] as f64, 42)
+        .unwrap();
+    let a = [
+        [0.01, -0.02, 0.015],
+        [0.03, 0.005, -0.01],
+        [-0.02, 0.01, 0.02],
+    ];
     let b = [0.1, -0.2, 0.05];
     let lin = |x: [f64; 3]| -> [f64; 3] {
         let mut u = [0.0; 3];
@@ -297,9 +342,15 @@ fn patch_test(mut patch: Patch, quadrature: Option<usize>) -> f64 {
     let n = space.n_free();
     let mut k = CsrMatrix::from_pattern(space.row_pattern(0..n), n);
     let mut rhs = vec![0.0; n];
-    assemble(&mut ev, &space, 0..patch.n_elements(), Some(&dirichlet), &mut k, &mut rhs, |qp, ke, _| {
-        material.add_stiffness(qp, ke)
-    })
+    assemble(
+        &mut ev,
+        &space,
+        0..patch.n_elements(),
+        Some(&dirichlet),
+        &mut k,
+        &mut rhs,
+        |qp, ke, _| material.add_stiffness(qp, ke),
+    )
     .unwrap();
     let mut x = vec![0.0; n];
     conjugate_gradient(&k, &rhs, &mut x, 1e-15, 10 * n + 1000).unwrap();
@@ -317,7 +368,15 @@ fn patch_test(mut patch: Patch, quadrature: Option<usize>) -> f64 {
 #[test]
 fn patch_test_2d_distorted() {
     for p in 1..=3 {
-        let patch = Patch::rectangle(1.5, 1.0, p, [5, 4], &Grading::Geometric { ratio: 1.3 }, false).unwrap();
+        let patch = Patch::rectangle(
+            1.5,
+            1.0,
+            p,
+            [5, 4],
+            &Grading::Geometric { ratio: 1.3 },
+            false,
+        )
+        .unwrap();
         let err = patch_test(patch, None);
         println!("patch test 2D p={p}: max relative control-point error {err:.2e}");
         assert!(err < 1e-10, "2D p={p}: {err}");
@@ -327,7 +386,14 @@ fn patch_test_2d_distorted() {
 #[test]
 fn patch_test_3d_distorted() {
     for p in 1..=3 {
-        let patch = Patch::cuboid([1.0, 1.0, 1.2], p, [3, 3, 3], &Grading::Geometric { ratio: 1.3 }, false).unwrap();
+        let patch = Patch::cuboid(
+            [1.0, 1.0, 1.2],
+            p,
+            [3, 3, 3],
+            &Grading::Geometric { ratio: 1.3 },
+            false,
+        )
+        .unwrap();
         // cof(J)·∇_ξR is of degree ≤ 3p per direction on a polynomial net: ⌈(3p+1)/2⌉ points suffice.
         let err = patch_test(patch, Some((3 * p + 2) / 2));
         println!("patch test 3D p={p}: max relative control-point error {err:.2e}");
@@ -356,7 +422,10 @@ fn face_loop_integrates_the_bottom_traction() {
         }
     }
     assert_eq!(n_points, ev.n_points_total());
-    assert!((t[0] + 2.0 * s[0][1]).abs() < 1e-13 && (t[1] + 2.0 * s[1][1]).abs() < 1e-13, "{t:?}");
+    assert!(
+        (t[0] + 2.0 * s[0][1]).abs() < 1e-13 && (t[1] + 2.0 * s[1][1]).abs() < 1e-13,
+        "{t:?}"
+    );
 }
 
 #[test]
@@ -365,9 +434,15 @@ fn vector_only_assembly_with_discard() {
     let space = Space::new(&patch, 1).unwrap();
     let mut ev = ElementEvaluator::new(&patch, Domain::Volume, None).unwrap();
     let mut b = vec![0.0; space.n_free()];
-    assemble(&mut ev, &space, 0..patch.n_elements(), None, &mut Discard, &mut b, |qp, _, fe| {
-        add_load(qp, 1, [1.0, 0.0, 0.0], fe)
-    })
+    assemble(
+        &mut ev,
+        &space,
+        0..patch.n_elements(),
+        None,
+        &mut Discard,
+        &mut b,
+        |qp, _, fe| add_load(qp, 1, [1.0, 0.0, 0.0], fe),
+    )
     .unwrap();
     // Σ_A ∫ R_A = area.
     assert!((b.iter().sum::<f64>() - 1.0).abs() < 1e-14);

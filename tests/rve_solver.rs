@@ -45,7 +45,12 @@ fn run_scene(name: &str, text: &str, extra: &[&str]) -> (std::process::Output, s
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, text).unwrap();
     let out = dir.join("out");
-    let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     let o = run(&args);
     (o, out)
@@ -63,8 +68,14 @@ fn plate_reaction_balances_contact_force() {
     let f_t = r["forces"]["tangential_final"].as_f64().unwrap();
     let reaction = r["forces"]["top_reaction_tangential"].as_f64().unwrap();
     assert!((f_n - 0.3).abs() <= 1e-9, "F_N = {f_n}, expected p·L = 0.3");
-    assert!(f_t.abs() > 1e-4, "a viscoelastic slide has friction, F_T = {f_t}");
-    assert!((reaction - f_t).abs() <= 1e-8 * f_n, "reaction {reaction} vs contact {f_t}");
+    assert!(
+        f_t.abs() > 1e-4,
+        "a viscoelastic slide has friction, F_T = {f_t}"
+    );
+    assert!(
+        (reaction - f_t).abs() <= 1e-8 * f_n,
+        "reaction {reaction} vs contact {f_t}"
+    );
     let mu = r["mu"]["mean"].as_f64().unwrap();
     assert!(mu > 0.0 && mu < 0.3, "mu = {mu}");
 }
@@ -72,16 +83,26 @@ fn plate_reaction_balances_contact_force() {
 /// An elastic scene allocates no history; a viscoelastic one does.
 #[test]
 fn elastic_scene_allocates_no_history() {
-    let elastic = BASE.replace("type = \"viscoelastic\"", "type = \"neo_hookean\"").replace(
-        "branches = [{ modulus = 4.0, relaxation_time = 0.05 }]\n",
-        "",
-    );
+    let elastic = BASE
+        .replace("type = \"viscoelastic\"", "type = \"neo_hookean\"")
+        .replace(
+            "branches = [{ modulus = 4.0, relaxation_time = 0.05 }]\n",
+            "",
+        );
     let (o, out) = run_scene("no-history", &elastic, &[]);
     assert_success(&o, "elastic RVE");
-    assert_eq!(read_json(&out.join("result.json"))["solver"]["history_values"], 0);
+    assert_eq!(
+        read_json(&out.join("result.json"))["solver"]["history_values"],
+        0
+    );
     let (o, out) = run_scene("history", BASE, &[]);
     assert_success(&o, "viscoelastic RVE");
-    assert!(read_json(&out.join("result.json"))["solver"]["history_values"].as_u64().unwrap() > 0);
+    assert!(
+        read_json(&out.join("result.json"))["solver"]["history_values"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
 }
 
 /// Without a terminal, a run prints a summary per phase and period, not a line per step.
@@ -102,23 +123,49 @@ fn divergence_is_reported_and_earlier_results_survive() {
     assert_success(&o, "coarse RVE");
     let before = std::fs::read_to_string(out.join("result.json")).unwrap();
     let scene = out.parent().unwrap().join("scene.toml");
-    let hard = BASE.replace("[solver]", "[solver]\nmax_newton = 1").replace("sliding_periods = 1", "sliding_periods = 1\nmax_cutbacks = 1");
+    let hard = BASE
+        .replace("[solver]", "[solver]\nmax_newton = 1")
+        .replace(
+            "sliding_periods = 1",
+            "sliding_periods = 1\nmax_cutbacks = 1",
+        );
     std::fs::write(&scene, hard).unwrap();
-    let o = run(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert!(!o.status.success(), "a one-iteration Newton should not converge:\n{}", text(&o));
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success(),
+        "a one-iteration Newton should not converge:\n{}",
+        text(&o)
+    );
     let t = text(&o);
-    assert!(t.contains("Newton diverged at step 1 (pressure phase, load 33 % of p0, t = "), "{t}");
+    assert!(
+        t.contains("Newton diverged at step 1 (pressure phase, load 33 % of p0, t = "),
+        "{t}"
+    );
     assert!(t.contains("last residual norm"), "{t}");
     assert!(t.contains("after 1 cutbacks"), "{t}");
     assert!(!t.contains("panicked"), "{t}");
-    assert_eq!(std::fs::read_to_string(out.join("result.json")).unwrap(), before);
+    assert_eq!(
+        std::fs::read_to_string(out.join("result.json")).unwrap(),
+        before
+    );
 }
 
 /// The solver tangent of the full RVE problem (F-bar solid + mortar contact, partial contact,
 /// sliding with viscous history) agrees with PETSc's finite-difference Jacobian.
 #[test]
 fn rve_jacobian_matches_finite_differences() {
-    let small = BASE.replace("elements_per_wavelength = 12", "elements_per_wavelength = 6").replace("elements_height = 6", "elements_height = 3").replace("steps_per_period = 12", "steps_per_period = 3");
+    let small = BASE
+        .replace(
+            "elements_per_wavelength = 12",
+            "elements_per_wavelength = 6",
+        )
+        .replace("elements_height = 6", "elements_height = 3")
+        .replace("steps_per_period = 12", "steps_per_period = 3");
     let (o, _) = run_scene("testjac", &small, &["-snes_test_jacobian"]);
     assert_success(&o, "RVE with -snes_test_jacobian");
     let t = text(&o);
@@ -142,7 +189,9 @@ fn read_petsc_matrix(path: &std::path::Path) -> (Vec<i32>, Vec<i32>, Vec<f64>) {
     let lengths: Vec<i32> = (0..m).map(|i| int(4 + i)).collect();
     let cols: Vec<i32> = (0..nz).map(|i| int(4 + m + i)).collect();
     let off = 4 * (4 + m + nz);
-    let vals: Vec<f64> = (0..nz).map(|i| f64::from_be_bytes(b[off + 8 * i..off + 8 * i + 8].try_into().unwrap())).collect();
+    let vals: Vec<f64> = (0..nz)
+        .map(|i| f64::from_be_bytes(b[off + 8 * i..off + 8 * i + 8].try_into().unwrap()))
+        .collect();
     (lengths, cols, vals)
 }
 
@@ -150,7 +199,9 @@ fn read_petsc_matrix(path: &std::path::Path) -> (Vec<i32>, Vec<i32>, Vec<f64>) {
 /// PETSc's stash) produces the serial Jacobian to round-off and the same converged state.
 #[test]
 fn one_and_two_ranks_assemble_the_same_jacobian() {
-    let scene = BASE.replace("velocity = 3.0", "velocity = 0.0").replace("pressure_steps = 3", "pressure_steps = 1");
+    let scene = BASE
+        .replace("velocity = 3.0", "velocity = 0.0")
+        .replace("pressure_steps = 3", "pressure_steps = 1");
     let dir = scratch("mpi-jacobian");
     let path = dir.join("scene.toml");
     std::fs::write(&path, scene).unwrap();
@@ -159,8 +210,19 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
         let out = dir.join(format!("out{ranks}"));
         let mat = dir.join(format!("J{ranks}.bin"));
         let view = format!("binary:{}", mat.display());
-        let args = ["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "-mat_view", &view];
-        let o = if ranks == 1 { run(&args) } else { mpirun(2, &args) };
+        let args = [
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-mat_view",
+            &view,
+        ];
+        let o = if ranks == 1 {
+            run(&args)
+        } else {
+            mpirun(2, &args)
+        };
         assert_success(&o, &format!("{ranks} rank(s)"));
         results.push((read_petsc_matrix(&mat), read_json(&out.join("result.json"))));
     }
@@ -170,10 +232,25 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
     assert_eq!(l1, l2, "row lengths differ");
     assert_eq!(c1, c2, "column indices differ");
     let vmax = v1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let diff = v1.iter().zip(v2).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(diff <= 1e-12 * vmax, "Jacobians differ by {diff:e} (max entry {vmax:e})");
-    let (f1, f2) = (r1["contact"]["fraction_interpolated"].as_f64().unwrap(), r2["contact"]["fraction_interpolated"].as_f64().unwrap());
+    let diff = v1
+        .iter()
+        .zip(v2)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        diff <= 1e-12 * vmax,
+        "Jacobians differ by {diff:e} (max entry {vmax:e})"
+    );
+    let (f1, f2) = (
+        r1["contact"]["fraction_interpolated"].as_f64().unwrap(),
+        r2["contact"]["fraction_interpolated"].as_f64().unwrap(),
+    );
     assert!((f1 - f2).abs() <= 1e-10, "contact fraction {f1} vs {f2}");
-    let (p1, p2) = (r1["contact"]["max_penetration"].as_f64().unwrap(), r2["contact"]["max_penetration"].as_f64().unwrap());
-    assert!((p1 - p2).abs() <= 1e-9 * p1.abs(), "penetration {p1} vs {p2}");
+    let (p1, p2) = (
+        r1["contact"]["max_penetration"].as_f64().unwrap(),
+        r2["contact"]["max_penetration"].as_f64().unwrap(),
+    );
+    assert!(
+        (p1 - p2).abs() <= 1e-9 * p1.abs(),
+        "penetration {p1} vs {p2}"
+    );
 }

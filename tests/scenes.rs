@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use common::*;
 
 fn corpus(kind: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes").join(kind);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenes")
+        .join(kind);
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -31,7 +33,11 @@ fn good_scenes_validate() {
 
 #[test]
 fn the_embedded_default_scene_is_one_of_the_good_scenes() {
-    let good = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good/default_viscoelastic_2d.toml")).unwrap();
+    let good = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/scenes/good/default_viscoelastic_2d.toml"),
+    )
+    .unwrap();
     assert_eq!(good, rubberfric::scene::DEFAULT_SCENE);
 }
 
@@ -41,14 +47,24 @@ fn bad_scenes_fail_with_their_expected_messages() {
     assert!(files.len() >= 10);
     for f in files {
         let body = std::fs::read_to_string(&f).unwrap();
-        let expected: Vec<&str> = body.lines().filter_map(|l| l.strip_prefix("# expect: ")).collect();
-        assert!(!expected.is_empty(), "{} has no `# expect:` line", f.display());
+        let expected: Vec<&str> = body
+            .lines()
+            .filter_map(|l| l.strip_prefix("# expect: "))
+            .collect();
+        assert!(
+            !expected.is_empty(),
+            "{} has no `# expect:` line",
+            f.display()
+        );
         let o = run(&["validate", f.to_str().unwrap()]);
         let t = text(&o);
         assert!(!o.status.success(), "{} was accepted:\n{t}", f.display());
         assert!(!t.contains("panicked"), "{}: {t}", f.display());
         let name = f.file_name().unwrap().to_str().unwrap();
-        assert!(t.contains(name), "the message does not name the file {name}: {t}");
+        assert!(
+            t.contains(name),
+            "the message does not name the file {name}: {t}"
+        );
         for e in expected {
             assert!(t.contains(e), "{}: expected `{e}` in\n{t}", f.display());
         }
@@ -60,7 +76,10 @@ fn missing_scene_file_is_named() {
     let o = run(&["validate", "/nonexistent/scene.toml"]);
     assert!(!o.status.success());
     let t = text(&o);
-    assert!(t.contains("/nonexistent/scene.toml: cannot read the scene file"), "{t}");
+    assert!(
+        t.contains("/nonexistent/scene.toml: cannot read the scene file"),
+        "{t}"
+    );
 }
 
 #[test]
@@ -72,5 +91,8 @@ fn run_rejects_a_bad_scene_before_touching_outputs() {
     let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/bad/negative_modulus.toml");
     let o = run(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
-    assert_eq!(std::fs::read_to_string(out.join("result.json")).unwrap(), "{\"earlier\": true}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("result.json")).unwrap(),
+        "{\"earlier\": true}"
+    );
 }

@@ -31,7 +31,9 @@ const NEGATIVE_TOLERANCE: f64 = 1e-6;
 const TIMEOUT: Duration = Duration::from_secs(90);
 
 fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/stability").join(format!("{name}.toml"))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/scenes/stability")
+        .join(format!("{name}.toml"))
 }
 
 /// Runs the binary with a timeout; returns (exit success, combined output) or panics on a hang.
@@ -83,9 +85,18 @@ enum Outcome {
 fn check_case(name: &str) -> Outcome {
     let path = scene_path(name);
     let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let bound = SAFETY * 2.0 * std::f64::consts::PI * scene.surface.max_height() / scene.geometry.wavelength;
+    let bound = SAFETY * 2.0 * std::f64::consts::PI * scene.surface.max_height()
+        / scene.geometry.wavelength;
     let dir = scratch(&format!("stability_{name}"));
-    let (code, log) = run_with_timeout(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], name);
+    let (code, log) = run_with_timeout(
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        name,
+    );
     assert!(!log.contains("panicked"), "{name}: panic:\n{log}");
     match code {
         Some(0) => {}
@@ -94,14 +105,19 @@ fn check_case(name: &str) -> Outcome {
                 .lines()
                 .rev()
                 .find_map(|l| l.split("rubberfric: error:").nth(1))
-                .unwrap_or_else(|| panic!("{name}: non-zero exit without `rubberfric: error:`:\n{log}"))
+                .unwrap_or_else(|| {
+                    panic!("{name}: non-zero exit without `rubberfric: error:`:\n{log}")
+                })
                 .trim()
                 .to_string();
             // Either the scene is rejected before any solve (the message names the field and what
             // was expected), or the run stops with the step, the time and the last residual (or,
             // for the augmented Lagrangian, the penetration against its tolerance).
             let rejected = msg.contains(": expected") || msg.contains("expected penalty");
-            let names_step = msg.split("step ").skip(1).any(|s| s.starts_with(|c: char| c.is_ascii_digit()));
+            let names_step = msg
+                .split("step ")
+                .skip(1)
+                .any(|s| s.starts_with(|c: char| c.is_ascii_digit()));
             assert!(
                 rejected || (names_step && msg.contains("t = ") && (msg.contains("residual") || msg.contains("penetration"))),
                 "{name}: the error message must name step, time and residual (or the offending field): {msg}"
@@ -118,35 +134,61 @@ fn check_case(name: &str) -> Outcome {
         for k in p.split('.') {
             v = &v[k];
         }
-        v.as_f64().unwrap_or_else(|| panic!("{name}: {p} is not a number (NaN or null): {}", r))
+        v.as_f64()
+            .unwrap_or_else(|| panic!("{name}: {p} is not a number (NaN or null): {}", r))
     };
     let (mean, min, max) = (num("mu.mean"), num("mu.min"), num("mu.max"));
     for (what, v) in [("mean", mean), ("min", min), ("max", max)] {
         assert!(v.is_finite(), "{name}: mu.{what} = {v}");
-        assert!(v.abs() <= bound, "{name}: |mu.{what}| = {v:e} exceeds the slope bound {bound:e}");
+        assert!(
+            v.abs() <= bound,
+            "{name}: |mu.{what}| = {v:e} exceeds the slope bound {bound:e}"
+        );
     }
-    assert!(mean >= -NEGATIVE_TOLERANCE, "{name}: negative period mean mu = {mean:e}");
+    assert!(
+        mean >= -NEGATIVE_TOLERANCE,
+        "{name}: negative period mean mu = {mean:e}"
+    );
     let fraction = num("contact.fraction");
-    assert!(fraction.is_finite() && (0.0..=1.0 + 1e-12).contains(&fraction), "{name}: contact fraction {fraction}");
+    assert!(
+        fraction.is_finite() && (0.0..=1.0 + 1e-12).contains(&fraction),
+        "{name}: contact fraction {fraction}"
+    );
 
     // Every step: finite forces, |mu| within the bound while sliding.
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').map(str::trim).collect();
-    let col = |k: &str| header.iter().position(|&h| h == k).unwrap_or_else(|| panic!("{name}: no column {k}"));
-    let (c_t, c_mu, c_fn, c_ft, c_phase) = (col("t"), col("mu"), col("F_N"), col("F_T"), col("phase"));
+    let col = |k: &str| {
+        header
+            .iter()
+            .position(|&h| h == k)
+            .unwrap_or_else(|| panic!("{name}: no column {k}"))
+    };
+    let (c_t, c_mu, c_fn, c_ft, c_phase) =
+        (col("t"), col("mu"), col("F_N"), col("F_T"), col("phase"));
     let mut steps = 0;
     for line in lines.filter(|l| !l.trim().is_empty()) {
         steps += 1;
-        let v: Vec<f64> = line.split(',').map(|s| s.trim().parse::<f64>().unwrap_or(f64::NAN)).collect();
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
         for (k, c) in [("F_N", c_fn), ("F_T", c_ft), ("mu", c_mu)] {
             assert!(v[c].is_finite(), "{name}: {k} = {} at t = {}", v[c], v[c_t]);
         }
         if v[c_phase] == 1.0 {
-            assert!(v[c_mu].abs() <= bound, "{name}: |mu| = {:e} > {bound:e} at t = {}", v[c_mu], v[c_t]);
+            assert!(
+                v[c_mu].abs() <= bound,
+                "{name}: |mu| = {:e} > {bound:e} at t = {}",
+                v[c_mu],
+                v[c_t]
+            );
         }
     }
-    eprintln!("{name}: converged, mu = {mean:.6} ({min:.6} … {max:.6}), {steps} steps, bound {bound:.4}");
+    eprintln!(
+        "{name}: converged, mu = {mean:.6} ({min:.6} … {max:.6}), {steps} steps, bound {bound:.4}"
+    );
     Outcome::Converged { mu: mean, steps }
 }
 
@@ -167,8 +209,20 @@ fn every_stability_scene_parses_and_only_too_soft_penalties_are_rejected() {
         }
     }
     rejected.sort();
-    assert!(n >= 50, "expected the whole suite's scenes in {}, found {n}", dir.display());
-    assert_eq!(rejected, ["penalty_al_1e0", "penalty_al_1e1", "penalty_pen_1e0", "penalty_pen_1e1"]);
+    assert!(
+        n >= 50,
+        "expected the whole suite's scenes in {}, found {n}",
+        dir.display()
+    );
+    assert_eq!(
+        rejected,
+        [
+            "penalty_al_1e0",
+            "penalty_al_1e1",
+            "penalty_pen_1e0",
+            "penalty_pen_1e1"
+        ]
+    );
 }
 
 /// Runs each case of a group; every one must meet the contract of [`check_case`].
@@ -214,7 +268,12 @@ fn steep_surface() {
 /// 1e4, 1e5 (cutbacks), 1e6 (stiff).
 #[test]
 fn penalty_decades() {
-    check_all(&["penalty_pen_1e2", "penalty_pen_1e4", "penalty_pen_1e5", "penalty_pen_1e6"]);
+    check_all(&[
+        "penalty_pen_1e2",
+        "penalty_pen_1e4",
+        "penalty_pen_1e5",
+        "penalty_pen_1e6",
+    ]);
 }
 
 #[test]
@@ -229,14 +288,28 @@ fn coarse_time_steps_and_low_degree() {
 fn augmented_lagrangian_soft_penalty_meets_its_tolerance_or_stops() {
     let dir = scratch("stability_penalty_al_1e2_check");
     let path = scene_path("penalty_al_1e2");
-    let (code, log) = run_with_timeout(&["run", path.to_str().unwrap(), "--out", dir.to_str().unwrap()], "penalty_al_1e2");
+    let (code, log) = run_with_timeout(
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        "penalty_al_1e2",
+    );
     match code {
         Some(0) => {
             let r = read_json(&dir.join("result.json"));
             let pen = r["contact"]["max_penetration"].as_f64().unwrap();
-            assert!(pen <= 1e-3 * 0.05 * 1.0001, "accepted with penetration {pen:e} > tolerance 5e-5:\n{log}");
+            assert!(
+                pen <= 1e-3 * 0.05 * 1.0001,
+                "accepted with penetration {pen:e} > tolerance 5e-5:\n{log}"
+            );
         }
-        _ => assert!(log.contains("did not reach the penetration tolerance"), "{log}"),
+        _ => assert!(
+            log.contains("did not reach the penetration tolerance"),
+            "{log}"
+        ),
     }
 }
 

@@ -19,7 +19,11 @@ impl CsrMatrix {
     /// A zero matrix with the pattern `pattern` and `n_columns` columns.
     pub fn from_pattern(pattern: SparsityPattern, n_columns: usize) -> Self {
         let nnz = pattern.nnz();
-        CsrMatrix { pattern, values: vec![0.0; nnz], n_columns }
+        CsrMatrix {
+            pattern,
+            values: vec![0.0; nnz],
+            n_columns,
+        }
     }
     /// The pattern.
     pub fn pattern(&self) -> &SparsityPattern {
@@ -52,11 +56,18 @@ impl CsrMatrix {
         }
         let i = row - self.pattern.rows.start;
         let (a, b) = (self.pattern.offsets[i], self.pattern.offsets[i + 1]);
-        self.pattern.columns[a..b].binary_search(&col).ok().map(|k| self.values[a + k])
+        self.pattern.columns[a..b]
+            .binary_search(&col)
+            .ok()
+            .map(|k| self.values[a + k])
     }
     /// Diagonal entries of the local rows (zero where not stored).
     pub fn diagonal(&self) -> Vec<f64> {
-        self.pattern.rows.clone().map(|r| self.get(r, r).unwrap_or(0.0)).collect()
+        self.pattern
+            .rows
+            .clone()
+            .map(|r| self.get(r, r).unwrap_or(0.0))
+            .collect()
     }
     /// `y = A x` (`x` of length `n_columns`, `y` of length `n_rows`).
     pub fn matvec(&self, x: &[f64], y: &mut [f64]) {
@@ -86,17 +97,29 @@ impl CsrMatrix {
 }
 
 impl MatrixInsert for CsrMatrix {
-    fn add_matrix_block(&mut self, rows: &[Dof], cols: &[Dof], values: &[f64]) -> Result<(), InsertError> {
+    fn add_matrix_block(
+        &mut self,
+        rows: &[Dof],
+        cols: &[Dof],
+        values: &[f64],
+    ) -> Result<(), InsertError> {
         let nc = cols.len();
         let p = &self.pattern;
         // Free columns sorted once per block, so each row is one forward merge.
-        let mut order: Vec<(usize, usize)> =
-            cols.iter().enumerate().filter_map(|(j, c)| c.free().map(|g| (g, j))).collect();
+        let mut order: Vec<(usize, usize)> = cols
+            .iter()
+            .enumerate()
+            .filter_map(|(j, c)| c.free().map(|g| (g, j)))
+            .collect();
         order.sort_unstable();
         for (i, r) in rows.iter().enumerate() {
             let Dof::Free(row) = *r else { continue };
             if !p.rows.contains(&row) {
-                return Err(InsertError { row, column: row, reason: "row not owned by this matrix".into() });
+                return Err(InsertError {
+                    row,
+                    column: row,
+                    reason: "row not owned by this matrix".into(),
+                });
             }
             let li = row - p.rows.start;
             let (a, b) = (p.offsets[li], p.offsets[li + 1]);
@@ -107,7 +130,11 @@ impl MatrixInsert for CsrMatrix {
                     k += 1;
                 }
                 if k == cols_row.len() || cols_row[k] != col {
-                    return Err(InsertError { row, column: col, reason: "entry outside the sparsity pattern".into() });
+                    return Err(InsertError {
+                        row,
+                        column: col,
+                        reason: "entry outside the sparsity pattern".into(),
+                    });
                 }
                 self.values[a + k] += values[i * nc + j];
             }

@@ -34,7 +34,11 @@ pub struct InsertError {
 
 impl fmt::Display for InsertError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "cannot insert at ({}, {}): {}", self.row, self.column, self.reason)
+        write!(
+            f,
+            "cannot insert at ({}, {}): {}",
+            self.row, self.column, self.reason
+        )
     }
 }
 impl std::error::Error for InsertError {}
@@ -42,7 +46,12 @@ impl std::error::Error for InsertError {}
 /// Adds dense blocks into a global matrix.
 pub trait MatrixInsert {
     /// Adds the row-major `rows.len() × cols.len()` block `values`; `Fixed` rows/columns are skipped.
-    fn add_matrix_block(&mut self, rows: &[Dof], cols: &[Dof], values: &[f64]) -> Result<(), InsertError>;
+    fn add_matrix_block(
+        &mut self,
+        rows: &[Dof],
+        cols: &[Dof],
+        values: &[f64],
+    ) -> Result<(), InsertError>;
 }
 
 /// Adds local vectors into a global vector.
@@ -132,11 +141,19 @@ where
     V: VectorInsert + ?Sized,
     K: FnMut(&QuadPoint<'_>, &mut [f64], &mut [f64]),
 {
-    assemble_elements(evaluator, space, items, dirichlet, matrix, rhs, |values, ke, fe| {
-        for qp in values.points() {
-            kernel(&qp, ke, fe);
-        }
-    })
+    assemble_elements(
+        evaluator,
+        space,
+        items,
+        dirichlet,
+        matrix,
+        rhs,
+        |values, ke, fe| {
+            for qp in values.points() {
+                kernel(&qp, ke, fe);
+            }
+        },
+    )
 }
 
 /// As [`assemble`], with a kernel called once per element on all its quadrature data

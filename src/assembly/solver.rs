@@ -35,7 +35,10 @@ impl fmt::Display for SolveError {
         match self {
             SolveError::Size(s) => write!(f, "CG: {s}"),
             SolveError::NotPositiveDefinite { iteration, value } => {
-                write!(f, "CG: matrix not positive definite (value {value:e} at iteration {iteration})")
+                write!(
+                    f,
+                    "CG: matrix not positive definite (value {value:e} at iteration {iteration})"
+                )
             }
             SolveError::NotConverged(i) => write!(
                 f,
@@ -71,7 +74,10 @@ pub fn conjugate_gradient(
     }
     let diag = a.diagonal();
     if let Some(&d) = diag.iter().find(|d| !(**d > 0.0)) {
-        return Err(SolveError::NotPositiveDefinite { iteration: 0, value: d });
+        return Err(SolveError::NotPositiveDefinite {
+            iteration: 0,
+            value: d,
+        });
     }
     let inv: Vec<f64> = diag.iter().map(|d| 1.0 / d).collect();
     let mut r = vec![0.0; n];
@@ -87,12 +93,19 @@ pub fn conjugate_gradient(
     let mut rnorm = dot(&r, &r).sqrt();
     for it in 0..max_iterations {
         if rnorm <= rtol * bnorm {
-            return Ok(CgInfo { iterations: it, residual_norm: rnorm, rhs_norm: bnorm });
+            return Ok(CgInfo {
+                iterations: it,
+                residual_norm: rnorm,
+                rhs_norm: bnorm,
+            });
         }
         a.matvec(&p, &mut ap);
         let pap = dot(&p, &ap);
         if !(pap > 0.0) {
-            return Err(SolveError::NotPositiveDefinite { iteration: it, value: pap });
+            return Err(SolveError::NotPositiveDefinite {
+                iteration: it,
+                value: pap,
+            });
         }
         let alpha = rz / pap;
         for i in 0..n {
@@ -109,7 +122,15 @@ pub fn conjugate_gradient(
         rnorm = dot(&r, &r).sqrt();
     }
     if rnorm <= rtol * bnorm {
-        return Ok(CgInfo { iterations: max_iterations, residual_norm: rnorm, rhs_norm: bnorm });
+        return Ok(CgInfo {
+            iterations: max_iterations,
+            residual_norm: rnorm,
+            rhs_norm: bnorm,
+        });
     }
-    Err(SolveError::NotConverged(CgInfo { iterations: max_iterations, residual_norm: rnorm, rhs_norm: bnorm }))
+    Err(SolveError::NotConverged(CgInfo {
+        iterations: max_iterations,
+        residual_norm: rnorm,
+        rhs_norm: bnorm,
+    }))
 }

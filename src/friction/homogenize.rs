@@ -36,15 +36,27 @@ pub fn period_stats(samples: &[Sample]) -> Option<PeriodStats> {
     let ft = samples.iter().map(|s| s.tangential_force).sum::<f64>() / n;
     let fn_ = samples.iter().map(|s| s.normal_force).sum::<f64>() / n;
     let mus = samples.iter().map(|s| s.tangential_force / s.normal_force);
-    let (min, max) = mus.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| (a.min(m), b.max(m)));
-    Some(PeriodStats { mean: ft / fn_, min, max, mean_tangential_force: ft, mean_normal_force: fn_ })
+    let (min, max) = mus.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
+        (a.min(m), b.max(m))
+    });
+    Some(PeriodStats {
+        mean: ft / fn_,
+        min,
+        max,
+        mean_tangential_force: ft,
+        mean_normal_force: fn_,
+    })
 }
 
 /// Whether the latest period average agrees with the previous one within `tolerance` (relative,
 /// with an absolute floor of `tolerance·scale` for coefficients near zero, `scale` the range of μ
 /// over the latest period).
 pub fn is_steady(previous: &PeriodStats, latest: &PeriodStats, tolerance: f64) -> bool {
-    let scale = latest.mean.abs().max(1e-3 * (latest.max - latest.min).abs()).max(1e-12);
+    let scale = latest
+        .mean
+        .abs()
+        .max(1e-3 * (latest.max - latest.min).abs())
+        .max(1e-12);
     (latest.mean - previous.mean).abs() <= tolerance * scale
 }
 
@@ -56,7 +68,10 @@ mod tests {
         (0..n)
             .map(|i| {
                 let phase = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
-                Sample { normal_force: 2.0, tangential_force: 2.0 * (mu0 + amp * phase.sin()) }
+                Sample {
+                    normal_force: 2.0,
+                    tangential_force: 2.0 * (mu0 + amp * phase.sin()),
+                }
             })
             .collect()
     }

@@ -65,8 +65,19 @@ pub struct RunSummary {
 pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String> {
     let verbose = petsc.rank() == 0;
     if verbose {
-        println!("rubberfric: {}", if scene.title.is_empty() { "scene" } else { &scene.title });
-        let groups: Vec<String> = scene.dimensionless_groups().iter().map(|(k, v)| format!("{k} = {v:.4}")).collect();
+        println!(
+            "rubberfric: {}",
+            if scene.title.is_empty() {
+                "scene"
+            } else {
+                &scene.title
+            }
+        );
+        let groups: Vec<String> = scene
+            .dimensionless_groups()
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.4}"))
+            .collect();
         println!("  {}", groups.join(", "));
         let elements = scene.discretization.elements_per_wavelength;
         if scene.loading.velocity > 0.0 && scene.loading.steps_per_period < 2 * elements {
@@ -85,7 +96,8 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         }
     })?;
     if petsc.rank() == 0 {
-        let written = results::write_all(scene, &summary, out).map_err(|e| format!("writing results into {}: {e}", out.display()))?;
+        let written = results::write_all(scene, &summary, out)
+            .map_err(|e| format!("writing results into {}: {e}", out.display()))?;
         let last = summary.periods.last();
         match last {
             Some(p) => println!(
@@ -118,17 +130,26 @@ pub fn simulate(
     let world = petsc.world();
     let (rank, size) = (petsc.rank(), petsc.size());
     let rve = Rve::new(scene).map_err(|e| e.to_string())?;
-    let ranges = rve.space.ownership_ranges(size).map_err(|e| e.to_string())?;
-    let mut x = Vector::mpi(world, Some(ranges[rank].len()), Some(rve.n_dofs())).map_err(|e| e.to_string())?;
+    let ranges = rve
+        .space
+        .ownership_ranges(size)
+        .map_err(|e| e.to_string())?;
+    let mut x = Vector::mpi(world, Some(ranges[rank].len()), Some(rve.n_dofs()))
+        .map_err(|e| e.to_string())?;
     let mut problem = RveProblem::new(&rve, scene, &x, rank, size).map_err(|e| e.to_string())?;
     let pattern = problem.jacobian_pattern().map_err(|e| e.to_string())?;
-    let jac = Matrix::aij_with_pattern(world, ranges[rank].start, &pattern).map_err(|e| e.to_string())?;
+    let jac =
+        Matrix::aij_with_pattern(world, ranges[rank].start, &pattern).map_err(|e| e.to_string())?;
     let mut snes = Snes::new(world, &x, jac, None).map_err(|e| e.to_string())?;
     let g_inf = scene.material.shear_modulus();
     let lambda = scene.geometry.wavelength;
     let force_scale = g_inf * lambda.powi(scene.geometry.dim as i32 - 1);
-    snes.set_tolerances(scene.solver.atol * force_scale, scene.solver.rtol, scene.solver.max_newton as usize)
-        .map_err(|e| e.to_string())?;
+    snes.set_tolerances(
+        scene.solver.atol * force_scale,
+        scene.solver.rtol,
+        scene.solver.max_newton as usize,
+    )
+    .map_err(|e| e.to_string())?;
 
     let load = &scene.loading;
     let p0 = load.pressure;
@@ -137,27 +158,62 @@ pub fn simulate(
     // First iterate: translate the RVE down until the nodes nearest the crests are in contact by
     // twice the penalty penetration of the first load, so the first Jacobian is regular.
     let margin = 2.0 * first / eps + 1e-3 * scene.surface.max_height();
-    let depth = problem.contact_translation(margin).map_err(|e| format!("initial contact: {e:?}"))?;
-    problem.initial_guess(&mut x, depth).map_err(|e| e.to_string())?;
+    let depth = problem
+        .contact_translation(margin)
+        .map_err(|e| format!("initial contact: {e:?}"))?;
+    problem
+        .initial_guess(&mut x, depth)
+        .map_err(|e| e.to_string())?;
 
     let tty = std::io::stdout().is_terminal() && rank == 0;
-    let mut snapshots = Snapshots::new(&x, vtk_dir, scene.output.vtk_every as usize, rank).map_err(|e| e.to_string())?;
+    let mut snapshots = Snapshots::new(&x, vtk_dir, scene.output.vtk_every as usize, rank)
+        .map_err(|e| e.to_string())?;
     let mut steps: Vec<StepRecord> = Vec::new();
     let mut periods: Vec<PeriodStats> = Vec::new();
-    let mut totals = Totals { newton: 0, cutbacks: 0, uzawa: 0, fraction: 1.0 };
-    let mut prev = StepState { pressure: 0.0, shift: 0.0, dt: 0.0 };
+    let mut totals = Totals {
+        newton: 0,
+        cutbacks: 0,
+        uzawa: 0,
+        fraction: 1.0,
+    };
+    let mut prev = StepState {
+        pressure: 0.0,
+        shift: 0.0,
+        dt: 0.0,
+    };
     let mut time = 0.0;
 
     // Pressure phase.
     let dt_p = load.hold_time / load.pressure_steps as f64;
     for k in 1..=load.pressure_steps {
-        let target = StepState { pressure: p0 * k as f64 / load.pressure_steps as f64, shift: 0.0, dt: dt_p };
+        let target = StepState {
+            pressure: p0 * k as f64 / load.pressure_steps as f64,
+            shift: 0.0,
+            dt: dt_p,
+        };
         time += dt_p;
-        let phase = format!("pressure phase, load {:.0} % of p0", 100.0 * k as f64 / load.pressure_steps as f64);
-        let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals, &phase)?;
+        let phase = format!(
+            "pressure phase, load {:.0} % of p0",
+            100.0 * k as f64 / load.pressure_steps as f64
+        );
+        let rec = advance(
+            &mut problem,
+            &mut snes,
+            &mut x,
+            prev,
+            target,
+            scene,
+            steps.len() + 1,
+            time,
+            &mut totals,
+            &phase,
+        )?;
         let rec = StepRecord { phase: 0, ..rec };
         if tty {
-            println!("  press {k:>3}/{}  t = {time:.4e}  Newton {:>2}  F_N = {:.4e}  contact {:.3}", load.pressure_steps, rec.newton_iterations, rec.normal_force, rec.contact_fraction);
+            println!(
+                "  press {k:>3}/{}  t = {time:.4e}  Newton {:>2}  F_N = {:.4e}  contact {:.3}",
+                load.pressure_steps, rec.newton_iterations, rec.normal_force, rec.contact_fraction
+            );
         }
         steps.push(rec);
         snapshots.step(steps.len(), time, &x, &rve)?;
@@ -180,15 +236,33 @@ pub fn simulate(
             period_samples.clear();
             for j in 1..=n {
                 let step_in_run = period * n + j;
-                let target = StepState { pressure: p0, shift: load.velocity * dt * step_in_run as f64, dt };
+                let target = StepState {
+                    pressure: p0,
+                    shift: load.velocity * dt * step_in_run as f64,
+                    dt,
+                };
                 time = t0 + dt * step_in_run as f64;
                 let phase = format!("sliding period {}, step {j}/{n}", period + 1);
-                let rec = advance(&mut problem, &mut snes, &mut x, prev, target, scene, steps.len() + 1, time, &mut totals, &phase)?;
+                let rec = advance(
+                    &mut problem,
+                    &mut snes,
+                    &mut x,
+                    prev,
+                    target,
+                    scene,
+                    steps.len() + 1,
+                    time,
+                    &mut totals,
+                    &phase,
+                )?;
                 let rec = StepRecord { phase: 1, ..rec };
                 if tty {
                     println!("  slide {:>3}/{} period {}  t = {time:.4e}  Newton {:>2}  mu = {:+.6}  contact {:.3}", j, n, period + 1, rec.newton_iterations, rec.mu, rec.contact_fraction);
                 }
-                period_samples.push(Sample { normal_force: rec.normal_force, tangential_force: rec.tangential_force });
+                period_samples.push(Sample {
+                    normal_force: rec.normal_force,
+                    tangential_force: rec.tangential_force,
+                });
                 steps.push(rec);
                 snapshots.step(steps.len(), time, &x, &rve)?;
                 prev = target;
@@ -212,7 +286,9 @@ pub fn simulate(
             periods.push(stats);
         }
     }
-    let final_contact = problem.contact_summary(&x).map_err(|e| format!("contact at the final state: {e:?}"))?;
+    let final_contact = problem
+        .contact_summary(&x)
+        .map_err(|e| format!("contact at the final state: {e:?}"))?;
     let top_reaction = problem.top_reaction();
     Ok(RunSummary {
         steps,
@@ -240,20 +316,37 @@ struct Snapshots<'d> {
 }
 
 impl<'d> Snapshots<'d> {
-    fn new(x: &Vector, dir: Option<&'d Path>, every: usize, rank: usize) -> crate::petsc::Result<Self> {
+    fn new(
+        x: &Vector,
+        dir: Option<&'d Path>,
+        every: usize,
+        rank: usize,
+    ) -> crate::petsc::Result<Self> {
         let gather = match dir {
             Some(_) if every > 0 => {
                 let n = x.len()?;
-                let all: Vec<crate::petsc::Int> = if rank == 0 { (0..n as crate::petsc::Int).collect() } else { Vec::new() };
+                let all: Vec<crate::petsc::Int> = if rank == 0 {
+                    (0..n as crate::petsc::Int).collect()
+                } else {
+                    Vec::new()
+                };
                 Some(crate::petsc::GhostScatter::new(x, &all)?)
             }
             _ => None,
         };
-        Ok(Snapshots { dir, every, rank, gather, written: Vec::new() })
+        Ok(Snapshots {
+            dir,
+            every,
+            rank,
+            gather,
+            written: Vec::new(),
+        })
     }
 
     fn step(&mut self, step: usize, time: f64, x: &Vector, rve: &Rve) -> Result<(), String> {
-        let (Some(dir), Some(gather)) = (self.dir, self.gather.as_mut()) else { return Ok(()) };
+        let (Some(dir), Some(gather)) = (self.dir, self.gather.as_mut()) else {
+            return Ok(());
+        };
         if step % self.every != 0 {
             return Ok(());
         }
@@ -310,7 +403,9 @@ fn advance(
         };
         x.copy_to(&mut saved).map_err(|e| e.to_string())?;
         let multipliers = problem.multipliers();
-        let mut outcome = snes.solve(problem, x).map_err(|e| format!("{where_}: {e}"))?;
+        let mut outcome = snes
+            .solve(problem, x)
+            .map_err(|e| format!("{where_}: {e}"))?;
         newton += outcome.iterations;
         if outcome.converged() && problem.is_augmented_lagrangian() {
             let mut satisfied = false;
@@ -322,7 +417,9 @@ fn advance(
                     }
                     Ok(false) => {
                         totals.uzawa += 1;
-                        outcome = snes.solve(problem, x).map_err(|e| format!("{where_}: {e}"))?;
+                        outcome = snes
+                            .solve(problem, x)
+                            .map_err(|e| format!("{where_}: {e}"))?;
                         newton += outcome.iterations;
                         if !outcome.converged() {
                             break;
@@ -333,9 +430,13 @@ fn advance(
             }
             if outcome.converged() && !satisfied {
                 // The last update's solve converged but its penetration is unchecked.
-                satisfied = problem.penetration_within_tolerance(x).map_err(|e| format!("step {step}: Uzawa check: {e:?}"))?;
+                satisfied = problem
+                    .penetration_within_tolerance(x)
+                    .map_err(|e| format!("step {step}: Uzawa check: {e:?}"))?;
                 if !satisfied {
-                    let c = problem.contact_summary(x).map_err(|e| format!("step {step}: {e:?}"))?;
+                    let c = problem
+                        .contact_summary(x)
+                        .map_err(|e| format!("step {step}: {e:?}"))?;
                     return Err(format!(
                         "{where_}: the augmented Lagrangian did not reach the penetration tolerance after \
                          contact.max_uzawa = {max_uzawa} updates (penetration {:.3e} > tolerance {:.3e}); raise \
@@ -354,11 +455,18 @@ fn advance(
             frac = (2.0 * frac).min(1.0);
         } else {
             saved.copy_to(x).map_err(|e| e.to_string())?;
-            problem.restore_multipliers(&multipliers).map_err(|e| e.to_string())?;
+            problem
+                .restore_multipliers(&multipliers)
+                .map_err(|e| e.to_string())?;
             consecutive += 1;
             cutbacks += 1;
             if consecutive > max_cutbacks {
-                let tau_min = scene.material.branches().iter().map(|b| b.relaxation_time).fold(f64::INFINITY, f64::min);
+                let tau_min = scene
+                    .material
+                    .branches()
+                    .iter()
+                    .map(|b| b.relaxation_time)
+                    .fold(f64::INFINITY, f64::min);
                 let relaxation_hint = if target.dt > tau_min && phase.starts_with("sliding") {
                     format!(
                         " The step Δt = {:.3e} exceeds the shortest relaxation time {tau_min:.3e}: the rubber relaxes \
@@ -385,7 +493,9 @@ fn advance(
     }
     totals.newton += newton;
     totals.cutbacks += cutbacks;
-    let c = problem.contact_summary(x).map_err(|e| format!("step {step}: contact forces: {e:?}"))?;
+    let c = problem
+        .contact_summary(x)
+        .map_err(|e| format!("step {step}: contact forces: {e:?}"))?;
     let (fx, fy) = (c.force[0], c.force[1]);
     Ok(StepRecord {
         time,

@@ -23,11 +23,13 @@
 use std::ops::Range;
 
 use crate::contact::{
-    contact_coupling_pattern, ContactParams, ContactResultants, EggBox, Enforcement, FacePoint, Flat,
-    MortarContact, NormalGap, Ridges, RigidSurface, Sinusoid, SinusoidSum, Translated,
+    contact_coupling_pattern, ContactParams, ContactResultants, EggBox, Enforcement, FacePoint,
+    Flat, MortarContact, NormalGap, Ridges, RigidSurface, Sinusoid, SinusoidSum, Translated,
 };
-use crate::iga::{Domain, Dof, ElementEvaluator, Grading, Patch, Side, Space};
-use crate::material::{Material, MaterialLaw, NeoHookean, NeoHookeanParams, Viscoelastic, ViscoelasticParams};
+use crate::iga::{Dof, Domain, ElementEvaluator, Grading, Patch, Side, Space};
+use crate::material::{
+    Material, MaterialLaw, NeoHookean, NeoHookeanParams, Viscoelastic, ViscoelasticParams,
+};
 use crate::mechanics::{Locking, SolidKernel};
 use crate::petsc::{self, CallbackError, GhostScatter, Int, Matrix, NonlinearProblem, Vector};
 use crate::scene::{self, Scene};
@@ -54,7 +56,9 @@ pub fn surface_of(scene: &Scene) -> Result<Box<dyn RigidSurface>, ModelError> {
     let err = |e: crate::contact::ParameterError| ModelError(format!("surface: {e}"));
     Ok(match &scene.surface {
         scene::Surface::Flat => Box::new(Flat::new(0.0).map_err(err)?),
-        scene::Surface::Sinusoid { amplitude, phase } => Box::new(Sinusoid::new(*amplitude, lambda, *phase).map_err(err)?),
+        scene::Surface::Sinusoid { amplitude, phase } => {
+            Box::new(Sinusoid::new(*amplitude, lambda, *phase).map_err(err)?)
+        }
         scene::Surface::Sum { components } => {
             let terms = components
                 .iter()
@@ -63,19 +67,33 @@ pub fn surface_of(scene: &Scene) -> Result<Box<dyn RigidSurface>, ModelError> {
                 .map_err(err)?;
             Box::new(SinusoidSum::new(terms).map_err(err)?)
         }
-        scene::Surface::Ridges { amplitude } => Box::new(Ridges::new(*amplitude, lambda, 0.0).map_err(err)?),
-        scene::Surface::EggBox { amplitude } => Box::new(EggBox::new(*amplitude, lambda, lambda).map_err(err)?),
+        scene::Surface::Ridges { amplitude } => {
+            Box::new(Ridges::new(*amplitude, lambda, 0.0).map_err(err)?)
+        }
+        scene::Surface::EggBox { amplitude } => {
+            Box::new(EggBox::new(*amplitude, lambda, lambda).map_err(err)?)
+        }
     })
 }
 
 /// The rubber law of a scene.
 pub fn material_of(scene: &Scene) -> Result<MaterialLaw, ModelError> {
     Ok(match &scene.material {
-        scene::Material::NeoHookean { shear_modulus, bulk_modulus } => MaterialLaw::NeoHookean(
-            NeoHookean::new(NeoHookeanParams { shear_modulus: *shear_modulus, bulk_modulus: *bulk_modulus })
-                .map_err(|e| ModelError(format!("material: {e}")))?,
+        scene::Material::NeoHookean {
+            shear_modulus,
+            bulk_modulus,
+        } => MaterialLaw::NeoHookean(
+            NeoHookean::new(NeoHookeanParams {
+                shear_modulus: *shear_modulus,
+                bulk_modulus: *bulk_modulus,
+            })
+            .map_err(|e| ModelError(format!("material: {e}")))?,
         ),
-        scene::Material::Viscoelastic { shear_modulus, bulk_modulus, branches } => MaterialLaw::Viscoelastic(
+        scene::Material::Viscoelastic {
+            shear_modulus,
+            bulk_modulus,
+            branches,
+        } => MaterialLaw::Viscoelastic(
             Viscoelastic::new(ViscoelasticParams {
                 long_term_shear_modulus: *shear_modulus,
                 bulk_modulus: *bulk_modulus,
@@ -114,7 +132,9 @@ impl Rve {
         let ny = d.elements_height as usize;
         let grading = if d.grading > 1.0 {
             // `grading` is the top/bottom element height ratio over ny elements.
-            Grading::Geometric { ratio: d.grading.powf(1.0 / (ny.max(2) - 1) as f64) }
+            Grading::Geometric {
+                ratio: d.grading.powf(1.0 / (ny.max(2) - 1) as f64),
+            }
         } else {
             Grading::Uniform
         };
@@ -122,31 +142,62 @@ impl Rve {
             Patch::rectangle(length, g.height, degree, [nx, ny], &grading, true)
         } else {
             let width = g.wavelength * g.width_periods as f64;
-            let nz = d.elements_width.unwrap_or(d.elements_per_wavelength * g.width_periods) as usize;
-            Patch::cuboid([length, g.height, width], degree, [nx, ny, nz], &grading, true)
+            let nz = d
+                .elements_width
+                .unwrap_or(d.elements_per_wavelength * g.width_periods)
+                as usize;
+            Patch::cuboid(
+                [length, g.height, width],
+                degree,
+                [nx, ny, nz],
+                &grading,
+                true,
+            )
         }
         .map_err(|e| model_err("discretization")(&e))?;
 
         let mut builder = Space::builder(&patch, dim).map_err(|e| model_err("space")(&e))?;
-        builder.fix_side(Side::Top, 0).map_err(|e| model_err("space")(&e))?;
+        builder
+            .fix_side(Side::Top, 0)
+            .map_err(|e| model_err("space")(&e))?;
         if dim == 3 {
-            builder.fix_side(Side::Top, 2).map_err(|e| model_err("space")(&e))?;
+            builder
+                .fix_side(Side::Top, 2)
+                .map_err(|e| model_err("space")(&e))?;
         }
-        builder.tie_side(Side::Top, 1).map_err(|e| model_err("space")(&e))?;
+        builder
+            .tie_side(Side::Top, 1)
+            .map_err(|e| model_err("space")(&e))?;
         let space = builder.build().map_err(|e| model_err("space")(&e))?;
-        let top_cp = patch.side_control_points(Side::Top).map_err(|e| model_err("space")(&e))?[0];
+        let top_cp = patch
+            .side_control_points(Side::Top)
+            .map_err(|e| model_err("space")(&e))?[0];
         let plate_dof = space
             .dof(top_cp, 1)
             .free()
             .ok_or_else(|| ModelError("the plate DOF is not free".into()))?;
 
-        let face_control_points = patch.side_control_points(Side::Bottom).map_err(|e| model_err("contact face")(&e))?;
+        let face_control_points = patch
+            .side_control_points(Side::Bottom)
+            .map_err(|e| model_err("contact face")(&e))?;
         let mut node_of_cp = vec![None; patch.n_control_points()];
         for (node, &cp) in face_control_points.iter().enumerate() {
             node_of_cp[cp] = Some(node);
         }
-        let top_area = if dim == 2 { length } else { length * g.wavelength * g.width_periods as f64 };
-        Ok(Rve { dim, patch, space, plate_dof, top_area, face_control_points, node_of_cp })
+        let top_area = if dim == 2 {
+            length
+        } else {
+            length * g.wavelength * g.width_periods as f64
+        };
+        Ok(Rve {
+            dim,
+            patch,
+            space,
+            plate_dof,
+            top_area,
+            face_control_points,
+            node_of_cp,
+        })
     }
 
     pub fn n_dofs(&self) -> usize {
@@ -236,7 +287,13 @@ struct Scratch {
 
 impl<'a> RveProblem<'a> {
     /// Sets up the problem on this rank; `template` is a vector with the RVE's layout.
-    pub fn new(rve: &'a Rve, scene: &Scene, template: &Vector, rank: usize, ranks: usize) -> Result<Self, ModelError> {
+    pub fn new(
+        rve: &'a Rve,
+        scene: &Scene,
+        template: &Vector,
+        rank: usize,
+        ranks: usize,
+    ) -> Result<Self, ModelError> {
         let material = material_of(scene)?;
         let locking = match scene.discretization.locking {
             scene::Locking::None => Locking::None,
@@ -245,7 +302,11 @@ impl<'a> RveProblem<'a> {
         let g_inf = scene.material.shear_modulus();
         let lambda = scene.geometry.wavelength;
         let eps = scene.contact.penalty * g_inf / lambda;
-        let h_scale = if scene.surface.max_height() > 0.0 { scene.surface.max_height() } else { lambda };
+        let h_scale = if scene.surface.max_height() > 0.0 {
+            scene.surface.max_height()
+        } else {
+            lambda
+        };
         let mut contact_params = match scene.contact.enforcement {
             scene::Enforcement::Penalty => ContactParams::penalty(eps),
             scene::Enforcement::AugmentedLagrangian => {
@@ -253,17 +314,25 @@ impl<'a> RveProblem<'a> {
             }
         };
         contact_params.max_uzawa_iterations = scene.contact.max_uzawa as usize;
-        contact_params.validate().map_err(|e| ModelError(format!("contact: {e}")))?;
+        contact_params
+            .validate()
+            .map_err(|e| ModelError(format!("contact: {e}")))?;
 
         let surface_drop = scene.surface.max_height();
         let surface = Translated::new(surface_of(scene)?, [0.0, -surface_drop, 0.0])
             .map_err(|e| ModelError(format!("surface: {e}")))?;
 
-        let volume = ElementEvaluator::new(&rve.patch, Domain::Volume, None).map_err(|e| model_err("quadrature")(&e))?;
+        let volume = ElementEvaluator::new(&rve.patch, Domain::Volume, None)
+            .map_err(|e| model_err("quadrature")(&e))?;
         let face = ElementEvaluator::new(&rve.patch, Domain::Face(Side::Bottom), None)
             .map_err(|e| model_err("quadrature")(&e))?;
-        let elements = volume.partition(ranks).map_err(|e| model_err("partition")(&e))?[rank].clone();
-        let owned = template.ownership_range().map_err(|e| ModelError(e.to_string()))?;
+        let elements = volume
+            .partition(ranks)
+            .map_err(|e| model_err("partition")(&e))?[rank]
+            .clone();
+        let owned = template
+            .ownership_range()
+            .map_err(|e| ModelError(e.to_string()))?;
 
         let history_len = material.history_len();
         let points_per_element = volume.n_points_per_item();
@@ -292,12 +361,16 @@ impl<'a> RveProblem<'a> {
         for f in 0..fc.n_items() {
             mark(&fc.evaluate(f).control_points);
         }
-        let ghost_indices: Vec<Int> = (0..rve.n_dofs()).filter(|&g| needed[g]).map(|g| g as Int).collect();
+        let ghost_indices: Vec<Int> = (0..rve.n_dofs())
+            .filter(|&g| needed[g])
+            .map(|g| g as Int)
+            .collect();
         let mut ghost_position = vec![usize::MAX; rve.n_dofs()];
         for (k, &g) in ghost_indices.iter().enumerate() {
             ghost_position[g as usize] = k;
         }
-        let scatter = GhostScatter::new(template, &ghost_indices).map_err(|e| ModelError(e.to_string()))?;
+        let scatter =
+            GhostScatter::new(template, &ghost_indices).map_err(|e| ModelError(e.to_string()))?;
 
         Ok(RveProblem {
             rve,
@@ -306,7 +379,11 @@ impl<'a> RveProblem<'a> {
             contact_params,
             surface,
             surface_drop,
-            state: StepState { pressure: 0.0, shift: 0.0, dt: 0.0 },
+            state: StepState {
+                pressure: 0.0,
+                shift: 0.0,
+                dt: 0.0,
+            },
             volume,
             face,
             elements,
@@ -333,18 +410,30 @@ impl<'a> RveProblem<'a> {
     pub fn jacobian_pattern(&self) -> Result<Vec<Vec<Int>>, ModelError> {
         let rve = self.rve;
         let pattern = rve.space.row_pattern(self.owned.clone());
-        let mut rows: Vec<Vec<usize>> = self.owned.clone().map(|r| pattern.row(r).to_vec()).collect();
+        let mut rows: Vec<Vec<usize>> = self
+            .owned
+            .clone()
+            .map(|r| pattern.row(r).to_vec())
+            .collect();
         // Contact couples slave nodes sharing a common node's support.
         let mut fc = self.face.clone();
         let elements: Vec<Vec<usize>> = (0..fc.n_items())
-            .map(|f| fc.evaluate(f).control_points.iter().filter_map(|&cp| rve.node_of_cp[cp]).collect())
+            .map(|f| {
+                fc.evaluate(f)
+                    .control_points
+                    .iter()
+                    .filter_map(|&cp| rve.node_of_cp[cp])
+                    .collect()
+            })
             .collect();
         let coupling = contact_coupling_pattern(rve.face_control_points.len(), &elements)
             .map_err(|e| ModelError(format!("contact pattern: {e:?}")))?;
         for b in 0..rve.face_control_points.len() {
             let cb = rve.face_control_points[b];
             for kb in 0..rve.dim {
-                let Dof::Free(row) = rve.space.dof(cb, kb) else { continue };
+                let Dof::Free(row) = rve.space.dof(cb, kb) else {
+                    continue;
+                };
                 if !self.owned.contains(&row) {
                     continue;
                 }
@@ -373,7 +462,13 @@ impl<'a> RveProblem<'a> {
     pub fn translated_min_gap(&mut self, depth: f64) -> Result<f64, CallbackError> {
         self.state.shift = 0.0;
         self.set_surface_shift()?;
-        let mut ghosts = vec![0.0; self.ghost_position.iter().filter(|&&p| p != usize::MAX).count()];
+        let mut ghosts = vec![
+            0.0;
+            self.ghost_position
+                .iter()
+                .filter(|&&p| p != usize::MAX)
+                .count()
+        ];
         for cp in 0..self.rve.patch.n_control_points() {
             if let Dof::Free(g) = self.rve.space.dof(cp, 1) {
                 if self.ghost_position[g] != usize::MAX {
@@ -382,7 +477,9 @@ impl<'a> RveProblem<'a> {
             }
         }
         self.contact_pass(&ghosts, None, None)?;
-        Ok((0..self.contact.n_nodes()).map(|a| self.contact.normalized_gap(a)).fold(f64::INFINITY, f64::min))
+        Ok((0..self.contact.n_nodes())
+            .map(|a| self.contact.normalized_gap(a))
+            .fold(f64::INFINITY, f64::min))
     }
 
     /// The rigid downward translation at which the most penetrated node's normalized weighted gap
@@ -451,14 +548,20 @@ impl<'a> RveProblem<'a> {
         let dim = self.rve.dim;
         let rve = self.rve;
         let nf = self.face.n_items();
-        let mut points: Vec<(Vec<usize>, Vec<usize>, Vec<f64>, f64, [f64; 3], NormalGap)> = Vec::new();
+        let mut points: Vec<(Vec<usize>, Vec<usize>, Vec<f64>, f64, [f64; 3], NormalGap)> =
+            Vec::new();
         let mut u = Vec::new();
         self.contact.begin_gap_pass();
         for f in 0..nf {
             let ev = self.face.evaluate(f).clone();
             self.local_displacement(ghosts, &ev.control_points, &mut u);
-            let local: Vec<usize> = (0..ev.n_basis()).filter(|&a| rve.node_of_cp[ev.control_points[a]].is_some()).collect();
-            let nodes: Vec<usize> = local.iter().map(|&a| rve.node_of_cp[ev.control_points[a]].unwrap()).collect();
+            let local: Vec<usize> = (0..ev.n_basis())
+                .filter(|&a| rve.node_of_cp[ev.control_points[a]].is_some())
+                .collect();
+            let nodes: Vec<usize> = local
+                .iter()
+                .map(|&a| rve.node_of_cp[ev.control_points[a]].unwrap())
+                .collect();
             for qp in ev.points() {
                 let mut x = qp.position;
                 for (a, &na) in qp.basis.iter().enumerate() {
@@ -467,12 +570,19 @@ impl<'a> RveProblem<'a> {
                     }
                 }
                 let shape: Vec<f64> = local.iter().map(|&a| qp.basis[a]).collect();
-                let fp = FacePoint { nodes: &nodes, shape: &shape, weight: qp.weight, position: x };
+                let fp = FacePoint {
+                    nodes: &nodes,
+                    shape: &shape,
+                    weight: qp.weight,
+                    position: x,
+                };
                 let gap = self
                     .contact_params
                     .point_gap(&self.surface, dim, x)
                     .map_err(|e| CallbackError::Domain(format!("contact gap: {e}")))?;
-                self.contact.add_gap_point(&fp, &gap).map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
+                self.contact
+                    .add_gap_point(&fp, &gap)
+                    .map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
                 points.push((local.clone(), nodes.clone(), shape, qp.weight, x, gap));
             }
             let _ = f;
@@ -493,13 +603,24 @@ impl<'a> RveProblem<'a> {
             self.contact.begin_gradient_pass();
         }
         for (_, nodes, shape, weight, x, gap) in &points {
-            let fp = FacePoint { nodes, shape, weight: *weight, position: *x };
+            let fp = FacePoint {
+                nodes,
+                shape,
+                weight: *weight,
+                position: *x,
+            };
             self.contact.add_point_resultants(&fp, gap, &mut resultants);
-            let trial_h: f64 = nodes.iter().zip(shape.iter()).map(|(&a, &na)| na * trial[a]).sum();
+            let trial_h: f64 = nodes
+                .iter()
+                .zip(shape.iter())
+                .map(|(&a, &na)| na * trial[a])
+                .sum();
             self.pressure_profile.push((x[0], trial_h));
             if let Some(res) = residual.as_deref_mut() {
                 let mut r = vec![nalgebra::Vector3::zeros(); nodes.len()];
-                self.contact.add_point_residual(&fp, gap, &mut r).map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
+                self.contact
+                    .add_point_residual(&fp, gap, &mut r)
+                    .map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
                 for (b, &node) in nodes.iter().enumerate() {
                     let cp = rve.face_control_points[node];
                     for c in 0..dim {
@@ -516,7 +637,9 @@ impl<'a> RveProblem<'a> {
                 self.contact
                     .add_point_curvature_tangent(&fp, gap, &mut k)
                     .map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
-                self.contact.add_gradient_point(&fp, gap).map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
+                self.contact
+                    .add_gradient_point(&fp, gap)
+                    .map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
                 for b in 0..nen {
                     for c in 0..nen {
                         insert_block(jac, rve, &owned, nodes[b], nodes[c], &k[b * nen + c])?;
@@ -546,7 +669,11 @@ impl<'a> RveProblem<'a> {
     /// Contact forces and measures at the state `x` (after a converged solve).
     pub fn contact_summary(&mut self, x: &Vector) -> Result<ContactSummary, CallbackError> {
         self.set_surface_shift()?;
-        let ghosts = self.scatter.gather(x).map_err(|e| CallbackError::Failure(e.to_string()))?.to_vec();
+        let ghosts = self
+            .scatter
+            .gather(x)
+            .map_err(|e| CallbackError::Failure(e.to_string()))?
+            .to_vec();
         let r = self.contact_pass(&ghosts, None, None)?;
         let check = self.contact.constraint_check();
         Ok(ContactSummary {
@@ -560,11 +687,20 @@ impl<'a> RveProblem<'a> {
             max_penetration: check.max_penetration,
             active_nodes: check.active_nodes,
             nodal_pressure_range: {
-                let active: Vec<f64> = self.contact.pressures().iter().copied().filter(|&p| p > 0.0).collect();
+                let active: Vec<f64> = self
+                    .contact
+                    .pressures()
+                    .iter()
+                    .copied()
+                    .filter(|&p| p > 0.0)
+                    .collect();
                 if active.is_empty() {
                     [0.0, 0.0]
                 } else {
-                    [active.iter().copied().fold(f64::INFINITY, f64::min), active.iter().copied().fold(0.0, f64::max)]
+                    [
+                        active.iter().copied().fold(f64::INFINITY, f64::min),
+                        active.iter().copied().fold(0.0, f64::max),
+                    ]
                 }
             },
         })
@@ -579,7 +715,11 @@ impl<'a> RveProblem<'a> {
         use mpi::traits::CommunicatorCollectives;
         let local = self.fixed_force.map(|f| -f);
         let mut total = [0.0; 3];
-        mpi::topology::SimpleCommunicator::world().all_reduce_into(&local[..], &mut total[..], SystemOperation::sum());
+        mpi::topology::SimpleCommunicator::world().all_reduce_into(
+            &local[..],
+            &mut total[..],
+            SystemOperation::sum(),
+        );
         total
     }
 
@@ -603,14 +743,24 @@ impl<'a> RveProblem<'a> {
     }
 
     pub fn restore_multipliers(&mut self, values: &[f64]) -> Result<(), ModelError> {
-        self.contact.set_multipliers(values).map_err(|e| ModelError(format!("{e:?}")))
+        self.contact
+            .set_multipliers(values)
+            .map_err(|e| ModelError(format!("{e:?}")))
     }
 
     pub fn is_augmented_lagrangian(&self) -> bool {
-        matches!(self.contact_params.enforcement, Enforcement::AugmentedLagrangian { .. })
+        matches!(
+            self.contact_params.enforcement,
+            Enforcement::AugmentedLagrangian { .. }
+        )
     }
 
-    fn volume_pass(&mut self, ghosts: &[f64], mut vec_out: Option<&mut Vec<(Int, f64)>>, mut jac: Option<&mut Matrix>) -> Result<(), CallbackError> {
+    fn volume_pass(
+        &mut self,
+        ghosts: &[f64],
+        mut vec_out: Option<&mut Vec<(Int, f64)>>,
+        mut jac: Option<&mut Matrix>,
+    ) -> Result<(), CallbackError> {
         let dim = self.rve.dim;
         let kernel = SolidKernel::new(&self.material, dim, self.locking);
         let hl = self.history_len * self.points_per_element;
@@ -637,7 +787,15 @@ impl<'a> RveProblem<'a> {
                 if jac.is_some() {
                     s.k_local.resize(n * n, 0.0);
                     kernel
-                        .residual_and_tangent(ev, &s.u_local, self.state.dt, old, new, &mut s.r_local, &mut s.k_local)
+                        .residual_and_tangent(
+                            ev,
+                            &s.u_local,
+                            self.state.dt,
+                            old,
+                            new,
+                            &mut s.r_local,
+                            &mut s.k_local,
+                        )
                         .map_err(|e| CallbackError::Domain(e.to_string()))?;
                 } else {
                     kernel
@@ -660,7 +818,8 @@ impl<'a> RveProblem<'a> {
                     }
                 }
                 if let Some(j) = jac.as_deref_mut() {
-                    j.add_values(&s.rows, &s.rows, &s.k_local).map_err(|e| CallbackError::Failure(e.to_string()))?;
+                    j.add_values(&s.rows, &s.rows, &s.k_local)
+                        .map_err(|e| CallbackError::Failure(e.to_string()))?;
                 }
             }
             Ok(())
@@ -708,7 +867,13 @@ fn insert_block(
     let (cb, cc) = (rve.face_control_points[b], rve.face_control_points[c]);
     let rows: Vec<Int> = (0..dim)
         .map(|k| rve.petsc_index(cb, k))
-        .map(|g| if g >= 0 && owned.contains(&(g as usize)) { g } else { -1 })
+        .map(|g| {
+            if g >= 0 && owned.contains(&(g as usize)) {
+                g
+            } else {
+                -1
+            }
+        })
         .collect();
     if rows.iter().all(|&g| g < 0) {
         return Ok(());
@@ -720,12 +885,14 @@ fn insert_block(
             vals.push(block[(i, j)]);
         }
     }
-    jac.add_values(&rows, &cols, &vals).map_err(|e| CallbackError::Failure(e.to_string()))
+    jac.add_values(&rows, &cols, &vals)
+        .map_err(|e| CallbackError::Failure(e.to_string()))
 }
 
 fn flush(f: &mut Vector, entries: &[(Int, f64)]) -> Result<(), CallbackError> {
     let (idx, vals): (Vec<Int>, Vec<f64>) = entries.iter().copied().unzip();
-    f.set_values(&idx, &vals, true).map_err(|e| CallbackError::Failure(e.to_string()))
+    f.set_values(&idx, &vals, true)
+        .map_err(|e| CallbackError::Failure(e.to_string()))
 }
 
 impl NonlinearProblem for RveProblem<'_> {
@@ -735,11 +902,17 @@ impl NonlinearProblem for RveProblem<'_> {
         let ghosts = self.scatter.gather(x).map_err(fail)?.to_vec();
         let mut entries = Vec::new();
         // Local work first; the collective assembly below runs on every rank even after an error.
-        let local = self.volume_pass(&ghosts, Some(&mut entries), None).and_then(|_| {
-            self.contact_pass(&ghosts, Some(&mut entries), None).map(|_| ())
-        });
+        let local = self
+            .volume_pass(&ghosts, Some(&mut entries), None)
+            .and_then(|_| {
+                self.contact_pass(&ghosts, Some(&mut entries), None)
+                    .map(|_| ())
+            });
         if self.owned.contains(&self.rve.plate_dof) {
-            entries.push((self.rve.plate_dof as Int, self.state.pressure * self.rve.top_area));
+            entries.push((
+                self.rve.plate_dof as Int,
+                self.state.pressure * self.rve.top_area,
+            ));
         }
         f.set_all(0.0).map_err(fail)?;
         if local.is_ok() {
@@ -754,7 +927,9 @@ impl NonlinearProblem for RveProblem<'_> {
         self.set_surface_shift()?;
         let ghosts = self.scatter.gather(x).map_err(fail)?.to_vec();
         jac.zero_entries().map_err(fail)?;
-        let local = self.volume_pass(&ghosts, None, Some(jac)).and_then(|_| self.contact_pass(&ghosts, None, Some(jac)).map(|_| ()));
+        let local = self
+            .volume_pass(&ghosts, None, Some(jac))
+            .and_then(|_| self.contact_pass(&ghosts, None, Some(jac)).map(|_| ()));
         if local.is_ok() && self.owned.contains(&self.rve.plate_dof) {
             // The plate's vertical mode is held by contact alone; when a Newton iterate lifts the
             // last nodes off the surface it is singular. A spring of 1e-8 of the full-contact
@@ -769,7 +944,6 @@ impl NonlinearProblem for RveProblem<'_> {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::interpolated_contact_fraction;
@@ -778,8 +952,14 @@ mod tests {
     fn interpolated_fraction_of_a_cosine_profile() {
         // p = cos(2πx) − cos(2π·0.2) is positive on |x| < 0.2 (mod 1): fraction 0.4.
         let c = (2.0 * std::f64::consts::PI * 0.2).cos();
-        let mut profile: Vec<(f64, f64)> =
-            (0..400).map(|i| (i as f64 / 400.0 + 0.001, (2.0 * std::f64::consts::PI * (i as f64 / 400.0 + 0.001)).cos() - c)).collect();
+        let mut profile: Vec<(f64, f64)> = (0..400)
+            .map(|i| {
+                (
+                    i as f64 / 400.0 + 0.001,
+                    (2.0 * std::f64::consts::PI * (i as f64 / 400.0 + 0.001)).cos() - c,
+                )
+            })
+            .collect();
         let f = interpolated_contact_fraction(&mut profile, 1.0);
         assert!((f - 0.4).abs() < 1e-4, "{f}");
         let mut none: Vec<(f64, f64)> = (0..10).map(|i| (i as f64 / 10.0, -1.0)).collect();

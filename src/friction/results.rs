@@ -28,14 +28,25 @@ pub fn analytic(scene: &Scene) -> (Option<f64>, Option<f64>) {
     let params = ViscoelasticParams {
         long_term_shear_modulus: scene.material.shear_modulus(),
         bulk_modulus: scene.material.bulk_modulus(),
-        prony_moduli: scene.material.branches().iter().map(|b| b.modulus).collect(),
-        relaxation_times: scene.material.branches().iter().map(|b| b.relaxation_time).collect(),
+        prony_moduli: scene
+            .material
+            .branches()
+            .iter()
+            .map(|b| b.modulus)
+            .collect(),
+        relaxation_times: scene
+            .material
+            .branches()
+            .iter()
+            .map(|b| b.relaxation_time)
+            .collect(),
     };
     let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
     let v = scene.loading.velocity;
     let p_full = prony::linear_full_contact_pressure(&params, k, amplitude, v);
     let p0 = scene.loading.pressure;
-    let mu = (p0 >= p_full && scene.geometry.dim == 2).then(|| prony::linear_full_contact_mu(&params, k, amplitude, p0, v));
+    let mu = (p0 >= p_full && scene.geometry.dim == 2)
+        .then(|| prony::linear_full_contact_mu(&params, k, amplitude, p0, v));
     (Some(p_full), mu)
 }
 
@@ -43,8 +54,11 @@ pub fn analytic(scene: &Scene) -> (Option<f64>, Option<f64>) {
 pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
     let last = s.periods.last();
     let (p_full, mu_linear) = analytic(scene);
-    let groups: serde_json::Map<String, Value> =
-        scene.dimensionless_groups().into_iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
+    let groups: serde_json::Map<String, Value> = scene
+        .dimensionless_groups()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), json!(v)))
+        .collect();
     let fraction = s.steps.last().map(|r| r.contact_fraction);
     json!({
         "title": scene.title,
@@ -91,7 +105,16 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
 
 /// The per-step table.
 pub fn timeseries(s: &RunSummary) -> Csv {
-    let mut csv = Csv::new(&["t", "mu", "F_N", "F_T", "contact_fraction", "newton_iterations", "phase", "cutbacks"]);
+    let mut csv = Csv::new(&[
+        "t",
+        "mu",
+        "F_N",
+        "F_T",
+        "contact_fraction",
+        "newton_iterations",
+        "phase",
+        "cutbacks",
+    ]);
     for r in &s.steps {
         csv.push(vec![
             r.time,
@@ -110,7 +133,8 @@ pub fn timeseries(s: &RunSummary) -> Csv {
 /// Writes all result files into `dir`; returns their paths.
 pub fn write_all(scene: &Scene, s: &RunSummary, dir: &Path) -> std::io::Result<Vec<String>> {
     let mut written = Vec::new();
-    let json = serde_json::to_string_pretty(&result_json(scene, s)).expect("result JSON serializes");
+    let json =
+        serde_json::to_string_pretty(&result_json(scene, s)).expect("result JSON serializes");
     let p = dir.join("result.json");
     write_atomic(&p, json.as_bytes())?;
     written.push(p.display().to_string());
@@ -118,15 +142,32 @@ pub fn write_all(scene: &Scene, s: &RunSummary, dir: &Path) -> std::io::Result<V
     timeseries(s).write(&p)?;
     written.push(p.display().to_string());
     if !scene.output.no_plots {
-        let sliding: Vec<(f64, f64)> = s.steps.iter().filter(|r| r.phase == 1).map(|r| (r.time, r.mu)).collect();
-        let mut plot = Plot::new("friction coefficient during sliding", &format!("t [{}]", scene.units.time), "mu = F_T / F_N")
-            .line("mu(t)", sliding.clone());
-        if let (Some(last), Some(first), Some(end)) = (s.periods.last(), sliding.first(), sliding.last()) {
-            plot = plot.line("last-period mean", vec![(first.0, last.mean), (end.0, last.mean)]);
+        let sliding: Vec<(f64, f64)> = s
+            .steps
+            .iter()
+            .filter(|r| r.phase == 1)
+            .map(|r| (r.time, r.mu))
+            .collect();
+        let mut plot = Plot::new(
+            "friction coefficient during sliding",
+            &format!("t [{}]", scene.units.time),
+            "mu = F_T / F_N",
+        )
+        .line("mu(t)", sliding.clone());
+        if let (Some(last), Some(first), Some(end)) =
+            (s.periods.last(), sliding.first(), sliding.last())
+        {
+            plot = plot.line(
+                "last-period mean",
+                vec![(first.0, last.mean), (end.0, last.mean)],
+            );
         }
         if let (_, Some(mu_lin)) = analytic(scene) {
             if let (Some(first), Some(end)) = (sliding.first(), sliding.last()) {
-                plot = plot.line("linear theory (full contact)", vec![(first.0, mu_lin), (end.0, mu_lin)]);
+                plot = plot.line(
+                    "linear theory (full contact)",
+                    vec![(first.0, mu_lin), (end.0, mu_lin)],
+                );
             }
         }
         let p = dir.join("mu.svg");

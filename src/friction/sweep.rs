@@ -17,19 +17,33 @@ use super::results;
 
 /// Parses a list of values: `"0.1,1,10"` or a log-spaced range `"1e-2:1e2:9"` (start:end:count).
 pub fn parse_values(spec: &str, what: &str) -> Result<Vec<f64>, String> {
-    let bad = |s: &str| format!("--{what}: cannot read `{s}` as a number (expected e.g. 0.1,1,10 or 1e-2:1e2:9)");
+    let bad = |s: &str| {
+        format!("--{what}: cannot read `{s}` as a number (expected e.g. 0.1,1,10 or 1e-2:1e2:9)")
+    };
     let parts: Vec<&str> = spec.split(':').collect();
     let values = match parts.as_slice() {
         [a, b, n] => {
-            let (a, b) = (a.trim().parse::<f64>().map_err(|_| bad(a))?, b.trim().parse::<f64>().map_err(|_| bad(b))?);
+            let (a, b) = (
+                a.trim().parse::<f64>().map_err(|_| bad(a))?,
+                b.trim().parse::<f64>().map_err(|_| bad(b))?,
+            );
             let n: usize = n.trim().parse().map_err(|_| bad(n))?;
             if !(a > 0.0 && b > 0.0) || n < 2 {
                 return Err(format!("--{what}: a log-spaced range needs positive ends and at least 2 values, found `{spec}`"));
             }
-            (0..n).map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64)).collect()
+            (0..n)
+                .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
+                .collect()
         }
-        [_] => spec.split(',').map(|s| s.trim().parse::<f64>().map_err(|_| bad(s))).collect::<Result<Vec<_>, _>>()?,
-        _ => return Err(format!("--{what}: expected a list `a,b,c` or a range `start:end:count`, found `{spec}`")),
+        [_] => spec
+            .split(',')
+            .map(|s| s.trim().parse::<f64>().map_err(|_| bad(s)))
+            .collect::<Result<Vec<_>, _>>()?,
+        _ => {
+            return Err(format!(
+                "--{what}: expected a list `a,b,c` or a range `start:end:count`, found `{spec}`"
+            ))
+        }
     };
     if values.is_empty() {
         return Err(format!("--{what}: no values"));
@@ -53,7 +67,13 @@ pub struct SweepPoint {
 }
 
 /// Runs the sweep and writes its outputs into `out`.
-pub fn run_sweep(petsc: &Petsc, base: &Scene, pressures: &[f64], velocities: &[f64], out: &Path) -> Result<Vec<SweepPoint>, String> {
+pub fn run_sweep(
+    petsc: &Petsc,
+    base: &Scene,
+    pressures: &[f64],
+    velocities: &[f64],
+    out: &Path,
+) -> Result<Vec<SweepPoint>, String> {
     let mut points = Vec::new();
     let total = pressures.len() * velocities.len();
     for (ip, &p) in pressures.iter().enumerate() {
@@ -61,15 +81,21 @@ pub fn run_sweep(petsc: &Petsc, base: &Scene, pressures: &[f64], velocities: &[f
             let mut scene = base.clone();
             scene.loading.pressure = p;
             scene.loading.velocity = v;
-            scene.validate().map_err(|(field, msg)| format!("sweep point p = {p}, v = {v}: {field}: {msg}"))?;
+            scene
+                .validate()
+                .map_err(|(field, msg)| format!("sweep point p = {p}, v = {v}: {field}: {msg}"))?;
             if petsc.rank() == 0 {
-                println!("sweep {}/{total}: p = {p:.6e}, v = {v:.6e}", points.len() + 1);
+                println!(
+                    "sweep {}/{total}: p = {p:.6e}, v = {v:.6e}",
+                    points.len() + 1
+                );
             }
             let summary = super::simulate(petsc, &scene, None, &mut |_| {})
                 .map_err(|e| format!("sweep point p = {p}, v = {v}: {e}"))?;
             if petsc.rank() == 0 {
                 let dir = out.join("runs").join(format!("p{ip:02}_v{iv:02}"));
-                results::write_all(&scene, &summary, &dir).map_err(|e| format!("writing {}: {e}", dir.display()))?;
+                results::write_all(&scene, &summary, &dir)
+                    .map_err(|e| format!("writing {}: {e}", dir.display()))?;
             }
             let last = summary.periods.last();
             let point = SweepPoint {
@@ -97,18 +123,35 @@ pub fn run_sweep(petsc: &Petsc, base: &Scene, pressures: &[f64], velocities: &[f
         }
     }
     if petsc.rank() == 0 {
-        write_outputs(base, &points, pressures, velocities, out).map_err(|e| format!("writing the sweep into {}: {e}", out.display()))?;
+        write_outputs(base, &points, pressures, velocities, out)
+            .map_err(|e| format!("writing the sweep into {}: {e}", out.display()))?;
     }
     Ok(points)
 }
 
-fn write_outputs(base: &Scene, points: &[SweepPoint], pressures: &[f64], velocities: &[f64], out: &Path) -> std::io::Result<()> {
+fn write_outputs(
+    base: &Scene,
+    points: &[SweepPoint],
+    pressures: &[f64],
+    velocities: &[f64],
+    out: &Path,
+) -> std::io::Result<()> {
     let tau = base.material.branches().first().map(|b| b.relaxation_time);
     let lambda = base.geometry.wavelength;
     let g_inf = base.material.shear_modulus();
     let mut csv = Csv::new(&[
-        "pressure", "velocity", "v_tau_over_lambda", "p_over_G_inf", "mu_mean", "mu_min", "mu_max", "steady",
-        "mu_linear", "contact_fraction", "newton_iterations", "wall_s",
+        "pressure",
+        "velocity",
+        "v_tau_over_lambda",
+        "p_over_G_inf",
+        "mu_mean",
+        "mu_min",
+        "mu_max",
+        "steady",
+        "mu_linear",
+        "contact_fraction",
+        "newton_iterations",
+        "wall_s",
     ]);
     let nan = f64::NAN;
     for r in points {
@@ -132,13 +175,24 @@ fn write_outputs(base: &Scene, points: &[SweepPoint], pressures: &[f64], velocit
     if velocities.len() > 1 && velocities.iter().all(|&v| v > 0.0) {
         let x_of = |v: f64| tau.map_or(v, |t| v * t / lambda);
         let x_label = if tau.is_some() { "v tau / lambda" } else { "v" };
-        let mut plot = Plot::new("friction coefficient against sliding velocity", x_label, "mu").log_x();
+        let mut plot = Plot::new(
+            "friction coefficient against sliding velocity",
+            x_label,
+            "mu",
+        )
+        .log_x();
         for &p in pressures {
-            let pts: Vec<(f64, f64)> =
-                points.iter().filter(|r| r.pressure == p).filter_map(|r| r.mu.map(|m| (x_of(r.velocity), m))).collect();
+            let pts: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|r| r.pressure == p)
+                .filter_map(|r| r.mu.map(|m| (x_of(r.velocity), m)))
+                .collect();
             plot = plot.markers(&format!("rubberfric, p = {p:.3e}"), pts);
             // The analytic curve on a fine grid, where full contact holds.
-            let (vmin, vmax) = (velocities.iter().cloned().fold(f64::INFINITY, f64::min), velocities.iter().cloned().fold(0.0, f64::max));
+            let (vmin, vmax) = (
+                velocities.iter().cloned().fold(f64::INFINITY, f64::min),
+                velocities.iter().cloned().fold(0.0, f64::max),
+            );
             let curve: Vec<(f64, f64)> = (0..=80)
                 .filter_map(|i| {
                     let v = vmin * (vmax / vmin).powf(i as f64 / 80.0);
@@ -156,19 +210,33 @@ fn write_outputs(base: &Scene, points: &[SweepPoint], pressures: &[f64], velocit
     }
     if pressures.len() > 1 {
         let positive = pressures.iter().all(|&p| p > 0.0);
-        let mut plot = Plot::new("friction coefficient against nominal pressure", "p0 / G_inf", "mu");
+        let mut plot = Plot::new(
+            "friction coefficient against nominal pressure",
+            "p0 / G_inf",
+            "mu",
+        );
         if positive {
             plot = plot.log_x();
         }
-        let (pmin, pmax) = (pressures.iter().cloned().fold(f64::INFINITY, f64::min), pressures.iter().cloned().fold(0.0, f64::max));
+        let (pmin, pmax) = (
+            pressures.iter().cloned().fold(f64::INFINITY, f64::min),
+            pressures.iter().cloned().fold(0.0, f64::max),
+        );
         for &v in velocities {
-            let pts: Vec<(f64, f64)> =
-                points.iter().filter(|r| r.velocity == v).filter_map(|r| r.mu.map(|m| (r.pressure / g_inf, m))).collect();
+            let pts: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|r| r.velocity == v)
+                .filter_map(|r| r.mu.map(|m| (r.pressure / g_inf, m)))
+                .collect();
             plot = plot.markers(&format!("rubberfric, v = {v:.3e}"), pts.clone());
             // The analytic curve where full contact holds, on a fine grid.
             let lin: Vec<(f64, f64)> = (0..=80)
                 .filter_map(|i| {
-                    let p = if positive { pmin * (pmax / pmin).powf(i as f64 / 80.0) } else { pmin + (pmax - pmin) * i as f64 / 80.0 };
+                    let p = if positive {
+                        pmin * (pmax / pmin).powf(i as f64 / 80.0)
+                    } else {
+                        pmin + (pmax - pmin) * i as f64 / 80.0
+                    };
                     let mut s = base.clone();
                     s.loading.pressure = p;
                     s.loading.velocity = v;
@@ -190,11 +258,16 @@ mod tests {
 
     #[test]
     fn value_lists_and_log_ranges() {
-        assert_eq!(parse_values("0.1, 1,10", "velocity").unwrap(), vec![0.1, 1.0, 10.0]);
+        assert_eq!(
+            parse_values("0.1, 1,10", "velocity").unwrap(),
+            vec![0.1, 1.0, 10.0]
+        );
         let r = parse_values("1e-2:1e2:5", "velocity").unwrap();
         assert_eq!(r.len(), 5);
         assert!((r[2] - 1.0).abs() < 1e-12 && (r[4] - 100.0).abs() < 1e-9);
-        assert!(parse_values("a,b", "pressure").unwrap_err().contains("--pressure: cannot read `a`"));
+        assert!(parse_values("a,b", "pressure")
+            .unwrap_err()
+            .contains("--pressure: cannot read `a`"));
         assert!(parse_values("0:1:3", "velocity").is_err());
     }
 }

@@ -36,7 +36,11 @@ fn evaluate(patch: &Patch, space: &Space, u_free: &[f64], xi: [f64; 3]) -> ([f64
     for j0 in 0..=p[0] {
         for j1 in 0..=p[1] {
             for j2 in 0..=p[2] {
-                let idx = [spans[0] + j0 - p[0], spans[1] + j1 - p[1], spans[2] + j2 - p[2]];
+                let idx = [
+                    spans[0] + j0 - p[0],
+                    spans[1] + j1 - p[1],
+                    spans[2] + j2 - p[2],
+                ];
                 let a = linear_index(idx, ne);
                 let w = patch.weights()[a] * values[0][j0] * values[1][j1] * values[2][j2];
                 w_sum += w;
@@ -57,17 +61,30 @@ fn evaluate(patch: &Patch, space: &Space, u_free: &[f64], xi: [f64; 3]) -> ([f64
 }
 
 /// Writes one snapshot of the displacement `u_free` (all free DOFs) to `path`.
-pub fn write_snapshot(path: &Path, patch: &Patch, space: &Space, u_free: &[f64]) -> std::io::Result<()> {
+pub fn write_snapshot(
+    path: &Path,
+    patch: &Patch,
+    space: &Space,
+    u_free: &[f64],
+) -> std::io::Result<()> {
     let dim = patch.dim();
     let nel = patch.n_elements_per_direction();
-    let counts: Vec<usize> = (0..3).map(|d| if d < dim { nel[d] * SAMPLES + 1 } else { 1 }).collect();
+    let counts: Vec<usize> = (0..3)
+        .map(|d| if d < dim { nel[d] * SAMPLES + 1 } else { 1 })
+        .collect();
     let mut points = String::new();
     let mut disp = String::new();
     let mut refpos = String::new();
     for k in 0..counts[2] {
         for j in 0..counts[1] {
             for i in 0..counts[0] {
-                let frac = |n: usize, c: usize| if c > 1 { (n as f64 / (c - 1) as f64).min(1.0 - 1e-12) } else { 0.0 };
+                let frac = |n: usize, c: usize| {
+                    if c > 1 {
+                        (n as f64 / (c - 1) as f64).min(1.0 - 1e-12)
+                    } else {
+                        0.0
+                    }
+                };
                 let xi = [frac(i, counts[0]), frac(j, counts[1]), frac(k, counts[2])];
                 let (x, u) = evaluate(patch, space, u_free, xi);
                 let _ = write!(points, "{} {} {} ", x[0] + u[0], x[1] + u[1], x[2] + u[2]);
@@ -76,7 +93,12 @@ pub fn write_snapshot(path: &Path, patch: &Patch, space: &Space, u_free: &[f64])
             }
         }
     }
-    let extent = format!("0 {} 0 {} 0 {}", counts[0] - 1, counts[1] - 1, counts[2] - 1);
+    let extent = format!(
+        "0 {} 0 {} 0 {}",
+        counts[0] - 1,
+        counts[1] - 1,
+        counts[2] - 1
+    );
     let doc = format!(
         r#"<?xml version="1.0"?>
 <VTKFile type="StructuredGrid" version="0.1" byte_order="LittleEndian">
@@ -99,9 +121,14 @@ pub fn write_snapshot(path: &Path, patch: &Patch, space: &Space, u_free: &[f64])
 
 /// Writes the `.pvd` collection of `(time, file name)` snapshots.
 pub fn write_collection(path: &Path, entries: &[(f64, String)]) -> std::io::Result<()> {
-    let mut doc = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n");
+    let mut doc = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",
+    );
     for (t, file) in entries {
-        let _ = writeln!(doc, "    <DataSet timestep=\"{t}\" part=\"0\" file=\"{file}\"/>");
+        let _ = writeln!(
+            doc,
+            "    <DataSet timestep=\"{t}\" part=\"0\" file=\"{file}\"/>"
+        );
     }
     doc.push_str("  </Collection>\n</VTKFile>\n");
     write_atomic(path, doc.as_bytes())

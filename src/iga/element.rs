@@ -138,7 +138,11 @@ pub struct ElementEvaluator<'p> {
 
 impl<'p> ElementEvaluator<'p> {
     /// An evaluator over `domain` with `points_per_direction` Gauss points (default: degree + 1).
-    pub fn new(patch: &'p Patch, domain: Domain, points_per_direction: Option<usize>) -> Result<Self, PatchError> {
+    pub fn new(
+        patch: &'p Patch,
+        domain: Domain,
+        points_per_direction: Option<usize>,
+    ) -> Result<Self, PatchError> {
         let dim = patch.dim();
         let items = match domain {
             Domain::Volume => Vec::new(),
@@ -155,10 +159,18 @@ impl<'p> ElementEvaluator<'p> {
             let p = kv.degree();
             let nb = p + 1;
             let face_here = matches!(domain, Domain::Face(s) if s.direction() == d);
-            let nq = if face_here { 1 } else { points_per_direction.unwrap_or(p + 1) };
+            let nq = if face_here {
+                1
+            } else {
+                points_per_direction.unwrap_or(p + 1)
+            };
             let rule = GaussLegendre::new(nq.max(1))
                 .map_err(|e| PatchError::InvalidValue(e.to_string()))?;
-            let mut t = DirectionTable { n_basis: nb, n_points: nq, ..Default::default() };
+            let mut t = DirectionTable {
+                n_basis: nb,
+                n_points: nq,
+                ..Default::default()
+            };
             let mut ders = vec![0.0; 2 * nb];
             for s in kv.elements() {
                 t.spans.push(s.span);
@@ -168,7 +180,10 @@ impl<'p> ElementEvaluator<'p> {
                         let upper = matches!(domain, Domain::Face(side) if side.is_upper());
                         (if upper { s.upper } else { s.lower }, 1.0)
                     } else {
-                        (s.lower + (rule.points[q] + 1.0) * half, rule.weights[q] * half)
+                        (
+                            s.lower + (rule.points[q] + 1.0) * half,
+                            rule.weights[q] * half,
+                        )
                     };
                     kv.basis_derivatives_into(s.span, u, 1, &mut ders);
                     t.values.extend_from_slice(&ders[..nb]);
@@ -293,7 +308,9 @@ impl<'p> ElementEvaluator<'p> {
             }
         }
         let face_dir = match self.domain {
-            Domain::Face(side) => Some((side.direction(), if side.is_upper() { 1.0 } else { -1.0 })),
+            Domain::Face(side) => {
+                Some((side.direction(), if side.is_upper() { 1.0 } else { -1.0 }))
+            }
             Domain::Volume => None,
         };
         let (nw, rest) = self.scratch.split_at_mut(nb);
@@ -302,15 +319,24 @@ impl<'p> ElementEvaluator<'p> {
         let mut q = 0;
         for q0 in 0..nqd[0] {
             let o0 = (eidx[0].min(t[0].spans.len() - 1) * nqd[0] + q0) * nbd[0];
-            let (v0, d0) = (&t[0].values[o0..o0 + nbd[0]], &t[0].derivatives[o0..o0 + nbd[0]]);
+            let (v0, d0) = (
+                &t[0].values[o0..o0 + nbd[0]],
+                &t[0].derivatives[o0..o0 + nbd[0]],
+            );
             let w0 = t[0].weights[o0 / nbd[0]];
             for q1 in 0..nqd[1] {
                 let o1 = (eidx[1].min(t[1].spans.len() - 1) * nqd[1] + q1) * nbd[1];
-                let (v1, d1) = (&t[1].values[o1..o1 + nbd[1]], &t[1].derivatives[o1..o1 + nbd[1]]);
+                let (v1, d1) = (
+                    &t[1].values[o1..o1 + nbd[1]],
+                    &t[1].derivatives[o1..o1 + nbd[1]],
+                );
                 let w1 = t[1].weights[o1 / nbd[1]];
                 for q2 in 0..nqd[2] {
                     let o2 = (eidx[2].min(t[2].spans.len() - 1) * nqd[2] + q2) * nbd[2];
-                    let (v2, d2) = (&t[2].values[o2..o2 + nbd[2]], &t[2].derivatives[o2..o2 + nbd[2]]);
+                    let (v2, d2) = (
+                        &t[2].values[o2..o2 + nbd[2]],
+                        &t[2].derivatives[o2..o2 + nbd[2]],
+                    );
                     let w2 = t[2].weights[o2 / nbd[2]];
                     // Weighted tensor-product values and parametric derivatives.
                     let (mut wsum, mut dw) = (0.0, [0.0; 3]);
@@ -432,7 +458,15 @@ mod tests {
     fn volumes_areas_and_normals() {
         // Distorted interior + rational weights leave the boundary (hence area/perimeter) unchanged.
         for p in 1..=3 {
-            let mut patch = Patch::rectangle(2.0, 0.5, p, [p + 2, 3], &Grading::Geometric { ratio: 1.3 }, false).unwrap();
+            let mut patch = Patch::rectangle(
+                2.0,
+                0.5,
+                p,
+                [p + 2, 3],
+                &Grading::Geometric { ratio: 1.3 },
+                false,
+            )
+            .unwrap();
             patch.distort_interior(0.02, 3).unwrap();
             let mut ev = ElementEvaluator::new(&patch, Domain::Volume, None).unwrap();
             let mut area = 0.0;
@@ -462,14 +496,18 @@ mod tests {
                             Side::Bottom => [0.0, -1.0],
                             _ => [0.0, 1.0],
                         };
-                        assert!((qp.normal[0] - expect[0]).abs() < 1e-12 && (qp.normal[1] - expect[1]).abs() < 1e-12);
+                        assert!(
+                            (qp.normal[0] - expect[0]).abs() < 1e-12
+                                && (qp.normal[1] - expect[1]).abs() < 1e-12
+                        );
                     }
                 }
                 let expect = if side.direction() == 0 { 0.5 } else { 2.0 };
                 assert!((len - expect).abs() < 1e-12, "{side:?}: {len}");
             }
         }
-        let mut cube = Patch::cuboid([1.0, 2.0, 3.0], 2, [3, 2, 4], &Grading::Uniform, true).unwrap();
+        let mut cube =
+            Patch::cuboid([1.0, 2.0, 3.0], 2, [3, 2, 4], &Grading::Uniform, true).unwrap();
         cube.distort_interior(0.03, 5).unwrap();
         cube.perturb_weights(0.2, 9).unwrap();
         // The rational map is not integrated exactly by p+1 points; a rich rule converges to L·W.

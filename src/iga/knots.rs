@@ -43,13 +43,21 @@ pub enum KnotError {
     /// The polynomial degree must be at least 1.
     ZeroDegree,
     /// At least one element is needed (open) or `degree + 1` elements (periodic).
-    TooFewElements { elements: usize, minimum: usize, periodic: bool },
+    TooFewElements {
+        elements: usize,
+        minimum: usize,
+        periodic: bool,
+    },
     /// Breakpoints or knots must be finite and (strictly, for breakpoints) increasing.
     NotIncreasing { index: usize },
     /// The grading ratio must be finite and positive.
     InvalidRatio(f64),
     /// An open knot vector must repeat its end knots `degree + 1` times and interior knots at most `degree` times.
-    InvalidMultiplicity { knot: f64, multiplicity: usize, maximum: usize },
+    InvalidMultiplicity {
+        knot: f64,
+        multiplicity: usize,
+        maximum: usize,
+    },
     /// The parameter lies outside the parametric domain (or not strictly inside, for insertion).
     OutOfDomain { value: f64, lower: f64, upper: f64 },
     /// The operation is not available for periodic knot vectors.
@@ -60,20 +68,37 @@ impl fmt::Display for KnotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             KnotError::ZeroDegree => write!(f, "B-spline degree must be at least 1"),
-            KnotError::TooFewElements { elements, minimum, periodic } => write!(
+            KnotError::TooFewElements {
+                elements,
+                minimum,
+                periodic,
+            } => write!(
                 f,
                 "{} knot vector needs at least {minimum} elements, got {elements}",
                 if *periodic { "periodic" } else { "open" }
             ),
             KnotError::NotIncreasing { index } => {
-                write!(f, "knots/breakpoints are not finite and increasing at index {index}")
+                write!(
+                    f,
+                    "knots/breakpoints are not finite and increasing at index {index}"
+                )
             }
-            KnotError::InvalidRatio(r) => write!(f, "grading ratio must be finite and > 0, got {r}"),
-            KnotError::InvalidMultiplicity { knot, multiplicity, maximum } => write!(
+            KnotError::InvalidRatio(r) => {
+                write!(f, "grading ratio must be finite and > 0, got {r}")
+            }
+            KnotError::InvalidMultiplicity {
+                knot,
+                multiplicity,
+                maximum,
+            } => write!(
                 f,
                 "knot {knot} has multiplicity {multiplicity}, allowed at most {maximum}"
             ),
-            KnotError::OutOfDomain { value, lower, upper } => {
+            KnotError::OutOfDomain {
+                value,
+                lower,
+                upper,
+            } => {
                 write!(f, "parameter {value} outside the domain [{lower}, {upper}]")
             }
             KnotError::PeriodicUnsupported(what) => {
@@ -100,7 +125,11 @@ impl Grading {
     /// Breakpoints `0 = b_0 < … < b_n = 1` for `n` elements.
     pub fn breakpoints(&self, elements: usize) -> Result<Vec<f64>, KnotError> {
         if elements == 0 {
-            return Err(KnotError::TooFewElements { elements, minimum: 1, periodic: false });
+            return Err(KnotError::TooFewElements {
+                elements,
+                minimum: 1,
+                periodic: false,
+            });
         }
         match self {
             Grading::Uniform => Ok((0..=elements).map(|i| i as f64 / elements as f64).collect()),
@@ -126,7 +155,11 @@ impl Grading {
             }
             Grading::Breakpoints(b) => {
                 if b.len() != elements + 1 {
-                    return Err(KnotError::TooFewElements { elements: b.len().saturating_sub(1), minimum: elements, periodic: false });
+                    return Err(KnotError::TooFewElements {
+                        elements: b.len().saturating_sub(1),
+                        minimum: elements,
+                        periodic: false,
+                    });
                 }
                 check_increasing(b)?;
                 Ok(b.clone())
@@ -171,7 +204,11 @@ impl KnotVector {
             return Err(KnotError::ZeroDegree);
         }
         if breakpoints.len() < 2 {
-            return Err(KnotError::TooFewElements { elements: 0, minimum: 1, periodic: false });
+            return Err(KnotError::TooFewElements {
+                elements: 0,
+                minimum: 1,
+                periodic: false,
+            });
         }
         check_increasing(breakpoints)?;
         let n = breakpoints.len() - 1;
@@ -183,7 +220,11 @@ impl KnotVector {
     }
 
     /// Open knot vector with `elements` elements spaced by `grading` on `[0, 1]`.
-    pub fn open_graded(degree: usize, elements: usize, grading: &Grading) -> Result<Self, KnotError> {
+    pub fn open_graded(
+        degree: usize,
+        elements: usize,
+        grading: &Grading,
+    ) -> Result<Self, KnotError> {
         if degree == 0 {
             return Err(KnotError::ZeroDegree);
         }
@@ -201,7 +242,11 @@ impl KnotVector {
             return Err(KnotError::ZeroDegree);
         }
         if knots.len() < 2 * degree + 2 {
-            return Err(KnotError::TooFewElements { elements: 0, minimum: 1, periodic: false });
+            return Err(KnotError::TooFewElements {
+                elements: 0,
+                minimum: 1,
+                periodic: false,
+            });
         }
         for (i, w) in knots.windows(2).enumerate() {
             if !(w[0].is_finite() && w[1].is_finite() && w[1] >= w[0]) {
@@ -210,7 +255,9 @@ impl KnotVector {
         }
         let (a, b) = (knots[0], knots[knots.len() - 1]);
         if b <= a {
-            return Err(KnotError::NotIncreasing { index: knots.len() - 1 });
+            return Err(KnotError::NotIncreasing {
+                index: knots.len() - 1,
+            });
         }
         let mut i = 0;
         while i < knots.len() {
@@ -220,9 +267,17 @@ impl KnotVector {
             }
             let mult = j - i;
             let end = knots[i] == a || knots[i] == b;
-            let (required, maximum) = if end { (degree + 1, degree + 1) } else { (1, degree) };
+            let (required, maximum) = if end {
+                (degree + 1, degree + 1)
+            } else {
+                (1, degree)
+            };
             if mult > maximum || mult < required {
-                return Err(KnotError::InvalidMultiplicity { knot: knots[i], multiplicity: mult, maximum });
+                return Err(KnotError::InvalidMultiplicity {
+                    knot: knots[i],
+                    multiplicity: mult,
+                    maximum,
+                });
             }
             i = j;
         }
@@ -237,7 +292,11 @@ impl KnotVector {
         }
         let n = breakpoints.len().saturating_sub(1);
         if n < degree + 1 {
-            return Err(KnotError::TooFewElements { elements: n, minimum: degree + 1, periodic: true });
+            return Err(KnotError::TooFewElements {
+                elements: n,
+                minimum: degree + 1,
+                periodic: true,
+            });
         }
         check_increasing(breakpoints)?;
         let period = breakpoints[n] - breakpoints[0];
@@ -258,7 +317,11 @@ impl KnotVector {
             return Err(KnotError::ZeroDegree);
         }
         if elements < degree + 1 {
-            return Err(KnotError::TooFewElements { elements, minimum: degree + 1, periodic: true });
+            return Err(KnotError::TooFewElements {
+                elements,
+                minimum: degree + 1,
+                periodic: true,
+            });
         }
         Self::periodic(degree, &Grading::Uniform.breakpoints(elements)?)
     }
@@ -267,9 +330,18 @@ impl KnotVector {
         let nb = knots.len() - degree - 1;
         let spans = (degree..nb)
             .filter(|&k| knots[k + 1] > knots[k])
-            .map(|k| KnotSpan { span: k, lower: knots[k], upper: knots[k + 1] })
+            .map(|k| KnotSpan {
+                span: k,
+                lower: knots[k],
+                upper: knots[k + 1],
+            })
             .collect();
-        KnotVector { degree, knots, periodic, spans }
+        KnotVector {
+            degree,
+            knots,
+            periodic,
+            spans,
+        }
     }
 
     /// Polynomial degree `p`.
@@ -331,7 +403,11 @@ impl KnotVector {
     pub fn knot_span(&self, u: f64) -> Result<usize, KnotError> {
         let (lo, hi) = self.domain();
         if !(u >= lo && u <= hi) {
-            return Err(KnotError::OutOfDomain { value: u, lower: lo, upper: hi });
+            return Err(KnotError::OutOfDomain {
+                value: u,
+                lower: lo,
+                upper: hi,
+            });
         }
         let n = self.n_basis() - 1;
         let p = self.degree;
@@ -375,12 +451,24 @@ impl KnotVector {
 
     /// As [`Self::basis_derivatives`], writing `ders[k*(p+1)+j]` into `out`
     /// (length `(n_derivatives+1)·(p+1)`). `span` must come from [`Self::knot_span`] or [`Self::elements`].
-    pub fn basis_derivatives_into(&self, span: usize, u: f64, n_derivatives: usize, out: &mut [f64]) {
+    pub fn basis_derivatives_into(
+        &self,
+        span: usize,
+        u: f64,
+        n_derivatives: usize,
+        out: &mut [f64],
+    ) {
         let p = self.degree;
         let t = &self.knots;
         let nd = n_derivatives.min(p);
-        assert!(out.len() >= (n_derivatives + 1) * (p + 1), "output buffer too small");
-        assert!(span >= p && span < self.n_basis(), "knot span index out of range");
+        assert!(
+            out.len() >= (n_derivatives + 1) * (p + 1),
+            "output buffer too small"
+        );
+        assert!(
+            span >= p && span < self.n_basis(),
+            "knot span index out of range"
+        );
         // ndu[j][r]: basis functions (upper triangle incl. diagonal) and knot differences (lower).
         let mut ndu = vec![vec![0.0; p + 1]; p + 1];
         let mut left = vec![0.0; p + 1];
@@ -417,7 +505,11 @@ impl KnotVector {
                     d = a[s2][0] * ndu[rk as usize][pk];
                 }
                 let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
-                let j2 = if (r as isize - 1) <= pk as isize { k - 1 } else { p - r };
+                let j2 = if (r as isize - 1) <= pk as isize {
+                    k - 1
+                } else {
+                    p - r
+                };
                 for j in j1..=j2 {
                     let idx = (rk + j as isize) as usize;
                     a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][idx];
@@ -468,12 +560,20 @@ impl KnotVector {
         }
         let (lo, hi) = self.domain();
         if !(u > lo && u < hi) {
-            return Err(KnotError::OutOfDomain { value: u, lower: lo, upper: hi });
+            return Err(KnotError::OutOfDomain {
+                value: u,
+                lower: lo,
+                upper: hi,
+            });
         }
         let p = self.degree;
         let mult = self.knots.iter().filter(|&&t| t == u).count();
         if mult + 1 > p {
-            return Err(KnotError::InvalidMultiplicity { knot: u, multiplicity: mult + 1, maximum: p });
+            return Err(KnotError::InvalidMultiplicity {
+                knot: u,
+                multiplicity: mult + 1,
+                maximum: p,
+            });
         }
         let k = self.knot_span(u)?;
         let n_old = self.n_basis();
@@ -505,9 +605,23 @@ mod tests {
             v.push(KnotVector::open_uniform(p, 5).unwrap());
             v.push(KnotVector::open_graded(p, 6, &Grading::Geometric { ratio: 1.4 }).unwrap());
             v.push(KnotVector::periodic_uniform(p, p + 2).unwrap());
-            v.push(KnotVector::periodic(p, &Grading::Geometric { ratio: 1.3 }.breakpoints(p + 3).unwrap()).unwrap());
+            v.push(
+                KnotVector::periodic(
+                    p,
+                    &Grading::Geometric { ratio: 1.3 }
+                        .breakpoints(p + 3)
+                        .unwrap(),
+                )
+                .unwrap(),
+            );
         }
-        v.push(KnotVector::open_from_knots(3, vec![0., 0., 0., 0., 0.3, 0.3, 0.5, 0.8, 0.8, 0.8, 1., 1., 1., 1.]).unwrap());
+        v.push(
+            KnotVector::open_from_knots(
+                3,
+                vec![0., 0., 0., 0., 0.3, 0.3, 0.5, 0.8, 0.8, 0.8, 1., 1., 1., 1.],
+            )
+            .unwrap(),
+        );
         v
     }
 
@@ -520,7 +634,11 @@ mod tests {
                 let span = kv.knot_span(u).unwrap();
                 let n = kv.basis_functions(span, u);
                 let sum: f64 = n.iter().sum();
-                assert!((sum - 1.0).abs() < 1e-13, "sum {sum} at {u} for p={}", kv.degree());
+                assert!(
+                    (sum - 1.0).abs() < 1e-13,
+                    "sum {sum} at {u} for p={}",
+                    kv.degree()
+                );
                 assert!(n.iter().all(|&v| v >= -1e-15));
                 // Derivatives of a partition of unity sum to zero.
                 let d = kv.basis_derivatives(span, u, kv.degree().min(3));
@@ -578,14 +696,26 @@ mod tests {
     #[test]
     fn periodic_basis_is_continuous_across_the_wrap() {
         for p in 1..=5 {
-            let kv = KnotVector::periodic(p, &Grading::Geometric { ratio: 1.2 }.breakpoints(p + 2).unwrap()).unwrap();
+            let kv = KnotVector::periodic(
+                p,
+                &Grading::Geometric { ratio: 1.2 }
+                    .breakpoints(p + 2)
+                    .unwrap(),
+            )
+            .unwrap();
             let n = kv.n_unique();
-            let coeff: Vec<f64> = (0..n).map(|i| ((i * 7 + 3) % 5) as f64 - 1.7 * i as f64).collect();
+            let coeff: Vec<f64> = (0..n)
+                .map(|i| ((i * 7 + 3) % 5) as f64 - 1.7 * i as f64)
+                .collect();
             let eval = |u: f64| -> Vec<f64> {
                 let span = kv.knot_span(u).unwrap();
                 let d = kv.basis_derivatives(span, u, p - 1);
                 (0..p)
-                    .map(|k| (0..=p).map(|j| coeff[kv.wrap(span - p + j)] * d[k][j]).sum())
+                    .map(|k| {
+                        (0..=p)
+                            .map(|j| coeff[kv.wrap(span - p + j)] * d[k][j])
+                            .sum()
+                    })
                     .collect()
             };
             let (left, right) = (eval(0.0), eval(1.0));
@@ -607,7 +737,10 @@ mod tests {
         let kv = KnotVector::open_graded(3, 4, &Grading::Geometric { ratio: 1.5 }).unwrap();
         let cps: Vec<f64> = (0..kv.n_basis()).map(|i| (i as f64 * 1.3).sin()).collect();
         let (kv2, combos) = kv.insert_knot(0.41).unwrap();
-        let cps2: Vec<f64> = combos.iter().map(|c| c[0].1 * cps[c[0].0] + c[1].1 * cps[c[1].0]).collect();
+        let cps2: Vec<f64> = combos
+            .iter()
+            .map(|c| c[0].1 * cps[c[0].0] + c[1].1 * cps[c[1].0])
+            .collect();
         assert_eq!(kv2.n_elements(), 5);
         for s in 0..=40 {
             let u = s as f64 / 40.0;
@@ -623,18 +756,33 @@ mod tests {
     #[test]
     fn invalid_input_is_rejected() {
         assert_eq!(KnotVector::open_uniform(0, 3), Err(KnotError::ZeroDegree));
-        assert!(matches!(KnotVector::periodic_uniform(3, 3), Err(KnotError::TooFewElements { .. })));
-        assert!(matches!(KnotVector::open_uniform(2, 0), Err(KnotError::TooFewElements { .. })));
+        assert!(matches!(
+            KnotVector::periodic_uniform(3, 3),
+            Err(KnotError::TooFewElements { .. })
+        ));
+        assert!(matches!(
+            KnotVector::open_uniform(2, 0),
+            Err(KnotError::TooFewElements { .. })
+        ));
         assert!(matches!(
             KnotVector::open_graded(2, 3, &Grading::Geometric { ratio: -1.0 }),
             Err(KnotError::InvalidRatio(_))
         ));
-        assert!(matches!(KnotVector::open(2, &[0.0, 0.5, 0.5, 1.0]), Err(KnotError::NotIncreasing { .. })));
+        assert!(matches!(
+            KnotVector::open(2, &[0.0, 0.5, 0.5, 1.0]),
+            Err(KnotError::NotIncreasing { .. })
+        ));
         let kv = KnotVector::open_uniform(2, 2).unwrap();
         assert!(kv.knot_span(1.5).is_err());
         assert!(kv.insert_knot(0.0).is_err());
         let kv = kv.insert_knot(0.5).unwrap().0;
-        assert!(matches!(kv.insert_knot(0.5), Err(KnotError::InvalidMultiplicity { .. })));
-        assert!(KnotVector::periodic_uniform(2, 4).unwrap().insert_knot(0.3).is_err());
+        assert!(matches!(
+            kv.insert_knot(0.5),
+            Err(KnotError::InvalidMultiplicity { .. })
+        ));
+        assert!(KnotVector::periodic_uniform(2, 4)
+            .unwrap()
+            .insert_knot(0.3)
+            .is_err());
     }
 }

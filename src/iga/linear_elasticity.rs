@@ -44,8 +44,14 @@ impl LinearElasticity {
         if dim != 2 && dim != 3 {
             return Err(MaterialError(format!("dimension {dim} (2 or 3)")));
         }
-        if !(mu.is_finite() && mu > 0.0 && lambda.is_finite() && lambda + 2.0 * mu / dim as f64 > 0.0) {
-            return Err(MaterialError(format!("λ = {lambda}, μ = {mu} do not give a positive definite law")));
+        if !(mu.is_finite()
+            && mu > 0.0
+            && lambda.is_finite()
+            && lambda + 2.0 * mu / dim as f64 > 0.0)
+        {
+            return Err(MaterialError(format!(
+                "λ = {lambda}, μ = {mu} do not give a positive definite law"
+            )));
         }
         Ok(LinearElasticity { lambda, mu, dim })
     }
@@ -53,7 +59,9 @@ impl LinearElasticity {
     /// From Young's modulus `E > 0` and Poisson's ratio `−1 < ν < 1/2`.
     pub fn from_young_poisson(young: f64, poisson: f64, dim: usize) -> Result<Self, MaterialError> {
         if !(young.is_finite() && young > 0.0 && poisson > -1.0 && poisson < 0.5) {
-            return Err(MaterialError(format!("E = {young}, ν = {poisson} out of range")));
+            return Err(MaterialError(format!(
+                "E = {young}, ν = {poisson} out of range"
+            )));
         }
         let lambda = young * poisson / ((1.0 + poisson) * (1.0 - 2.0 * poisson));
         let mu = young / (2.0 * (1.0 + poisson));
@@ -104,7 +112,12 @@ impl LinearElasticity {
     /// `M_ab = Σ_q w_q ∇R_a ⊗ ∇R_b`, `K_{(a,i),(b,j)} = λ M_ab[i][j] + μ M_ab[j][i] + μ δ_ij tr M_ab`,
     /// only for `b ≥ a` (`K` is symmetric). Same result as [`Self::add_stiffness`] at every point,
     /// several times faster (contiguous, vectorizable sums). `scratch` is reused between calls.
-    pub fn add_element_stiffness(&self, values: &ElementValues, ke: &mut [f64], scratch: &mut Vec<f64>) {
+    pub fn add_element_stiffness(
+        &self,
+        values: &ElementValues,
+        ke: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) {
         let d = self.dim;
         let (nb, nq) = (values.n_basis(), values.n_points());
         let n = nb * d;

@@ -23,4 +23,4 @@ pub use linear_elasticity::LinearElasticity;
 pub use norms::{error_norms, ErrorNorms};
 pub use patch::{Patch, PatchError, Side};
 pub use quadrature::{GaussLegendre, TensorRule};
-pub use space::{Dof, SparsityPattern, Space, SpaceBuilder, SpaceError};
+pub use space::{Dof, Space, SpaceBuilder, SpaceError, SparsityPattern};

@@ -71,5 +71,10 @@ where
             }
         }
     }
-    Ok(ErrorNorms { l2: l2.sqrt(), h1_seminorm: h1.sqrt(), l2_exact: l2e.sqrt(), h1_exact: h1e.sqrt() })
+    Ok(ErrorNorms {
+        l2: l2.sqrt(),
+        h1_seminorm: h1.sqrt(),
+        l2_exact: l2e.sqrt(),
+        h1_exact: h1e.sqrt(),
+    })
 }

@@ -52,11 +52,15 @@ impl fmt::Display for PatchError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             PatchError::Knots { direction, source } => write!(f, "direction {direction}: {source}"),
-            PatchError::Dimension(d) => write!(f, "patch dimension {d} (only 2 and 3 are supported)"),
+            PatchError::Dimension(d) => {
+                write!(f, "patch dimension {d} (only 2 and 3 are supported)")
+            }
             PatchError::SizeMismatch { expected, got } => {
                 write!(f, "expected {expected} control points/weights, got {got}")
             }
-            PatchError::InvalidValue(s) | PatchError::InvalidSide(s) | PatchError::OutOfRange(s) => f.write_str(s),
+            PatchError::InvalidValue(s)
+            | PatchError::InvalidSide(s)
+            | PatchError::OutOfRange(s) => f.write_str(s),
         }
     }
 }
@@ -97,7 +101,14 @@ impl Side {
         if dim == 2 {
             &[Side::Left, Side::Right, Side::Bottom, Side::Top]
         } else {
-            &[Side::Left, Side::Right, Side::Bottom, Side::Top, Side::Back, Side::Front]
+            &[
+                Side::Left,
+                Side::Right,
+                Side::Bottom,
+                Side::Top,
+                Side::Back,
+                Side::Front,
+            ]
         }
     }
 }
@@ -157,20 +168,36 @@ impl Patch {
         }
         let expected: usize = knots.iter().map(|k| k.n_basis()).product();
         if control_points.len() != expected {
-            return Err(PatchError::SizeMismatch { expected, got: control_points.len() });
+            return Err(PatchError::SizeMismatch {
+                expected,
+                got: control_points.len(),
+            });
         }
         if weights.len() != expected {
-            return Err(PatchError::SizeMismatch { expected, got: weights.len() });
+            return Err(PatchError::SizeMismatch {
+                expected,
+                got: weights.len(),
+            });
         }
         if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
-            return Err(PatchError::InvalidValue(format!("NURBS weight {w} is not finite and positive")));
+            return Err(PatchError::InvalidValue(format!(
+                "NURBS weight {w} is not finite and positive"
+            )));
         }
         for (d, kv) in knots.iter().enumerate() {
             if kv.is_periodic() && !(periods[d].is_finite() && periods[d] > 0.0) {
-                return Err(PatchError::InvalidValue(format!("periodic direction {d} needs a positive period")));
+                return Err(PatchError::InvalidValue(format!(
+                    "periodic direction {d} needs a positive period"
+                )));
             }
         }
-        let patch = Patch { dim, knots, control_points, weights, periods };
+        let patch = Patch {
+            dim,
+            knots,
+            control_points,
+            weights,
+            periods,
+        };
         // Copies of one periodic function must carry equal weights.
         let ne = patch.n_basis_extended();
         for a in 0..expected {
@@ -192,7 +219,9 @@ impl Patch {
             return Err(PatchError::Dimension(extents.len()));
         }
         if let Some(e) = extents.iter().find(|e| !(e.is_finite() && **e > 0.0)) {
-            return Err(PatchError::InvalidValue(format!("patch extent {e} is not finite and positive")));
+            return Err(PatchError::InvalidValue(format!(
+                "patch extent {e} is not finite and positive"
+            )));
         }
         let dim = knots.len();
         if dim != 2 && dim != 3 {
@@ -202,13 +231,21 @@ impl Patch {
         let mut grev: Vec<Vec<f64>> = vec![vec![0.0]; 3];
         for d in 0..dim {
             n[d] = knots[d].n_basis();
-            grev[d] = knots[d].greville_abscissae().iter().map(|g| g * extents[d]).collect();
+            grev[d] = knots[d]
+                .greville_abscissae()
+                .iter()
+                .map(|g| g * extents[d])
+                .collect();
         }
         let total = n[0] * n[1] * n[2];
         let mut cps = Vec::with_capacity(total);
         for a in 0..total {
             let i = multi_index(a, n);
-            cps.push([grev[0][i[0]], grev[1][i[1]], if dim == 3 { grev[2][i[2]] } else { 0.0 }]);
+            cps.push([
+                grev[0][i[0]],
+                grev[1][i[1]],
+                if dim == 3 { grev[2][i[2]] } else { 0.0 },
+            ]);
         }
         let mut periods = [0.0; 3];
         for d in 0..dim {
@@ -342,7 +379,11 @@ impl Patch {
     pub fn unique_of_multi(&self, i: [usize; 3]) -> usize {
         let mut w = [0; 3];
         for d in 0..3 {
-            w[d] = if d < self.dim { self.knots[d].wrap(i[d]) } else { 0 };
+            w[d] = if d < self.dim {
+                self.knots[d].wrap(i[d])
+            } else {
+                0
+            };
         }
         linear_index(w, self.n_unique())
     }
@@ -371,28 +412,42 @@ impl Patch {
     pub fn side_control_points(&self, side: Side) -> Result<Vec<usize>, PatchError> {
         let d = side.direction();
         if d >= self.dim {
-            return Err(PatchError::InvalidSide(format!("side {side:?} does not exist in {}D", self.dim)));
+            return Err(PatchError::InvalidSide(format!(
+                "side {side:?} does not exist in {}D",
+                self.dim
+            )));
         }
         if self.is_periodic(d) {
-            return Err(PatchError::InvalidSide(format!("side {side:?} lies in periodic direction {d}")));
+            return Err(PatchError::InvalidSide(format!(
+                "side {side:?} lies in periodic direction {d}"
+            )));
         }
         let n = self.n_unique();
         let fixed = if side.is_upper() { n[d] - 1 } else { 0 };
-        Ok((0..self.n_control_points()).filter(|&cp| multi_index(cp, n)[d] == fixed).collect())
+        Ok((0..self.n_control_points())
+            .filter(|&cp| multi_index(cp, n)[d] == fixed)
+            .collect())
     }
 
     /// Elements touching a side, in increasing element order (first direction slowest).
     pub fn side_elements(&self, side: Side) -> Result<Vec<usize>, PatchError> {
         let d = side.direction();
         if d >= self.dim {
-            return Err(PatchError::InvalidSide(format!("side {side:?} does not exist in {}D", self.dim)));
+            return Err(PatchError::InvalidSide(format!(
+                "side {side:?} does not exist in {}D",
+                self.dim
+            )));
         }
         if self.is_periodic(d) {
-            return Err(PatchError::InvalidSide(format!("side {side:?} lies in periodic direction {d}")));
+            return Err(PatchError::InvalidSide(format!(
+                "side {side:?} lies in periodic direction {d}"
+            )));
         }
         let ne = self.n_elements_per_direction();
         let fixed = if side.is_upper() { ne[d] - 1 } else { 0 };
-        Ok((0..self.n_elements()).filter(|&e| multi_index(e, ne)[d] == fixed).collect())
+        Ok((0..self.n_elements())
+            .filter(|&e| multi_index(e, ne)[d] == fixed)
+            .collect())
     }
 
     /// Slab partition of the elements among `nranks` ranks: rank `r` gets the contiguous element
@@ -400,7 +455,9 @@ impl Patch {
     /// (ranks get no element if `N > n_x`). Every element belongs to exactly one range.
     pub fn element_partition(&self, nranks: usize) -> Result<Vec<Range<usize>>, PatchError> {
         if nranks == 0 {
-            return Err(PatchError::OutOfRange("number of ranks must be at least 1".into()));
+            return Err(PatchError::OutOfRange(
+                "number of ranks must be at least 1".into(),
+            ));
         }
         let ne = self.n_elements_per_direction();
         let layer = ne[1] * ne[2];
@@ -430,7 +487,11 @@ impl Patch {
         for j0 in 0..=p[0] {
             for j1 in 0..=p[1] {
                 for j2 in 0..=p[2] {
-                    let idx = [spans[0] - p[0] + j0, spans[1] - p[1] + j1, spans[2] + j2 - p[2]];
+                    let idx = [
+                        spans[0] - p[0] + j0,
+                        spans[1] - p[1] + j1,
+                        spans[2] + j2 - p[2],
+                    ];
                     let a = linear_index(idx, ne);
                     let w = self.weights[a];
                     let n = ders[0][0][j0] * ders[1][0][j1] * ders[2][0][j2];
@@ -470,7 +531,9 @@ impl Patch {
     /// well below the control-point spacing so that the map stays invertible.
     pub fn distort_interior(&mut self, amplitude: f64, seed: u64) -> Result<(), PatchError> {
         if !amplitude.is_finite() || amplitude < 0.0 {
-            return Err(PatchError::InvalidValue(format!("distortion amplitude {amplitude}")));
+            return Err(PatchError::InvalidValue(format!(
+                "distortion amplitude {amplitude}"
+            )));
         }
         let nu = self.n_unique();
         let mut state = seed;
@@ -503,10 +566,14 @@ impl Patch {
     /// alike). The geometry changes only where control points are not collinear; the space becomes rational.
     pub fn perturb_weights(&mut self, amplitude: f64, seed: u64) -> Result<(), PatchError> {
         if !(amplitude.is_finite() && (0.0..1.0).contains(&amplitude)) {
-            return Err(PatchError::InvalidValue(format!("weight perturbation {amplitude} (must be in [0, 1))")));
+            return Err(PatchError::InvalidValue(format!(
+                "weight perturbation {amplitude} (must be in [0, 1))"
+            )));
         }
         let mut state = seed;
-        let factors: Vec<f64> = (0..self.n_control_points()).map(|_| 1.0 + amplitude * splitmix(&mut state)).collect();
+        let factors: Vec<f64> = (0..self.n_control_points())
+            .map(|_| 1.0 + amplitude * splitmix(&mut state))
+            .collect();
         for a in 0..self.weights.len() {
             self.weights[a] *= factors[self.unique_index(a)];
         }
@@ -517,7 +584,10 @@ impl Patch {
     /// the geometry is unchanged.
     pub fn insert_knot(&mut self, d: usize, u: f64) -> Result<(), PatchError> {
         if d >= self.dim {
-            return Err(PatchError::OutOfRange(format!("direction {d} in a {}D patch", self.dim)));
+            return Err(PatchError::OutOfRange(format!(
+                "direction {d} in a {}D patch",
+                self.dim
+            )));
         }
         let (kv, combos) = self.knots[d].insert_knot(u).map_err(kerr(d))?;
         let n_old = self.n_basis_extended();
@@ -554,10 +624,17 @@ impl Patch {
     /// Splits every element of open direction `d` in two, `times` times.
     pub fn refine_uniformly(&mut self, d: usize, times: usize) -> Result<(), PatchError> {
         if d >= self.dim {
-            return Err(PatchError::OutOfRange(format!("direction {d} in a {}D patch", self.dim)));
+            return Err(PatchError::OutOfRange(format!(
+                "direction {d} in a {}D patch",
+                self.dim
+            )));
         }
         for _ in 0..times {
-            let mids: Vec<f64> = self.knots[d].elements().iter().map(|s| 0.5 * (s.lower + s.upper)).collect();
+            let mids: Vec<f64> = self.knots[d]
+                .elements()
+                .iter()
+                .map(|s| 0.5 * (s.lower + s.upper))
+                .collect();
             for u in mids {
                 self.insert_knot(d, u)?;
             }
@@ -573,17 +650,32 @@ mod tests {
     #[test]
     fn identity_geometry_including_periodic_directions() {
         for p in 1..=4 {
-            let patch = Patch::rectangle(2.0, 0.5, p, [p + 2, 3], &Grading::Geometric { ratio: 1.5 }, true).unwrap();
+            let patch = Patch::rectangle(
+                2.0,
+                0.5,
+                p,
+                [p + 2, 3],
+                &Grading::Geometric { ratio: 1.5 },
+                true,
+            )
+            .unwrap();
             for &(u, v) in &[(0.0, 0.0), (0.3, 0.7), (1.0, 1.0), (0.999, 0.01)] {
                 let (x, j) = patch.map([u, v, 0.0]).unwrap();
-                assert!((x[0] - 2.0 * u).abs() < 1e-13 && (x[1] - 0.5 * v).abs() < 1e-13, "{x:?}");
+                assert!(
+                    (x[0] - 2.0 * u).abs() < 1e-13 && (x[1] - 0.5 * v).abs() < 1e-13,
+                    "{x:?}"
+                );
                 assert!((j[0][0] - 2.0).abs() < 1e-12 && (j[1][1] - 0.5).abs() < 1e-12);
                 assert!(j[0][1].abs() < 1e-12 && j[1][0].abs() < 1e-12);
             }
         }
         let cube = Patch::cuboid([1.0, 2.0, 3.0], 2, [3, 2, 4], &Grading::Uniform, true).unwrap();
         let (x, _) = cube.map([0.25, 0.5, 0.75]).unwrap();
-        assert!((x[0] - 0.25).abs() < 1e-13 && (x[1] - 1.0).abs() < 1e-13 && (x[2] - 2.25).abs() < 1e-13);
+        assert!(
+            (x[0] - 0.25).abs() < 1e-13
+                && (x[1] - 1.0).abs() < 1e-13
+                && (x[2] - 2.25).abs() < 1e-13
+        );
         assert_eq!(cube.n_control_points(), 3 * 4 * 4);
     }
 

@@ -32,10 +32,14 @@ impl GaussLegendre {
     /// The `n`-point rule (`n ≥ 1`).
     pub fn new(n: usize) -> Result<Self, QuadratureError> {
         if n == 0 {
-            return Err(QuadratureError("the number of Gauss points must be at least 1".into()));
+            return Err(QuadratureError(
+                "the number of Gauss points must be at least 1".into(),
+            ));
         }
         if n > 1000 {
-            return Err(QuadratureError(format!("{n} Gauss points requested (at most 1000)")));
+            return Err(QuadratureError(format!(
+                "{n} Gauss points requested (at most 1000)"
+            )));
         }
         let mut points = vec![0.0; n];
         let mut weights = vec![0.0; n];
@@ -108,7 +112,10 @@ impl TensorRule {
     /// Tensor product of `rules` (1 to 3 of them).
     pub fn new(rules: &[GaussLegendre]) -> Result<Self, QuadratureError> {
         if rules.is_empty() || rules.len() > 3 {
-            return Err(QuadratureError(format!("tensor rule of dimension {} (1..=3 supported)", rules.len())));
+            return Err(QuadratureError(format!(
+                "tensor rule of dimension {} (1..=3 supported)",
+                rules.len()
+            )));
         }
         let mut points = vec![[0.0; 3]];
         let mut weights = vec![1.0];
@@ -145,14 +152,28 @@ mod tests {
         for n in 1..=12 {
             let r = GaussLegendre::new(n).unwrap();
             for k in 0..2 * n {
-                let q: f64 = r.points.iter().zip(&r.weights).map(|(x, w)| w * x.powi(k as i32)).sum();
-                let exact = if k % 2 == 1 { 0.0 } else { 2.0 / (k as f64 + 1.0) };
+                let q: f64 = r
+                    .points
+                    .iter()
+                    .zip(&r.weights)
+                    .map(|(x, w)| w * x.powi(k as i32))
+                    .sum();
+                let exact = if k % 2 == 1 {
+                    0.0
+                } else {
+                    2.0 / (k as f64 + 1.0)
+                };
                 assert!((q - exact).abs() < 1e-14, "n={n} k={k}: {q} vs {exact}");
             }
             // Degree 2n is not integrated exactly: the rule is exactly Gauss, not more.
             if n <= 6 {
                 let k = 2 * n;
-                let q: f64 = r.points.iter().zip(&r.weights).map(|(x, w)| w * x.powi(k as i32)).sum();
+                let q: f64 = r
+                    .points
+                    .iter()
+                    .zip(&r.weights)
+                    .map(|(x, w)| w * x.powi(k as i32))
+                    .sum();
                 assert!((q - 2.0 / (k as f64 + 1.0)).abs() > 1e-8, "n={n}");
             }
         }
@@ -162,7 +183,12 @@ mod tests {
     fn tensor_rule_integrates_monomials() {
         let t = TensorRule::uniform(3, 3).unwrap();
         assert_eq!(t.points.len(), 27);
-        let q: f64 = t.points.iter().zip(&t.weights).map(|(x, w)| w * x[0].powi(4) * x[1].powi(2) * x[2].powi(0)).sum();
+        let q: f64 = t
+            .points
+            .iter()
+            .zip(&t.weights)
+            .map(|(x, w)| w * x[0].powi(4) * x[1].powi(2) * x[2].powi(0))
+            .sum();
         assert!((q - (2.0 / 5.0) * (2.0 / 3.0) * 2.0).abs() < 1e-14);
         assert!(GaussLegendre::new(0).is_err());
         assert!(TensorRule::new(&[]).is_err());

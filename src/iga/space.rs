@@ -53,9 +53,15 @@ pub enum SpaceError {
     /// Number of components must be 1..=3.
     Components(usize),
     /// A control point or component index is out of range.
-    OutOfRange { control_point: usize, component: usize },
+    OutOfRange {
+        control_point: usize,
+        component: usize,
+    },
     /// A (control point, component) is both fixed and tied.
-    FixedAndTied { control_point: usize, component: usize },
+    FixedAndTied {
+        control_point: usize,
+        component: usize,
+    },
     /// A tied group has no member.
     EmptyGroup,
     /// Number of ranks must be ≥ 1.
@@ -109,7 +115,10 @@ fn find(parent: &mut [usize], mut a: usize) -> usize {
 impl<'p> SpaceBuilder<'p> {
     fn check(&self, cp: usize, comp: usize) -> Result<usize, SpaceError> {
         if cp >= self.patch.n_control_points() || comp >= self.components {
-            return Err(SpaceError::OutOfRange { control_point: cp, component: comp });
+            return Err(SpaceError::OutOfRange {
+                control_point: cp,
+                component: comp,
+            });
         }
         Ok(cp * self.components + comp)
     }
@@ -149,8 +158,12 @@ impl<'p> SpaceBuilder<'p> {
 
     /// Ties component `comp` of all control points of an open side to one DOF.
     pub fn tie_side(&mut self, side: Side, comp: usize) -> Result<&mut Self, SpaceError> {
-        let members: Vec<(usize, usize)> =
-            self.patch.side_control_points(side)?.into_iter().map(|cp| (cp, comp)).collect();
+        let members: Vec<(usize, usize)> = self
+            .patch
+            .side_control_points(side)?
+            .into_iter()
+            .map(|cp| (cp, comp))
+            .collect();
         self.tie(&members)
     }
 
@@ -161,7 +174,10 @@ impl<'p> SpaceBuilder<'p> {
         let mut parent = self.parent.clone();
         for k in 0..total {
             if self.fixed[k] && self.tied[k] {
-                return Err(SpaceError::FixedAndTied { control_point: k / nc, component: k % nc });
+                return Err(SpaceError::FixedAndTied {
+                    control_point: k / nc,
+                    component: k % nc,
+                });
             }
         }
         let mut number = vec![usize::MAX; total];
@@ -313,7 +329,9 @@ impl Space {
     /// The (control point, component) pairs sharing DOF `g`.
     pub fn members(&self, g: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
         let nc = self.components;
-        self.members[self.member_offsets[g]..self.member_offsets[g + 1]].iter().map(move |&k| (k / nc, k % nc))
+        self.members[self.member_offsets[g]..self.member_offsets[g + 1]]
+            .iter()
+            .map(move |&k| (k / nc, k % nc))
     }
     /// Local DOFs of an element with control points `cps`, ordered `a * components + c`.
     pub fn element_dofs(&self, cps: &[usize], out: &mut Vec<Dof>) {
@@ -405,7 +423,11 @@ impl Space {
             }
             offsets.push(columns.len());
         }
-        SparsityPattern { rows, offsets, columns }
+        SparsityPattern {
+            rows,
+            offsets,
+            columns,
+        }
     }
 
     /// MPIAIJ preallocation for the rows `owned`: per row, the number of columns inside `owned`
@@ -461,7 +483,10 @@ mod tests {
         b.tie(&[(0, 0), (1, 0)]).unwrap();
         assert!(matches!(b.build(), Err(SpaceError::FixedAndTied { .. })));
         assert!(Space::builder(&patch, 0).is_err());
-        assert!(Space::builder(&patch, 2).unwrap().fix_side(Side::Left, 0).is_err());
+        assert!(Space::builder(&patch, 2)
+            .unwrap()
+            .fix_side(Side::Left, 0)
+            .is_err());
         assert!(Space::builder(&patch, 2).unwrap().fix(1000, 0).is_err());
     }
 
@@ -476,7 +501,10 @@ mod tests {
             for w in r.windows(2) {
                 assert_eq!(w[0].end, w[1].start);
             }
-            let (mn, mx) = (r.iter().map(|x| x.len()).min().unwrap(), r.iter().map(|x| x.len()).max().unwrap());
+            let (mn, mx) = (
+                r.iter().map(|x| x.len()).min().unwrap(),
+                r.iter().map(|x| x.len()).max().unwrap(),
+            );
             assert!(mx - mn <= 1);
         }
         assert!(space.ownership_ranges(0).is_err());

@@ -101,7 +101,10 @@ impl fmt::Display for MaterialError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             MaterialError::NonPhysical { det_f } => {
-                write!(f, "non-physical deformation: det F = {det_f:e} (must be finite and > 0)")
+                write!(
+                    f,
+                    "non-physical deformation: det F = {det_f:e} (must be finite and > 0)"
+                )
             }
             MaterialError::InvalidTimeStep { dt } => {
                 write!(f, "invalid time step dt = {dt:e} (must be >= 0)")
@@ -177,10 +180,16 @@ impl std::error::Error for ParameterError {}
 /// Checks `value` finite and `> 0`.
 pub(crate) fn require_positive(parameter: &str, value: f64) -> Result<(), ParameterError> {
     if !value.is_finite() {
-        return Err(ParameterError::NotFinite { parameter: parameter.to_string(), value });
+        return Err(ParameterError::NotFinite {
+            parameter: parameter.to_string(),
+            value,
+        });
     }
     if value <= 0.0 {
-        return Err(ParameterError::NotPositive { parameter: parameter.to_string(), value });
+        return Err(ParameterError::NotPositive {
+            parameter: parameter.to_string(),
+            value,
+        });
     }
     Ok(())
 }
@@ -188,10 +197,16 @@ pub(crate) fn require_positive(parameter: &str, value: f64) -> Result<(), Parame
 /// Checks `value` finite and `≥ 0`.
 pub(crate) fn require_non_negative(parameter: &str, value: f64) -> Result<(), ParameterError> {
     if !value.is_finite() {
-        return Err(ParameterError::NotFinite { parameter: parameter.to_string(), value });
+        return Err(ParameterError::NotFinite {
+            parameter: parameter.to_string(),
+            value,
+        });
     }
     if value < 0.0 {
-        return Err(ParameterError::Negative { parameter: parameter.to_string(), value });
+        return Err(ParameterError::Negative {
+            parameter: parameter.to_string(),
+            value,
+        });
     }
     Ok(())
 }
@@ -263,7 +278,9 @@ impl Material for MaterialLaw {
         history_new: &mut [f64],
     ) -> Result<MaterialResponse, MaterialError> {
         match self {
-            MaterialLaw::NeoHookean(m) => m.evaluate(deformation_gradient, dt, history_old, history_new),
+            MaterialLaw::NeoHookean(m) => {
+                m.evaluate(deformation_gradient, dt, history_old, history_new)
+            }
             MaterialLaw::Viscoelastic(m) => {
                 m.evaluate(deformation_gradient, dt, history_old, history_new)
             }
@@ -295,7 +312,17 @@ impl Material for MaterialLaw {
 /// Embeds an in-plane deformation gradient into 3×3 with `F33 = 1` and zero out-of-plane shears.
 #[inline]
 pub fn embed_plane_strain(f: &Matrix2<f64>) -> Matrix3<f64> {
-    Matrix3::new(f[(0, 0)], f[(0, 1)], 0.0, f[(1, 0)], f[(1, 1)], 0.0, 0.0, 0.0, 1.0)
+    Matrix3::new(
+        f[(0, 0)],
+        f[(0, 1)],
+        0.0,
+        f[(1, 0)],
+        f[(1, 1)],
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    )
 }
 
 /// In-plane block `P_αβ` (α, β ∈ {1, 2}) of a first Piola–Kirchhoff stress.
@@ -372,7 +399,12 @@ impl Kinematics {
         if !f_inv_t.iter().all(|x| x.is_finite()) {
             return Err(MaterialError::NonPhysical { det_f: j });
         }
-        Ok(Kinematics { j, f_inv_t, c, c_inv })
+        Ok(Kinematics {
+            j,
+            f_inv_t,
+            c,
+            c_inv,
+        })
     }
 }
 

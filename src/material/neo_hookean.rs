@@ -192,9 +192,8 @@ pub(crate) fn split_response(
     let isochoric_stress_unit = a * (Matrix3::identity() - (i1 / 3.0) * kin.c_inv);
     let pk1_stress = j_p * g + (mu_eff * a) * (f - (i1 / 3.0) * g) + f * h;
 
-    let energy = 0.5 * mu_eff * (a * i1 - 3.0)
-        + u
-        + 0.5 * (h.component_mul(&kin.c).sum() - h.trace());
+    let energy =
+        0.5 * mu_eff * (a * i1 - 3.0) + u + 0.5 * (h.component_mul(&kin.c).sum() - h.trace());
 
     let algorithmic_tangent = if with_tangent {
         let mu_a = mu_eff * a;
@@ -228,5 +227,10 @@ pub(crate) fn split_response(
         Tangent9::zeros()
     };
 
-    SplitResponse { pk1_stress, algorithmic_tangent, energy, isochoric_stress_unit }
+    SplitResponse {
+        pk1_stress,
+        algorithmic_tangent,
+        energy,
+        isochoric_stress_unit,
+    }
 }

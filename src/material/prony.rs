@@ -65,12 +65,19 @@ impl<'a> PronySeries<'a> {
     }
 
     fn branches(&self) -> impl Iterator<Item = (f64, f64)> + 'a {
-        self.moduli.iter().copied().zip(self.relaxation_times.iter().copied())
+        self.moduli
+            .iter()
+            .copied()
+            .zip(self.relaxation_times.iter().copied())
     }
 
     /// Relaxation modulus `G(t) = G∞ + Σ G_i e^{−t/τ_i}` (`t ≥ 0`, s).
     pub fn relaxation_modulus(&self, t: f64) -> f64 {
-        self.long_term_modulus + self.branches().map(|(g, tau)| g * (-t / tau).exp()).sum::<f64>()
+        self.long_term_modulus
+            + self
+                .branches()
+                .map(|(g, tau)| g * (-t / tau).exp())
+                .sum::<f64>()
     }
 
     /// Instantaneous (glassy) modulus `G0 = G∞ + Σ G_i`.

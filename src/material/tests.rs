@@ -48,7 +48,9 @@ impl Rng {
             self.uniform(-1.0, 1.0),
             self.uniform(-1.0, 1.0),
         );
-        UnitQuaternion::from_quaternion(q).to_rotation_matrix().into_inner()
+        UnitQuaternion::from_quaternion(q)
+            .to_rotation_matrix()
+            .into_inner()
     }
 
     fn rotation_2d(&mut self) -> Matrix2<f64> {
@@ -62,7 +64,11 @@ impl Rng {
         let b = (a + 1 + (self.next_u64() % 2) as usize) % 3;
         let mut shear = Matrix3::identity();
         shear[(a, b)] = self.uniform(-1.5, 1.5);
-        let stretch = Matrix3::from_diagonal(&Vector3::new(self.stretch(), self.stretch(), self.stretch()));
+        let stretch = Matrix3::from_diagonal(&Vector3::new(
+            self.stretch(),
+            self.stretch(),
+            self.stretch(),
+        ));
         self.rotation() * stretch * shear * self.rotation()
     }
 
@@ -122,10 +128,14 @@ fn prior_history(law: &dyn Material, dim: Dim, rng: &mut Rng) -> Vec<f64> {
             Dim::Three => rng.deformation_3d(),
             Dim::PlaneStrain => embed_plane_strain(&rng.deformation_2d()),
         };
-        law.evaluate(&f, DT * s as f64 / 2.0, &old, &mut new).expect("prior step");
+        law.evaluate(&f, DT * s as f64 / 2.0, &old, &mut new)
+            .expect("prior step");
         old.copy_from_slice(&new);
     }
-    assert!(old.iter().any(|x| x.abs() > 1e-3), "prior history must be nonzero");
+    assert!(
+        old.iter().any(|x| x.abs() > 1e-3),
+        "prior history must be nonzero"
+    );
     old
 }
 
@@ -135,8 +145,17 @@ fn max_abs<'a>(it: impl IntoIterator<Item = &'a f64>) -> f64 {
 
 /// In-plane components (row-major 3×3 indices) perturbed in plane strain.
 const IN_PLANE: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 0), (1, 1)];
-const ALL: [(usize, usize); 9] =
-    [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2), (2, 0), (2, 1), (2, 2)];
+const ALL: [(usize, usize); 9] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (1, 0),
+    (1, 1),
+    (1, 2),
+    (2, 0),
+    (2, 1),
+    (2, 2),
+];
 
 fn components(dim: Dim) -> &'static [(usize, usize)] {
     match dim {
@@ -173,7 +192,10 @@ fn check_pk1_energy(law: &dyn Material, dim: Dim, seed: u64) -> f64 {
         worst = worst.max(err / scale);
         if let Dim::PlaneStrain = dim {
             for (i, j) in [(0, 2), (1, 2), (2, 0), (2, 1)] {
-                assert!(r.pk1_stress[(i, j)].abs() <= 1e-12 * scale, "out-of-plane shear P{i}{j}");
+                assert!(
+                    r.pk1_stress[(i, j)].abs() <= 1e-12 * scale,
+                    "out-of-plane shear P{i}{j}"
+                );
             }
         }
     }
@@ -221,7 +243,11 @@ fn check_objectivity(law: &dyn Material, dim: Dim, seed: u64, virgin: bool) -> f
     let (mut h1, mut h2) = (vec![0.0; n], vec![0.0; n]);
     let mut worst = 0.0f64;
     for f in deformations(dim, seed, 8) {
-        let old = if virgin { vec![0.0; n] } else { prior_history(law, dim, &mut rng) };
+        let old = if virgin {
+            vec![0.0; n]
+        } else {
+            prior_history(law, dim, &mut rng)
+        };
         let q = match dim {
             Dim::Three => rng.rotation(),
             Dim::PlaneStrain => embed_plane_strain(&rng.rotation_2d()),
@@ -235,7 +261,9 @@ fn check_objectivity(law: &dyn Material, dim: Dim, seed: u64, virgin: bool) -> f
             let mut v = 0.0;
             for a in 0..3 {
                 for b in 0..3 {
-                    v += q[(i, a)] * q[(k, b)] * r.algorithmic_tangent[(voigt9(a, jj), voigt9(b, l))];
+                    v += q[(i, a)]
+                        * q[(k, b)]
+                        * r.algorithmic_tangent[(voigt9(a, jj), voigt9(b, l))];
                 }
             }
             rotated[(voigt9(i, jj), voigt9(k, l))] = v;
@@ -258,7 +286,10 @@ fn check_major_symmetry(law: &dyn Material, dim: Dim, seed: u64) -> f64 {
     let mut worst = 0.0f64;
     for f in deformations(dim, seed, 8) {
         let old = prior_history(law, dim, &mut rng);
-        let a = law.evaluate(&f, DT, &old, &mut hist_new).unwrap().algorithmic_tangent;
+        let a = law
+            .evaluate(&f, DT, &old, &mut hist_new)
+            .unwrap()
+            .algorithmic_tangent;
         worst = worst.max(max_abs((a - a.transpose()).iter()) / max_abs(a.iter()));
     }
     worst
@@ -298,7 +329,10 @@ fn check_non_physical(law: &dyn Material) {
     let overflow = Matrix3::from_diagonal(&Vector3::new(1e200, 1.0, 1.0));
     let collapsed = Matrix3::identity() * 1e-120;
     for (name, f) in [
-        ("det < 0", reflect * Matrix3::new(1.2, 0.3, 0.0, 0.1, 0.9, 0.0, 0.0, 0.0, 1.1)),
+        (
+            "det < 0",
+            reflect * Matrix3::new(1.2, 0.3, 0.0, 0.1, 0.9, 0.0, 0.0, 0.0, 1.1),
+        ),
         ("det = 0", singular),
         ("NaN entry", nan),
         ("inf entry", inf),
@@ -338,7 +372,10 @@ macro_rules! material_checks {
             #[test]
             fn pk1_is_energy_derivative_plane_strain() {
                 let e = check_pk1_energy(&law(), Dim::PlaneStrain, 12);
-                eprintln!("{}: max rel |P - dW/dF| (plane strain) = {e:.2e}", stringify!($name));
+                eprintln!(
+                    "{}: max rel |P - dW/dF| (plane strain) = {e:.2e}",
+                    stringify!($name)
+                );
                 assert!(e < TOL_FD, "{e}");
             }
 
@@ -352,15 +389,25 @@ macro_rules! material_checks {
             #[test]
             fn tangent_matches_fd_plane_strain() {
                 let e = check_tangent_fd(&law(), Dim::PlaneStrain, 14);
-                eprintln!("{}: max rel |A - dP/dF| (plane strain) = {e:.2e}", stringify!($name));
+                eprintln!(
+                    "{}: max rel |A - dP/dF| (plane strain) = {e:.2e}",
+                    stringify!($name)
+                );
                 assert!(e < TOL_FD, "{e}");
             }
 
             #[test]
             fn objectivity_3d() {
-                let e = check_objectivity(&law(), Dim::Three, 15, true)
-                    .max(check_objectivity(&law(), Dim::Three, 16, false));
-                eprintln!("{}: max rel objectivity deviation (3D) = {e:.2e}", stringify!($name));
+                let e = check_objectivity(&law(), Dim::Three, 15, true).max(check_objectivity(
+                    &law(),
+                    Dim::Three,
+                    16,
+                    false,
+                ));
+                eprintln!(
+                    "{}: max rel objectivity deviation (3D) = {e:.2e}",
+                    stringify!($name)
+                );
                 assert!(e < 1e-12, "{e}");
             }
 
@@ -368,14 +415,20 @@ macro_rules! material_checks {
             fn objectivity_plane_strain() {
                 let e = check_objectivity(&law(), Dim::PlaneStrain, 17, true)
                     .max(check_objectivity(&law(), Dim::PlaneStrain, 18, false));
-                eprintln!("{}: max rel objectivity deviation (plane) = {e:.2e}", stringify!($name));
+                eprintln!(
+                    "{}: max rel objectivity deviation (plane) = {e:.2e}",
+                    stringify!($name)
+                );
                 assert!(e < 1e-12, "{e}");
             }
 
             #[test]
             fn tangent_major_symmetry() {
-                let e = check_major_symmetry(&law(), Dim::Three, 19)
-                    .max(check_major_symmetry(&law(), Dim::PlaneStrain, 20));
+                let e = check_major_symmetry(&law(), Dim::Three, 19).max(check_major_symmetry(
+                    &law(),
+                    Dim::PlaneStrain,
+                    20,
+                ));
                 eprintln!("{}: max rel asymmetry of A = {e:.2e}", stringify!($name));
                 assert!(e < 1e-13, "{e}");
             }
@@ -396,7 +449,11 @@ macro_rules! material_checks {
 
 fn neo_hookean(mu: f64, k: f64) -> MaterialLaw {
     MaterialLaw::NeoHookean(
-        NeoHookean::new(NeoHookeanParams { shear_modulus: mu, bulk_modulus: k }).unwrap(),
+        NeoHookean::new(NeoHookeanParams {
+            shear_modulus: mu,
+            bulk_modulus: k,
+        })
+        .unwrap(),
     )
 }
 
@@ -415,7 +472,10 @@ fn viscoelastic(g_inf: f64, k: f64, g: &[f64], tau: &[f64]) -> Viscoelastic {
 
 material_checks!(neo_hookean_compressible, neo_hookean(1.0, 3.0));
 material_checks!(neo_hookean_nearly_incompressible, neo_hookean(2.5, 500.0));
-material_checks!(viscoelastic_one_branch, MaterialLaw::Viscoelastic(viscoelastic(1.0, 5.0, &[3.0], &[0.5])));
+material_checks!(
+    viscoelastic_one_branch,
+    MaterialLaw::Viscoelastic(viscoelastic(1.0, 5.0, &[3.0], &[0.5]))
+);
 material_checks!(
     viscoelastic_two_branches,
     MaterialLaw::Viscoelastic(viscoelastic(1.0, 20.0, &[2.0, 1.5], &[0.3, 4.0]))
@@ -445,7 +505,11 @@ fn viscoelastic_time_step_limits_are_neo_hookean() {
             for (x, y) in a.pk1_stress.iter().zip(b.pk1_stress.iter()) {
                 worst = worst.max(rel(*x, *y, sp));
             }
-            for (x, y) in a.algorithmic_tangent.iter().zip(b.algorithmic_tangent.iter()) {
+            for (x, y) in a
+                .algorithmic_tangent
+                .iter()
+                .zip(b.algorithmic_tangent.iter())
+            {
                 worst = worst.max(rel(*x, *y, sa));
             }
         }
@@ -468,7 +532,9 @@ fn viscoelastic_history_layout() {
     ve.evaluate(&f, dt, &old, &mut new).unwrap();
     let c = f.transpose() * f;
     let j = f.determinant();
-    let s_iso = g_inf * j.powf(-2.0 / 3.0) * (Matrix3::identity() - c.trace() / 3.0 * c.try_inverse().unwrap());
+    let s_iso = g_inf
+        * j.powf(-2.0 / 3.0)
+        * (Matrix3::identity() - c.trace() / 3.0 * c.try_inverse().unwrap());
     for (m, &(a, b)) in SYM6_ORDER.iter().enumerate() {
         assert!((new[12 + m] - s_iso[(a, b)]).abs() < 1e-13, "S_iso[{a}{b}]");
         for i in 0..2 {
@@ -486,15 +552,25 @@ fn viscoelastic_step_errors() {
     let old = vec![0.0; 12];
     let mut new = vec![0.0; 12];
     for dt in [-1e-3, f64::NAN] {
-        assert!(matches!(ve.evaluate(&f, dt, &old, &mut new), Err(MaterialError::InvalidTimeStep { .. })));
+        assert!(matches!(
+            ve.evaluate(&f, dt, &old, &mut new),
+            Err(MaterialError::InvalidTimeStep { .. })
+        ));
     }
     assert_eq!(
         ve.evaluate(&f, 0.1, &old[..6], &mut new),
-        Err(MaterialError::HistoryLength { expected: 12, old: 6, new: 12 })
+        Err(MaterialError::HistoryLength {
+            expected: 12,
+            old: 6,
+            new: 12
+        })
     );
     let mut bad = old.clone();
     bad[7] = f64::NAN;
-    assert_eq!(ve.evaluate(&f, 0.1, &bad, &mut new), Err(MaterialError::NonFiniteHistory { index: 7 }));
+    assert_eq!(
+        ve.evaluate(&f, 0.1, &bad, &mut new),
+        Err(MaterialError::NonFiniteHistory { index: 7 })
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -546,8 +622,18 @@ fn small_strain_relaxation_reproduces_prony_series() {
 fn harmonic_moduli(ve: &Viscoelastic, omega: f64) -> (f64, f64) {
     let gamma0 = 1e-4;
     let period = std::f64::consts::TAU / omega;
-    let tau_min = ve.params().relaxation_times.iter().cloned().fold(f64::INFINITY, f64::min);
-    let tau_max = ve.params().relaxation_times.iter().cloned().fold(0.0, f64::max);
+    let tau_min = ve
+        .params()
+        .relaxation_times
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let tau_max = ve
+        .params()
+        .relaxation_times
+        .iter()
+        .cloned()
+        .fold(0.0, f64::max);
     let steps_per_cycle = (period / (0.05 * tau_min)).ceil().max(200.0) as usize;
     let dt = period / steps_per_cycle as f64;
     let transient_cycles = (15.0 * tau_max / period).ceil() as usize;
@@ -558,7 +644,9 @@ fn harmonic_moduli(ve: &Viscoelastic, omega: f64) -> (f64, f64) {
     let total = (transient_cycles + measured_cycles) * steps_per_cycle;
     for n in 1..=total {
         let phase = omega * dt * n as f64;
-        let p = ve.pk1_stress(&simple_shear(gamma0 * phase.sin()), dt, &old, &mut new).unwrap();
+        let p = ve
+            .pk1_stress(&simple_shear(gamma0 * phase.sin()), dt, &old, &mut new)
+            .unwrap();
         old.copy_from_slice(&new);
         if n > transient_cycles * steps_per_cycle {
             s_sin += p[(0, 1)] * phase.sin();
@@ -574,7 +662,10 @@ fn check_harmonic(params: ViscoelasticParams, label: &str) -> f64 {
     let mut worst = 0.0f64;
     for omega in [1e-2, 1e-1, 1.0, 1e1, 1e2] {
         let (g1, g2) = harmonic_moduli(&ve, omega);
-        let (e1, e2) = (params.prony().storage_modulus(omega), params.prony().loss_modulus(omega));
+        let (e1, e2) = (
+            params.prony().storage_modulus(omega),
+            params.prony().loss_modulus(omega),
+        );
         let (d1, d2) = ((g1 / e1 - 1.0).abs(), (g2 / e2 - 1.0).abs());
         eprintln!(
             "{label} ω = {omega:7.2}: G' {g1:.6} vs {e1:.6} ({d1:.1e}), G'' {g2:.6} vs {e2:.6} ({d2:.1e})"
@@ -593,7 +684,10 @@ fn harmonic_shear_one_branch_matches_storage_and_loss_moduli() {
 
 #[test]
 fn harmonic_shear_two_branches_match_storage_and_loss_moduli() {
-    let worst = check_harmonic(viscoelastic_params(1.0, 50.0, &[2.0, 1.5], &[0.3, 3.0]), "2 branches");
+    let worst = check_harmonic(
+        viscoelastic_params(1.0, 50.0, &[2.0, 1.5], &[0.3, 3.0]),
+        "2 branches",
+    );
     assert!(worst < 1e-2, "{worst}");
 }
 
@@ -609,23 +703,51 @@ fn parameter_validation_names_the_parameter() {
         | ParameterError::NotFinite { parameter, .. } => parameter,
         ParameterError::LengthMismatch { .. } => "lengths".to_string(),
     };
-    let nh = |mu, k| NeoHookeanParams { shear_modulus: mu, bulk_modulus: k }.validate();
+    let nh = |mu, k| {
+        NeoHookeanParams {
+            shear_modulus: mu,
+            bulk_modulus: k,
+        }
+        .validate()
+    };
     assert_eq!(nh(1.0, 1.0), Ok(()));
     assert_eq!(name(nh(-1.0, 1.0).unwrap_err()), "shear_modulus");
     assert_eq!(name(nh(1.0, 0.0).unwrap_err()), "bulk_modulus");
     assert_eq!(name(nh(f64::NAN, 1.0).unwrap_err()), "shear_modulus");
-    assert!(NeoHookean::new(NeoHookeanParams { shear_modulus: 1.0, bulk_modulus: -2.0 }).is_err());
+    assert!(NeoHookean::new(NeoHookeanParams {
+        shear_modulus: 1.0,
+        bulk_modulus: -2.0
+    })
+    .is_err());
 
     let ve = |g_inf, k, g: &[f64], tau: &[f64]| viscoelastic_params(g_inf, k, g, tau).validate();
     assert_eq!(ve(1.0, 2.0, &[1.0, 0.0], &[1.0, 2.0]), Ok(()));
-    assert_eq!(name(ve(0.0, 2.0, &[1.0], &[1.0]).unwrap_err()), "long_term_shear_modulus");
-    assert_eq!(name(ve(1.0, -2.0, &[1.0], &[1.0]).unwrap_err()), "bulk_modulus");
-    assert_eq!(name(ve(1.0, 2.0, &[1.0, -0.5], &[1.0, 1.0]).unwrap_err()), "prony_moduli[1]");
-    assert_eq!(name(ve(1.0, 2.0, &[1.0, 1.0], &[1.0, 0.0]).unwrap_err()), "relaxation_times[1]");
-    assert_eq!(name(ve(1.0, 2.0, &[1.0], &[f64::INFINITY]).unwrap_err()), "relaxation_times[0]");
+    assert_eq!(
+        name(ve(0.0, 2.0, &[1.0], &[1.0]).unwrap_err()),
+        "long_term_shear_modulus"
+    );
+    assert_eq!(
+        name(ve(1.0, -2.0, &[1.0], &[1.0]).unwrap_err()),
+        "bulk_modulus"
+    );
+    assert_eq!(
+        name(ve(1.0, 2.0, &[1.0, -0.5], &[1.0, 1.0]).unwrap_err()),
+        "prony_moduli[1]"
+    );
+    assert_eq!(
+        name(ve(1.0, 2.0, &[1.0, 1.0], &[1.0, 0.0]).unwrap_err()),
+        "relaxation_times[1]"
+    );
+    assert_eq!(
+        name(ve(1.0, 2.0, &[1.0], &[f64::INFINITY]).unwrap_err()),
+        "relaxation_times[0]"
+    );
     assert_eq!(
         ve(1.0, 2.0, &[1.0, 1.0], &[1.0]),
-        Err(ParameterError::LengthMismatch { prony_moduli: 2, relaxation_times: 1 })
+        Err(ParameterError::LengthMismatch {
+            prony_moduli: 2,
+            relaxation_times: 1
+        })
     );
     assert!(Viscoelastic::new(viscoelastic_params(1.0, 2.0, &[1.0], &[-1.0])).is_err());
     let msg = ve(1.0, 2.0, &[1.0], &[-1.0]).unwrap_err().to_string();
@@ -646,7 +768,10 @@ fn prony_functions_limits() {
     assert!((s.storage_modulus(1e9) - 4.0).abs() < 1e-12);
     // incompressible limit E* → 4 G*
     let e = p.plane_strain_modulus(0.5);
-    assert!((e.re - 10.0).abs() < 1e-9 && (e.im - 6.0).abs() < 1e-9, "{e}");
+    assert!(
+        (e.re - 10.0).abs() < 1e-9 && (e.im - 6.0).abs() < 1e-9,
+        "{e}"
+    );
     // elastic E* = E/(1 − ν²) with E = 9KG/(3K+G), ν = (3K − 2G)/(2(3K + G))
     let (g, k) = (1.7, 4.1);
     let young = 9.0 * k * g / (3.0 * k + g);
@@ -682,7 +807,10 @@ fn friction_and_westergaard_formulas() {
         let back = p_star * (std::f64::consts::PI * a / lambda).sin().powi(2);
         assert!((back / (frac * p_star) - 1.0).abs() < 1e-12);
     }
-    assert_eq!(westergaard_contact_half_width(2.0 * p_star, p_star, lambda), 0.5 * lambda);
+    assert_eq!(
+        westergaard_contact_half_width(2.0 * p_star, p_star, lambda),
+        0.5 * lambda
+    );
     assert_eq!(westergaard_contact_half_width(0.0, p_star, lambda), 0.0);
 }
 
@@ -706,7 +834,10 @@ fn volumetric_energy_derivatives() {
 fn plane_strain_helpers() {
     let f2 = Matrix2::new(1.1, 0.2, -0.3, 0.9);
     let f = embed_plane_strain(&f2);
-    assert_eq!(f, Matrix3::new(1.1, 0.2, 0.0, -0.3, 0.9, 0.0, 0.0, 0.0, 1.0));
+    assert_eq!(
+        f,
+        Matrix3::new(1.1, 0.2, 0.0, -0.3, 0.9, 0.0, 0.0, 0.0, 1.0)
+    );
     let p = Matrix3::from_fn(|i, j| (10 * i + j) as f64);
     assert_eq!(in_plane_stress(&p), Matrix2::new(0.0, 1.0, 10.0, 11.0));
     let a = Tangent9::from_fn(|r, c| (100 * r + c) as f64);

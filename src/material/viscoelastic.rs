@@ -54,8 +54,7 @@ use super::neo_hookean::split_response;
 use super::prony::PronySeries;
 use super::{
     check_step, require_positive, sym_from_slice, sym_to_slice, Kinematics, Material,
-    MaterialError, MaterialResponse,
-    ParameterError,
+    MaterialError, MaterialResponse, ParameterError,
 };
 
 /// Parameters of the generalized-Maxwell law (stress unit consistent, e.g. Pa; times in s).
@@ -145,7 +144,12 @@ impl Viscoelastic {
         let s_iso_old = sym_from_slice(&history_old[6 * n..6 * n + 6]);
         let mut delta = 0.0;
         let mut h_sum = Matrix3::zeros();
-        for (i, (&beta, &tau)) in self.beta.iter().zip(&self.params.relaxation_times).enumerate() {
+        for (i, (&beta, &tau)) in self
+            .beta
+            .iter()
+            .zip(&self.params.relaxation_times)
+            .enumerate()
+        {
             let e = (-0.5 * dt / tau).exp();
             let q_old = sym_from_slice(&history_old[6 * i..6 * i + 6]);
             h_sum += e * (e * q_old - beta * s_iso_old);
@@ -164,7 +168,12 @@ impl Viscoelastic {
         let s_iso_new = g_inf * r.isochoric_stress_unit;
         let response = r.into_response(kin.j)?;
 
-        for (i, (&beta, &tau)) in self.beta.iter().zip(&self.params.relaxation_times).enumerate() {
+        for (i, (&beta, &tau)) in self
+            .beta
+            .iter()
+            .zip(&self.params.relaxation_times)
+            .enumerate()
+        {
             let e = (-0.5 * dt / tau).exp();
             let q_old = sym_from_slice(&history_old[6 * i..6 * i + 6]);
             let q_new = e * (e * q_old - beta * s_iso_old) + (beta * e) * s_iso_new;

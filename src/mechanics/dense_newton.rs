@@ -22,7 +22,7 @@ use std::fmt;
 use nalgebra::{DMatrix, DVector};
 
 use super::solid::{KernelError, SolidKernel, SolidScratch};
-use crate::iga::{Domain, Dof, ElementEvaluator, Patch, PatchError, Side, Space};
+use crate::iga::{Dof, Domain, ElementEvaluator, Patch, PatchError, Side, Space};
 use crate::material::Material;
 
 /// Newton tolerances.
@@ -41,7 +41,12 @@ pub struct NewtonParams {
 
 impl Default for NewtonParams {
     fn default() -> Self {
-        NewtonParams { rtol: 1e-10, atol: 1e-12, stol: 1e-12, max_iterations: 25 }
+        NewtonParams {
+            rtol: 1e-10,
+            atol: 1e-12,
+            stol: 1e-12,
+            max_iterations: 25,
+        }
     }
 }
 
@@ -79,14 +84,18 @@ impl fmt::Display for NewtonError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             NewtonError::Kernel(e) => write!(f, "Newton: {e}"),
-            NewtonError::SingularTangent { iteration } => write!(f, "Newton: singular tangent at iteration {iteration}"),
+            NewtonError::SingularTangent { iteration } => {
+                write!(f, "Newton: singular tangent at iteration {iteration}")
+            }
             NewtonError::NotConverged(info) => write!(
                 f,
                 "Newton: not converged after {} iterations (‖r‖ = {:e})",
                 info.iterations,
                 info.residual_norms.last().copied().unwrap_or(f64::NAN)
             ),
-            NewtonError::Size { expected, got } => write!(f, "Newton: vector of length {got}, expected {expected}"),
+            NewtonError::Size { expected, got } => {
+                write!(f, "Newton: vector of length {got}, expected {expected}")
+            }
         }
     }
 }
@@ -170,7 +179,11 @@ impl<'a, M: Material + ?Sized> DenseProblem<'a, M> {
 
     /// Adds the consistent nodal forces of a uniform dead traction `t` (force per reference area)
     /// on `side` to the external force.
-    pub fn add_surface_traction(&mut self, side: Side, traction: [f64; 3]) -> Result<(), PatchError> {
+    pub fn add_surface_traction(
+        &mut self,
+        side: Side,
+        traction: [f64; 3],
+    ) -> Result<(), PatchError> {
         let dim = self.kernel.dim();
         let mut fe = ElementEvaluator::new(self.patch, Domain::Face(side), None)?;
         let mut dofs = Vec::new();
@@ -199,7 +212,12 @@ impl<'a, M: Material + ?Sized> DenseProblem<'a, M> {
         for item in 0..fe.n_items() {
             let values = fe.evaluate(item);
             for qp in values.points() {
-                let u: f64 = qp.basis.iter().zip(&values.control_points).map(|(r, &cp)| r * full[cp * dim + comp]).sum();
+                let u: f64 = qp
+                    .basis
+                    .iter()
+                    .zip(&values.control_points)
+                    .map(|(r, &cp)| r * full[cp * dim + comp])
+                    .sum();
                 num += qp.weight * u;
                 den += qp.weight;
             }
@@ -209,10 +227,17 @@ impl<'a, M: Material + ?Sized> DenseProblem<'a, M> {
 
     /// Internal minus external force on the free DOFs, and the tangent if asked; fills
     /// [`DenseProblem::history_new`].
-    pub fn assemble(&mut self, u_free: &[f64], mut tangent: Option<&mut DMatrix<f64>>) -> Result<DVector<f64>, NewtonError> {
+    pub fn assemble(
+        &mut self,
+        u_free: &[f64],
+        mut tangent: Option<&mut DMatrix<f64>>,
+    ) -> Result<DVector<f64>, NewtonError> {
         let n = self.n_free();
         if u_free.len() != n {
-            return Err(NewtonError::Size { expected: n, got: u_free.len() });
+            return Err(NewtonError::Size {
+                expected: n,
+                got: u_free.len(),
+            });
         }
         let dim = self.kernel.dim();
         let full = self.full_displacement(u_free);
@@ -262,7 +287,15 @@ impl<'a, M: Material + ?Sized> DenseProblem<'a, M> {
                     }
                 }
                 None => {
-                    self.kernel.residual_with_scratch(&mut self.scratch, values, &u_local, self.dt, h_old, h_new, &mut re)?;
+                    self.kernel.residual_with_scratch(
+                        &mut self.scratch,
+                        values,
+                        &u_local,
+                        self.dt,
+                        h_old,
+                        h_new,
+                        &mut re,
+                    )?;
                     self.space.element_dofs(&values.control_points, &mut dofs);
                 }
             }
@@ -282,23 +315,41 @@ impl<'a, M: Material + ?Sized> DenseProblem<'a, M> {
         let nb = self.evaluator.n_basis_per_item();
         let hlen = self.kernel.material().history_len() * self.evaluator.n_points_per_item();
         let mut u_local = vec![0.0; nb * dim];
-        let mut total = -self.external_force.iter().zip(u_free).map(|(f, u)| f * u).sum::<f64>();
+        let mut total = -self
+            .external_force
+            .iter()
+            .zip(u_free)
+            .map(|(f, u)| f * u)
+            .sum::<f64>();
         for e in 0..self.evaluator.n_items() {
             let values = self.evaluator.evaluate(e);
             for (a, &cp) in values.control_points.iter().enumerate() {
                 u_local[a * dim..(a + 1) * dim].copy_from_slice(&full[cp * dim..(cp + 1) * dim]);
             }
             let h_old = &self.history_old[e * hlen..(e + 1) * hlen];
-            total += self.kernel.energy_with_scratch(&mut self.scratch, values, &u_local, self.dt, h_old)?;
+            total += self.kernel.energy_with_scratch(
+                &mut self.scratch,
+                values,
+                &u_local,
+                self.dt,
+                h_old,
+            )?;
         }
         Ok(total)
     }
 
     /// Newton's method from `u_free` (updated in place).
-    pub fn solve(&mut self, u_free: &mut DVector<f64>, params: &NewtonParams) -> Result<NewtonInfo, NewtonError> {
+    pub fn solve(
+        &mut self,
+        u_free: &mut DVector<f64>,
+        params: &NewtonParams,
+    ) -> Result<NewtonInfo, NewtonError> {
         let n = self.n_free();
         let mut k = DMatrix::zeros(n, n);
-        let mut info = NewtonInfo { iterations: 0, residual_norms: Vec::new() };
+        let mut info = NewtonInfo {
+            iterations: 0,
+            residual_norms: Vec::new(),
+        };
         let mut r = self.assemble(u_free.as_slice(), Some(&mut k))?;
         let r0 = r.norm();
         info.residual_norms.push(r0);
@@ -307,7 +358,13 @@ impl<'a, M: Material + ?Sized> DenseProblem<'a, M> {
             if r.norm() <= tol {
                 return Ok(info);
             }
-            let du = k.clone().lu().solve(&(-&r)).ok_or(NewtonError::SingularTangent { iteration: info.iterations })?;
+            let du = k
+                .clone()
+                .lu()
+                .solve(&(-&r))
+                .ok_or(NewtonError::SingularTangent {
+                    iteration: info.iterations,
+                })?;
             let step = du.norm();
             *u_free += du;
             info.iterations += 1;

@@ -121,15 +121,30 @@ pub enum KernelError {
 impl fmt::Display for KernelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            KernelError::NonPhysical { element, point, det_f } => write!(
+            KernelError::NonPhysical {
+                element,
+                point,
+                det_f,
+            } => write!(
                 f,
                 "non-physical deformation in element {element}, point {point}: det F = {det_f:e}"
             ),
-            KernelError::Material { element, point, source } => {
-                write!(f, "material error in element {element}, point {point}: {source}")
+            KernelError::Material {
+                element,
+                point,
+                source,
+            } => {
+                write!(
+                    f,
+                    "material error in element {element}, point {point}: {source}"
+                )
             }
             KernelError::Dimension(d) => write!(f, "solid kernel dimension {d} (must be 2 or 3)"),
-            KernelError::Size { argument, expected, got } => {
+            KernelError::Size {
+                argument,
+                expected,
+                got,
+            } => {
                 write!(f, "{argument} has length {got}, expected {expected}")
             }
         }
@@ -222,7 +237,11 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
     /// A kernel for `dim = 2` (plane strain) or `dim = 3`; any other `dim` makes every evaluation
     /// return [`KernelError::Dimension`].
     pub fn new(material: &'m M, dim: usize, locking: Locking) -> Self {
-        SolidKernel { material, dim, locking }
+        SolidKernel {
+            material,
+            dim,
+            locking,
+        }
     }
 
     /// The constitutive law.
@@ -252,7 +271,9 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         history_new: &mut [f64],
         residual: &mut [f64],
     ) -> Result<(), KernelError> {
-        with_thread_scratch(|s| self.residual_with_scratch(s, ev, u_local, dt, history_old, history_new, residual))
+        with_thread_scratch(|s| {
+            self.residual_with_scratch(s, ev, u_local, dt, history_old, history_new, residual)
+        })
     }
 
     /// As [`SolidKernel::residual`], plus the tangent `∂R/∂u` (row-major `n_dof × n_dof`,
@@ -269,13 +290,28 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         tangent: &mut [f64],
     ) -> Result<(), KernelError> {
         with_thread_scratch(|s| {
-            self.residual_and_tangent_with_scratch(s, ev, u_local, dt, history_old, history_new, residual, tangent)
+            self.residual_and_tangent_with_scratch(
+                s,
+                ev,
+                u_local,
+                dt,
+                history_old,
+                history_new,
+                residual,
+                tangent,
+            )
         })
     }
 
     /// Element energy `∫ ψ(F) dV` (standard) or `∫ ψ(F̄) dV` (F-bar); for viscoelastic laws the
     /// incremental potential of the step at fixed old history. Its gradient is the residual.
-    pub fn energy(&self, ev: &ElementValues, u_local: &[f64], dt: f64, history_old: &[f64]) -> Result<f64, KernelError> {
+    pub fn energy(
+        &self,
+        ev: &ElementValues,
+        u_local: &[f64],
+        dt: f64,
+        history_old: &[f64],
+    ) -> Result<f64, KernelError> {
         with_thread_scratch(|s| self.energy_with_scratch(s, ev, u_local, dt, history_old))
     }
 
@@ -291,8 +327,18 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         history_new: &mut [f64],
         residual: &mut [f64],
     ) -> Result<(), KernelError> {
-        self.dispatch(scratch, ev, u_local, dt, history_old, Some(history_new), Some(residual), None, Output::Residual)
-            .map(|_| ())
+        self.dispatch(
+            scratch,
+            ev,
+            u_local,
+            dt,
+            history_old,
+            Some(history_new),
+            Some(residual),
+            None,
+            Output::Residual,
+        )
+        .map(|_| ())
     }
 
     /// [`SolidKernel::residual_and_tangent`] with caller-owned scratch.
@@ -331,7 +377,17 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         dt: f64,
         history_old: &[f64],
     ) -> Result<f64, KernelError> {
-        self.dispatch(scratch, ev, u_local, dt, history_old, None, None, None, Output::Energy)
+        self.dispatch(
+            scratch,
+            ev,
+            u_local,
+            dt,
+            history_old,
+            None,
+            None,
+            None,
+            Output::Energy,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -355,7 +411,11 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         let hist = self.history_len(ev);
         let check = |argument: &'static str, got: usize, expected: usize, exact: bool| {
             if (exact && got != expected) || got < expected {
-                Err(KernelError::Size { argument, expected, got })
+                Err(KernelError::Size {
+                    argument,
+                    expected,
+                    got,
+                })
             } else {
                 Ok(())
             }
@@ -374,9 +434,29 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         let mut residual = residual;
         let mut tangent = tangent;
         let result = if dim == 2 {
-            self.element::<2>(scratch, ev, u_local, dt, history_old, history_new, residual.as_deref_mut(), tangent.as_deref_mut(), output)
+            self.element::<2>(
+                scratch,
+                ev,
+                u_local,
+                dt,
+                history_old,
+                history_new,
+                residual.as_deref_mut(),
+                tangent.as_deref_mut(),
+                output,
+            )
         } else {
-            self.element::<3>(scratch, ev, u_local, dt, history_old, history_new, residual.as_deref_mut(), tangent.as_deref_mut(), output)
+            self.element::<3>(
+                scratch,
+                ev,
+                u_local,
+                dt,
+                history_old,
+                history_new,
+                residual.as_deref_mut(),
+                tangent.as_deref_mut(),
+                output,
+            )
         };
         if result.is_err() {
             if let Some(r) = residual {
@@ -441,11 +521,19 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
                 }
             }
             if !f.iter().all(|x| x.is_finite()) {
-                return Err(KernelError::NonPhysical { element, point: q, det_f: f64::NAN });
+                return Err(KernelError::NonPhysical {
+                    element,
+                    point: q,
+                    det_f: f64::NAN,
+                });
             }
             let (det, inv_t) = det_and_inverse_transpose::<D>(&f);
             if !(det.is_finite() && det > 0.0) {
-                return Err(KernelError::NonPhysical { element, point: q, det_f: det });
+                return Err(KernelError::NonPhysical {
+                    element,
+                    point: q,
+                    det_f: det,
+                });
             }
             s.deformation_gradients[q] = f;
             s.jacobians[q] = det;
@@ -472,10 +560,16 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         if fbar {
             mean_jacobian = deformed_volume / volume;
             if !(mean_jacobian.is_finite() && mean_jacobian > 0.0 && volume > 0.0) {
-                return Err(KernelError::NonPhysical { element, point: nq, det_f: mean_jacobian });
+                return Err(KernelError::NonPhysical {
+                    element,
+                    point: nq,
+                    det_f: mean_jacobian,
+                });
             }
             let inv = 1.0 / deformed_volume;
-            s.mean_log_jacobian_derivative.iter_mut().for_each(|v| *v *= inv);
+            s.mean_log_jacobian_derivative
+                .iter_mut()
+                .for_each(|v| *v *= inv);
         }
 
         // Pass 2: the law at F̄ (or F), residual, tangent terms local to the point.
@@ -486,7 +580,11 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
             let qp = ev.point(q);
             let w = qp.weight;
             let f = s.deformation_gradients[q];
-            let theta = if fbar { (mean_jacobian / s.jacobians[q]).powf(1.0 / d_f) } else { 1.0 };
+            let theta = if fbar {
+                (mean_jacobian / s.jacobians[q]).powf(1.0 / d_f)
+            } else {
+                1.0
+            };
             let mut fb = Matrix3::identity();
             for i in 0..D {
                 for jj in 0..D {
@@ -495,8 +593,16 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
             }
             let h_old = &history_old[q * hlen..(q + 1) * hlen];
             let map_err = |e: MaterialError| match e {
-                MaterialError::NonPhysical { det_f } => KernelError::NonPhysical { element, point: q, det_f },
-                source => KernelError::Material { element, point: q, source },
+                MaterialError::NonPhysical { det_f } => KernelError::NonPhysical {
+                    element,
+                    point: q,
+                    det_f,
+                },
+                source => KernelError::Material {
+                    element,
+                    point: q,
+                    source,
+                },
             };
             // Law evaluation: stress always, tangent and energy when asked.
             let (p, a9, psi) = {
@@ -506,21 +612,34 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
                 };
                 match output {
                     Output::Residual => {
-                        let p = self.material.pk1_stress(&fb, dt, h_old, h_new).map_err(map_err)?;
+                        let p = self
+                            .material
+                            .pk1_stress(&fb, dt, h_old, h_new)
+                            .map_err(map_err)?;
                         (p, None, 0.0)
                     }
                     Output::ResidualAndTangent => {
-                        let r = self.material.evaluate(&fb, dt, h_old, h_new).map_err(map_err)?;
+                        let r = self
+                            .material
+                            .evaluate(&fb, dt, h_old, h_new)
+                            .map_err(map_err)?;
                         (r.pk1_stress, Some(r.algorithmic_tangent), 0.0)
                     }
                     Output::Energy => {
-                        let r = self.material.evaluate(&fb, dt, h_old, h_new).map_err(map_err)?;
+                        let r = self
+                            .material
+                            .evaluate(&fb, dt, h_old, h_new)
+                            .map_err(map_err)?;
                         (r.pk1_stress, None, r.energy)
                     }
                 }
             };
             if !p.iter().all(|x| x.is_finite()) {
-                return Err(KernelError::NonPhysical { element, point: q, det_f: s.jacobians[q] });
+                return Err(KernelError::NonPhysical {
+                    element,
+                    point: q,
+                    det_f: s.jacobians[q],
+                });
             }
             if output == Output::Energy {
                 energy += w * psi;
@@ -548,7 +667,9 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
                     }
                     let idx = a * D + k;
                     if fbar {
-                        let c = (s.mean_log_jacobian_derivative[idx] - s.spatial_gradients[q * nb + a][k]) / d_f;
+                        let c = (s.mean_log_jacobian_derivative[idx]
+                            - s.spatial_gradients[q * nb + a][k])
+                            / d_f;
                         s.c[idx] = c;
                         residual[idx] += w * theta * (pa + c * p_f);
                         // p_a kept for the tangent in `left`/`right` below.
@@ -558,7 +679,9 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
                     }
                 }
             }
-            let (Some(a9), Some(tan)) = (a9, tangent.as_deref_mut()) else { continue };
+            let (Some(a9), Some(tan)) = (a9, tangent.as_deref_mut()) else {
+                continue;
+            };
             debug_assert!(want_tangent);
             // In-plane (or full) tangent block as a plain array, A[(3k+J)][(3l+L)].
             let mut at = [[0.0; 9]; 9];
@@ -656,7 +779,9 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         if output == Output::Energy {
             return Ok(energy);
         }
-        let (true, Some(tan)) = (fbar && want_tangent, tangent) else { return Ok(0.0) };
+        let (true, Some(tan)) = (fbar && want_tangent, tangent) else {
+            return Ok(0.0);
+        };
 
         // Pass 3: swapped products g_a[l] g_b[k] (point terms and ∂j̄/∂u) and Λ (−j̄ ⊗ j̄ + …).
         let jbar = &s.mean_log_jacobian_derivative;

@@ -30,7 +30,11 @@ impl Rng {
 }
 
 fn neo_hookean(bulk: f64) -> NeoHookean {
-    NeoHookean::new(NeoHookeanParams { shear_modulus: 1.0, bulk_modulus: bulk }).unwrap()
+    NeoHookean::new(NeoHookeanParams {
+        shear_modulus: 1.0,
+        bulk_modulus: bulk,
+    })
+    .unwrap()
 }
 
 fn viscoelastic() -> Viscoelastic {
@@ -46,11 +50,21 @@ fn viscoelastic() -> Viscoelastic {
 /// A distorted, rational patch of degree `p` (2D: graded rectangle 2 × 1; 3D: unit cube).
 fn distorted_patch(dim: usize, p: usize, rational: bool) -> Patch {
     let mut patch = if dim == 2 {
-        Patch::rectangle(2.0, 1.0, p, [3, 3], &Grading::Geometric { ratio: 1.2 }, false).unwrap()
+        Patch::rectangle(
+            2.0,
+            1.0,
+            p,
+            [3, 3],
+            &Grading::Geometric { ratio: 1.2 },
+            false,
+        )
+        .unwrap()
     } else {
         Patch::cuboid([1.0, 1.0, 1.0], p, [3, 2, 3], &Grading::Uniform, false).unwrap()
     };
-    patch.distort_interior(0.04 / p as f64, 17 + p as u64).unwrap();
+    patch
+        .distort_interior(0.04 / p as f64, 17 + p as u64)
+        .unwrap();
     if rational {
         patch.perturb_weights(0.25, 5 + p as u64).unwrap();
     }
@@ -58,7 +72,14 @@ fn distorted_patch(dim: usize, p: usize, rational: bool) -> Patch {
 }
 
 /// Local displacements `u_a = H X_a + noise` with `h_max/2 ≤ |H_ij| ≤ h_max` and noise of `noise` × extent.
-fn random_displacement(patch: &Patch, cps: &[usize], dim: usize, rng: &mut Rng, h_max: f64, noise: f64) -> Vec<f64> {
+fn random_displacement(
+    patch: &Patch,
+    cps: &[usize],
+    dim: usize,
+    rng: &mut Rng,
+    h_max: f64,
+    noise: f64,
+) -> Vec<f64> {
     let mut h = [[0.0; 3]; 3];
     for row in h.iter_mut().take(dim) {
         for v in row.iter_mut().take(dim) {
@@ -83,7 +104,9 @@ fn max_displacement_gradient(ev: &crate::iga::ElementValues, u: &[f64], dim: usi
     for qp in ev.points() {
         for i in 0..dim {
             for j in 0..dim {
-                let g: f64 = (0..ev.n_basis()).map(|a| u[a * dim + i] * qp.gradients[a][j]).sum();
+                let g: f64 = (0..ev.n_basis())
+                    .map(|a| u[a * dim + i] * qp.gradients[a][j])
+                    .sum();
                 m = m.max(g.abs());
             }
         }
@@ -127,7 +150,9 @@ fn fd_check<M: Material>(
         let u0 = random_displacement(&patch, &ev.control_points, dim, &mut rng, 0.2, 0.01);
         let zero = vec![0.0; hist];
         let mut r = vec![0.0; n];
-        kernel.residual(&ev, &u0, dt, &zero, &mut history_old, &mut r).unwrap();
+        kernel
+            .residual(&ev, &u0, dt, &zero, &mut history_old, &mut r)
+            .unwrap();
         assert!(max_abs(&history_old) > 1e-3, "history is nonzero");
     }
     let u = random_displacement(&patch, &ev.control_points, dim, &mut rng, 0.2, 0.015);
@@ -135,11 +160,15 @@ fn fd_check<M: Material>(
     let mut r = vec![0.0; n];
     let mut k = vec![0.0; n * n];
     let mut h_new = vec![0.0; hist];
-    kernel.residual_and_tangent(&ev, &u, dt, &history_old, &mut h_new, &mut r, &mut k).unwrap();
+    kernel
+        .residual_and_tangent(&ev, &u, dt, &history_old, &mut h_new, &mut r, &mut k)
+        .unwrap();
     // Residual of the tangent call equals the residual call.
     let mut r2 = vec![0.0; n];
     let mut h_new2 = vec![0.0; hist];
-    kernel.residual(&ev, &u, dt, &history_old, &mut h_new2, &mut r2).unwrap();
+    kernel
+        .residual(&ev, &u, dt, &history_old, &mut h_new2, &mut r2)
+        .unwrap();
     for i in 0..n {
         assert!((r[i] - r2[i]).abs() <= 1e-13 * max_abs(&r).max(1.0));
     }
@@ -152,10 +181,14 @@ fn fd_check<M: Material>(
     let mut up = u.clone();
     for j in 0..n {
         up[j] = u[j] + step;
-        kernel.residual(&ev, &up, dt, &history_old, &mut h_new, &mut rp).unwrap();
+        kernel
+            .residual(&ev, &up, dt, &history_old, &mut h_new, &mut rp)
+            .unwrap();
         let ep = kernel.energy(&ev, &up, dt, &history_old).unwrap();
         up[j] = u[j] - step;
-        kernel.residual(&ev, &up, dt, &history_old, &mut h_new, &mut rm).unwrap();
+        kernel
+            .residual(&ev, &up, dt, &history_old, &mut h_new, &mut rm)
+            .unwrap();
         let em = kernel.energy(&ev, &up, dt, &history_old).unwrap();
         up[j] = u[j];
         for i in 0..n {
@@ -165,7 +198,11 @@ fn fd_check<M: Material>(
     }
     let kerr: Vec<f64> = k.iter().zip(&kfd).map(|(a, b)| a - b).collect();
     let rerr: Vec<f64> = r.iter().zip(&rfd).map(|(a, b)| a - b).collect();
-    FdErrors { tangent: max_abs(&kerr) / max_abs(&k), energy: max_abs(&rerr) / max_abs(&r), grad_u }
+    FdErrors {
+        tangent: max_abs(&kerr) / max_abs(&k),
+        energy: max_abs(&rerr) / max_abs(&r),
+        grad_u,
+    }
 }
 
 #[test]
@@ -181,7 +218,10 @@ fn tangent_and_residual_match_finite_differences() {
             for locking in [Locking::None, Locking::FBar] {
                 for (name, e) in [
                     ("NH K/μ=10", fd_check(&soft, dim, p, locking, false, seed)),
-                    ("NH K/μ=1000", fd_check(&stiff, dim, p, locking, false, seed + 1)),
+                    (
+                        "NH K/μ=1000",
+                        fd_check(&stiff, dim, p, locking, false, seed + 1),
+                    ),
                     ("visco", fd_check(&visco, dim, p, locking, true, seed + 2)),
                 ] {
                     println!(
@@ -189,8 +229,16 @@ fn tangent_and_residual_match_finite_differences() {
                         e.grad_u, e.tangent, e.energy
                     );
                     assert!(e.grad_u > 0.1 && e.grad_u < 0.45, "|∇u| = {}", e.grad_u);
-                    assert!(e.tangent < 1e-6, "dim {dim} p {p} {locking:?} {name}: tangent error {}", e.tangent);
-                    assert!(e.energy < 1e-6, "dim {dim} p {p} {locking:?} {name}: energy error {}", e.energy);
+                    assert!(
+                        e.tangent < 1e-6,
+                        "dim {dim} p {p} {locking:?} {name}: tangent error {}",
+                        e.tangent
+                    );
+                    assert!(
+                        e.energy < 1e-6,
+                        "dim {dim} p {p} {locking:?} {name}: energy error {}",
+                        e.energy
+                    );
                     worst_tangent = worst_tangent.max(e.tangent);
                     worst_energy = worst_energy.max(e.energy);
                 }
@@ -293,9 +341,15 @@ fn homogeneous_deformation_passes_the_patch_test() {
                         worst = worst.max(r[space.dof(cp, i).free().unwrap()].abs());
                     }
                 }
-                println!("patch test dim {dim} p {p} {locking:?}: max interior |r| / max |r| = {:.2e}", worst / scale);
+                println!(
+                    "patch test dim {dim} p {p} {locking:?}: max interior |r| / max |r| = {:.2e}",
+                    worst / scale
+                );
                 assert!(scale > 1.0, "boundary forces of the stressed state");
-                assert!(worst <= 1e-11 * scale, "dim {dim} p {p} {locking:?}: {worst:e} vs {scale:e}");
+                assert!(
+                    worst <= 1e-11 * scale,
+                    "dim {dim} p {p} {locking:?}: {worst:e} vs {scale:e}"
+                );
             }
         }
     }
@@ -311,7 +365,11 @@ fn rigid_rotation_gives_zero_residual() {
             let r2 = Matrix2::new(t.cos(), -t.sin(), t.sin(), t.cos());
             crate::material::embed_plane_strain(&r2)
         } else {
-            Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(1.0, -2.0, 0.5)), 1.1).into_inner()
+            Rotation3::from_axis_angle(
+                &nalgebra::Unit::new_normalize(Vector3::new(1.0, -2.0, 0.5)),
+                1.1,
+            )
+            .into_inner()
         };
         for p in 1..=3 {
             let patch = distorted_patch(dim, p, true);
@@ -331,16 +389,28 @@ fn rigid_rotation_gives_zero_residual() {
                 let mut r = vec![0.0; n];
                 let kernel = SolidKernel::new(&nh, dim, locking);
                 kernel.residual(&ev, &u, 0.0, &[], &mut [], &mut r).unwrap();
-                assert!(max_abs(&r) < 1e-11, "NH dim {dim} p {p} {locking:?}: {:e}", max_abs(&r));
+                assert!(
+                    max_abs(&r) < 1e-11,
+                    "NH dim {dim} p {p} {locking:?}: {:e}",
+                    max_abs(&r)
+                );
                 let kernel = SolidKernel::new(&visco, dim, locking);
                 let hist = kernel.history_len(&ev);
                 let (old, mut new) = (vec![0.0; hist], vec![0.0; hist]);
-                kernel.residual(&ev, &u, 0.1, &old, &mut new, &mut r).unwrap();
-                assert!(max_abs(&r) < 1e-11, "visco dim {dim} p {p} {locking:?}: {:e}", max_abs(&r));
+                kernel
+                    .residual(&ev, &u, 0.1, &old, &mut new, &mut r)
+                    .unwrap();
+                assert!(
+                    max_abs(&r) < 1e-11,
+                    "visco dim {dim} p {p} {locking:?}: {:e}",
+                    max_abs(&r)
+                );
                 // A non-rigid motion of the same size is not stress-free.
                 let mut u_stretch = u.clone();
                 u_stretch.iter_mut().step_by(dim).for_each(|v| *v *= 1.1);
-                SolidKernel::new(&nh, dim, locking).residual(&ev, &u_stretch, 0.0, &[], &mut [], &mut r).unwrap();
+                SolidKernel::new(&nh, dim, locking)
+                    .residual(&ev, &u_stretch, 0.0, &[], &mut [], &mut r)
+                    .unwrap();
                 assert!(max_abs(&r) > 1e-3);
             }
         }
@@ -364,9 +434,15 @@ fn inverted_or_invalid_elements_are_non_physical() {
             let kernel = SolidKernel::new(&material, dim, locking);
             let mut r = vec![1.0; n];
             let mut k = vec![1.0; n * n];
-            let err = kernel.residual_and_tangent(&ev, &u, 0.0, &[], &mut [], &mut r, &mut k).unwrap_err();
+            let err = kernel
+                .residual_and_tangent(&ev, &u, 0.0, &[], &mut [], &mut r, &mut k)
+                .unwrap_err();
             match err {
-                KernelError::NonPhysical { element, point, det_f } => {
+                KernelError::NonPhysical {
+                    element,
+                    point,
+                    det_f,
+                } => {
                     assert_eq!(element, ev.element);
                     assert!(point < ev.n_points());
                     assert!(det_f <= 0.0, "det F = {det_f}");
@@ -374,36 +450,72 @@ fn inverted_or_invalid_elements_are_non_physical() {
                 other => panic!("expected NonPhysical, got {other}"),
             }
             assert!(r.iter().chain(&k).all(|v| *v == 0.0), "outputs zeroed");
-            assert!(matches!(kernel.energy(&ev, &u, 0.0, &[]), Err(KernelError::NonPhysical { .. })));
+            assert!(matches!(
+                kernel.energy(&ev, &u, 0.0, &[]),
+                Err(KernelError::NonPhysical { .. })
+            ));
             // NaN displacement.
             let mut bad = vec![0.0; n];
             bad[1] = f64::NAN;
-            let err = kernel.residual(&ev, &bad, 0.0, &[], &mut [], &mut r).unwrap_err();
+            let err = kernel
+                .residual(&ev, &bad, 0.0, &[], &mut [], &mut r)
+                .unwrap_err();
             assert!(matches!(err, KernelError::NonPhysical { .. }), "{err}");
             assert!(r.iter().all(|v| v.is_finite()));
             // Wrong sizes are errors, not panics.
             assert!(matches!(
                 kernel.residual(&ev, &u[..n - 1], 0.0, &[], &mut [], &mut r),
-                Err(KernelError::Size { argument: "u_local", .. })
+                Err(KernelError::Size {
+                    argument: "u_local",
+                    ..
+                })
             ));
             assert!(matches!(
                 kernel.residual(&ev, &vec![0.0; n], 0.0, &[], &mut [], &mut r[..n - 1]),
-                Err(KernelError::Size { argument: "residual", .. })
+                Err(KernelError::Size {
+                    argument: "residual",
+                    ..
+                })
             ));
         }
         // Dimension and history-length errors.
         let mut r = vec![0.0; n];
         assert!(matches!(
-            SolidKernel::new(&material, 4, Locking::None).residual(&ev, &vec![0.0; n], 0.0, &[], &mut [], &mut r),
+            SolidKernel::new(&material, 4, Locking::None).residual(
+                &ev,
+                &vec![0.0; n],
+                0.0,
+                &[],
+                &mut [],
+                &mut r
+            ),
             Err(KernelError::Dimension(4))
         ));
         let visco = viscoelastic();
         let kernel = SolidKernel::new(&visco, dim, Locking::FBar);
-        let err = kernel.residual(&ev, &vec![0.0; n], 0.1, &[], &mut [], &mut r).unwrap_err();
-        assert!(matches!(err, KernelError::Size { argument: "history_old", .. }), "{err}");
+        let err = kernel
+            .residual(&ev, &vec![0.0; n], 0.1, &[], &mut [], &mut r)
+            .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                KernelError::Size {
+                    argument: "history_old",
+                    ..
+                }
+            ),
+            "{err}"
+        );
         let hist = kernel.history_len(&ev);
         let err = kernel
-            .residual(&ev, &vec![0.0; n], -1.0, &vec![0.0; hist], &mut vec![0.0; hist], &mut r)
+            .residual(
+                &ev,
+                &vec![0.0; n],
+                -1.0,
+                &vec![0.0; hist],
+                &mut vec![0.0; hist],
+                &mut r,
+            )
             .unwrap_err();
         assert!(matches!(err, KernelError::Material { .. }), "{err}");
     }
@@ -411,21 +523,41 @@ fn inverted_or_invalid_elements_are_non_physical() {
 
 /// Mean tip deflection of the plane-strain cantilever `[0, 10] × [0, 1]`, clamped at `x = 0`, under
 /// a uniform shear traction `−τ e_y` on `x = 10`, Neo-Hookean with `μ = 1`, `K` from `ν`.
-fn cantilever_tip_deflection(p: usize, elements: [usize; 2], locking: Locking, nu: f64, tau: f64) -> (f64, usize) {
+fn cantilever_tip_deflection(
+    p: usize,
+    elements: [usize; 2],
+    locking: Locking,
+    nu: f64,
+    tau: f64,
+) -> (f64, usize) {
     let mu = 1.0;
     let bulk = 2.0 * mu * (1.0 + nu) / (3.0 * (1.0 - 2.0 * nu));
     let material = neo_hookean(bulk);
     let patch = Patch::rectangle(10.0, 1.0, p, elements, &Grading::Uniform, false).unwrap();
     let mut builder = Space::builder(&patch, 2).unwrap();
-    builder.fix_side(Side::Left, 0).unwrap().fix_side(Side::Left, 1).unwrap();
+    builder
+        .fix_side(Side::Left, 0)
+        .unwrap()
+        .fix_side(Side::Left, 1)
+        .unwrap();
     let space = builder.build().unwrap();
     let kernel = SolidKernel::new(&material, 2, locking);
     let mut problem = DenseProblem::new(&patch, &space, kernel, None).unwrap();
-    problem.add_surface_traction(Side::Right, [0.0, -tau, 0.0]).unwrap();
+    problem
+        .add_surface_traction(Side::Right, [0.0, -tau, 0.0])
+        .unwrap();
     let mut u = DVector::zeros(problem.n_free());
-    let params = NewtonParams { rtol: 1e-10, atol: 1e-14, stol: 1e-9, max_iterations: 10 };
+    let params = NewtonParams {
+        rtol: 1e-10,
+        atol: 1e-14,
+        stol: 1e-9,
+        max_iterations: 10,
+    };
     let info = problem.solve(&mut u, &params).unwrap();
-    (-problem.side_average(u.as_slice(), Side::Right, 1).unwrap(), info.iterations)
+    (
+        -problem.side_average(u.as_slice(), Side::Right, 1).unwrap(),
+        info.iterations,
+    )
 }
 
 #[test]
@@ -439,8 +571,8 @@ fn fbar_removes_volumetric_locking_of_a_cantilever() {
     let e_plane = 2.0 * mu / (1.0 - nu);
     let inertia = height * height * height / 12.0;
     let load = tau * height;
-    let reference =
-        load * length.powi(3) / (3.0 * e_plane * inertia) + load * length / (5.0 / 6.0 * mu * height);
+    let reference = load * length.powi(3) / (3.0 * e_plane * inertia)
+        + load * length / (5.0 / 6.0 * mu * height);
     println!("reference (Timoshenko, κ = 5/6): {reference:.6e}");
     println!("| mesh | p | None | FBar | None/ref | FBar/ref | Newton its (None, FBar) |");
     let meshes: [[usize; 2]; 4] = [[10, 1], [20, 2], [40, 4], [80, 8]];
@@ -464,10 +596,16 @@ fn fbar_removes_volumetric_locking_of_a_cantilever() {
                 fbar / reference
             );
             if p == 1 {
-                assert!(none < 0.5 * reference, "p = 1 None must lock: {none:e} vs {reference:e}");
+                assert!(
+                    none < 0.5 * reference,
+                    "p = 1 None must lock: {none:e} vs {reference:e}"
+                );
             }
             if p == 1 && m == 3 || p == 2 && m >= 1 {
-                assert!((fbar / reference - 1.0).abs() < 0.03, "FBar p {p} mesh {mesh:?}: {fbar:e} vs {reference:e}");
+                assert!(
+                    (fbar / reference - 1.0).abs() < 0.03,
+                    "FBar p {p} mesh {mesh:?}: {fbar:e} vs {reference:e}"
+                );
             }
             if m > 0 {
                 assert!(fbar > none);
@@ -479,4 +617,3 @@ fn fbar_removes_volumetric_locking_of_a_cantilever() {
     println!("finest FBar p=1 vs p=2: relative difference {spread:.2e}");
     assert!(spread < 0.02);
 }
-

@@ -12,9 +12,15 @@ use std::path::{Path, PathBuf};
 
 /// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or_else(|| Path::new("."));
     fs::create_dir_all(dir)?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
     let tmp: PathBuf = dir.join(format!(".{name}.tmp{}", std::process::id()));
     {
         let mut f = fs::File::create(&tmp)?;
@@ -34,12 +40,19 @@ pub struct Csv {
 
 impl Csv {
     pub fn new(header: &[&str]) -> Csv {
-        Csv { header: header.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
+        Csv {
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+        }
     }
 
     /// Appends a row; its length must match the header.
     pub fn push(&mut self, row: Vec<f64>) {
-        assert_eq!(row.len(), self.header.len(), "CSV row length differs from the header");
+        assert_eq!(
+            row.len(),
+            self.header.len(),
+            "CSV row length differs from the header"
+        );
         self.rows.push(row);
     }
 
@@ -80,7 +93,11 @@ mod tests {
         write_atomic(&path, b"{\"a\": 1}").unwrap();
         write_atomic(&path, b"{\"a\": 2}").unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), "{\"a\": 2}");
-        let leftovers: Vec<_> = fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".tmp")).collect();
+        let leftovers: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .collect();
         assert!(leftovers.is_empty());
         fs::remove_dir_all(&dir).unwrap();
     }

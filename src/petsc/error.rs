@@ -19,7 +19,10 @@ pub struct PetscError {
 
 impl PetscError {
     pub fn new(code: i32, message: &str) -> PetscError {
-        PetscError { code, message: message.to_string() }
+        PetscError {
+            code,
+            message: message.to_string(),
+        }
     }
 }
 

@@ -31,8 +31,23 @@ impl Matrix {
         let mut raw: sys::Mat = std::ptr::null_mut();
         let n = local_rows as Int;
         unsafe {
-            check(sys::MatCreateAIJ(comm.raw(), n, n, -1, -1, 0, diag.as_ptr(), 0, offdiag.as_ptr(), &mut raw))?;
-            check(sys::MatSetOption(raw, sys::MatOption_MAT_NEW_NONZERO_ALLOCATION_ERR, sys::PetscBool_PETSC_TRUE))?;
+            check(sys::MatCreateAIJ(
+                comm.raw(),
+                n,
+                n,
+                -1,
+                -1,
+                0,
+                diag.as_ptr(),
+                0,
+                offdiag.as_ptr(),
+                &mut raw,
+            ))?;
+            check(sys::MatSetOption(
+                raw,
+                sys::MatOption_MAT_NEW_NONZERO_ALLOCATION_ERR,
+                sys::PetscBool_PETSC_TRUE,
+            ))?;
         }
         Ok(Matrix { raw, owned: true })
     }
@@ -44,8 +59,15 @@ impl Matrix {
     /// (`-snes_fd_color`) sees all of it.
     pub fn aij_with_pattern(comm: Comm, first_row: usize, pattern: &[Vec<Int>]) -> Result<Matrix> {
         let range = first_row as Int..(first_row + pattern.len()) as Int;
-        let diag: Vec<Int> = pattern.iter().map(|r| r.iter().filter(|c| range.contains(c)).count() as Int).collect();
-        let offdiag: Vec<Int> = pattern.iter().zip(&diag).map(|(r, d)| r.len() as Int - d).collect();
+        let diag: Vec<Int> = pattern
+            .iter()
+            .map(|r| r.iter().filter(|c| range.contains(c)).count() as Int)
+            .collect();
+        let offdiag: Vec<Int> = pattern
+            .iter()
+            .zip(&diag)
+            .map(|(r, d)| r.len() as Int - d)
+            .collect();
         let mut m = Matrix::aij(comm, pattern.len(), &diag, &offdiag)?;
         for (i, cols) in pattern.iter().enumerate() {
             let zeros = vec![0.0; cols.len()];
@@ -88,8 +110,14 @@ impl Matrix {
     /// Final assembly (communicates off-rank entries).
     pub fn assemble(&mut self) -> Result<()> {
         unsafe {
-            check(sys::MatAssemblyBegin(self.raw, sys::MatAssemblyType_MAT_FINAL_ASSEMBLY))?;
-            check(sys::MatAssemblyEnd(self.raw, sys::MatAssemblyType_MAT_FINAL_ASSEMBLY))
+            check(sys::MatAssemblyBegin(
+                self.raw,
+                sys::MatAssemblyType_MAT_FINAL_ASSEMBLY,
+            ))?;
+            check(sys::MatAssemblyEnd(
+                self.raw,
+                sys::MatAssemblyType_MAT_FINAL_ASSEMBLY,
+            ))
         }
     }
 
@@ -109,7 +137,11 @@ impl Matrix {
     pub fn nonzeros(&self) -> Result<usize> {
         let mut info = std::mem::MaybeUninit::<sys::MatInfo>::zeroed();
         unsafe {
-            check(sys::MatGetInfo(self.raw, sys::MatInfoType_MAT_GLOBAL_SUM, info.as_mut_ptr()))?;
+            check(sys::MatGetInfo(
+                self.raw,
+                sys::MatInfoType_MAT_GLOBAL_SUM,
+                info.as_mut_ptr(),
+            ))?;
             Ok(info.assume_init().nz_used as usize)
         }
     }
@@ -120,9 +152,15 @@ impl Matrix {
         let mut cols: *const Int = std::ptr::null();
         let mut vals: *const f64 = std::ptr::null();
         unsafe {
-            check(sys::MatGetRow(self.raw, row as Int, &mut ncols, &mut cols, &mut vals))?;
-            let out = (0..ncols as usize).map(|k| (*cols.add(k) as usize, *vals.add(k))).collect();
-            check(sys::MatRestoreRow(self.raw, row as Int, &mut ncols, &mut cols, &mut vals))?;
+            check(sys::MatGetRow(
+                self.raw, row as Int, &mut ncols, &mut cols, &mut vals,
+            ))?;
+            let out = (0..ncols as usize)
+                .map(|k| (*cols.add(k) as usize, *vals.add(k)))
+                .collect();
+            check(sys::MatRestoreRow(
+                self.raw, row as Int, &mut ncols, &mut cols, &mut vals,
+            ))?;
             Ok(out)
         }
     }

@@ -46,7 +46,9 @@ impl Comm {
     /// `MPI_COMM_SELF`.
     pub fn self_comm() -> Comm {
         let raw = mpi::topology::SimpleCommunicator::self_comm().as_raw();
-        Comm { raw: raw.0 as sys::MPI_Comm }
+        Comm {
+            raw: raw.0 as sys::MPI_Comm,
+        }
     }
 
     pub(crate) fn raw(&self) -> sys::MPI_Comm {
@@ -71,7 +73,10 @@ impl<'u> Petsc<'u> {
     /// to `PetscInitialize` untouched. Only one PETSc may exist per process.
     pub fn init(universe: &'u mpi::environment::Universe, options: &[String]) -> Result<Petsc<'u>> {
         if INITIALISED.swap(true, Ordering::SeqCst) {
-            return Err(PetscError::new(-1, "PETSc is already initialised in this process"));
+            return Err(PetscError::new(
+                -1,
+                "PETSc is already initialised in this process",
+            ));
         }
         let world = universe.world();
         let rank = world.rank() as usize;
@@ -94,10 +99,23 @@ impl<'u> Petsc<'u> {
 
         unsafe {
             sys::PETSC_COMM_WORLD = world_raw;
-            check(sys::PetscInitialize(argc, argv_ptr, std::ptr::null(), std::ptr::null()))?;
-            check(sys::PetscPushErrorHandler(Some(error::capture_error), std::ptr::null_mut()))?;
+            check(sys::PetscInitialize(
+                argc,
+                argv_ptr,
+                std::ptr::null(),
+                std::ptr::null(),
+            ))?;
+            check(sys::PetscPushErrorHandler(
+                Some(error::capture_error),
+                std::ptr::null_mut(),
+            ))?;
         }
-        Ok(Petsc { world: Comm { raw: world_raw }, rank, size, _universe: std::marker::PhantomData })
+        Ok(Petsc {
+            world: Comm { raw: world_raw },
+            rank,
+            size,
+            _universe: std::marker::PhantomData,
+        })
     }
 
     /// `PETSC_COMM_WORLD`.
@@ -159,7 +177,12 @@ fn has_option(name: &str) -> Result<bool> {
     let n = cstring(name)?;
     let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
     unsafe {
-        check(sys::PetscOptionsHasName(std::ptr::null_mut(), std::ptr::null(), n.as_ptr(), &mut set))?;
+        check(sys::PetscOptionsHasName(
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            n.as_ptr(),
+            &mut set,
+        ))?;
     }
     Ok(set == sys::PetscBool_PETSC_TRUE)
 }
@@ -186,9 +209,15 @@ pub fn parse_options(options: &str) -> Vec<(String, Option<String>)> {
     let mut i = 0;
     while i < tokens.len() {
         if is_name(tokens[i]) {
-            let value = tokens.get(i + 1).filter(|t| !is_name(t)).map(|t| t.to_string());
+            let value = tokens
+                .get(i + 1)
+                .filter(|t| !is_name(t))
+                .map(|t| t.to_string());
             i += if value.is_some() { 2 } else { 1 };
-            out.push((tokens[i - if value.is_some() { 2 } else { 1 }].to_string(), value));
+            out.push((
+                tokens[i - if value.is_some() { 2 } else { 1 }].to_string(),
+                value,
+            ));
         } else {
             i += 1;
         }
@@ -202,14 +231,19 @@ mod tests {
 
     #[test]
     fn option_strings_split_like_petsc() {
-        let parsed = parse_options("-snes_monitor -ksp_type gmres -snes_rtol 1e-10 -pc_factor_shift_amount -1e-3");
+        let parsed = parse_options(
+            "-snes_monitor -ksp_type gmres -snes_rtol 1e-10 -pc_factor_shift_amount -1e-3",
+        );
         assert_eq!(
             parsed,
             vec![
                 ("-snes_monitor".to_string(), None),
                 ("-ksp_type".to_string(), Some("gmres".to_string())),
                 ("-snes_rtol".to_string(), Some("1e-10".to_string())),
-                ("-pc_factor_shift_amount".to_string(), Some("-1e-3".to_string())),
+                (
+                    "-pc_factor_shift_amount".to_string(),
+                    Some("-1e-3".to_string())
+                ),
             ]
         );
     }

@@ -105,12 +105,21 @@ pub struct Snes {
 impl Snes {
     /// A SNES on `comm` with a residual laid out like `template` and the preallocated `jacobian`;
     /// configured from the options database (under `prefix` if given).
-    pub fn new(comm: Comm, template: &Vector, jacobian: Matrix, prefix: Option<&str>) -> Result<Snes> {
+    pub fn new(
+        comm: Comm,
+        template: &Vector,
+        jacobian: Matrix,
+        prefix: Option<&str>,
+    ) -> Result<Snes> {
         let mut raw: sys::SNES = std::ptr::null_mut();
         unsafe { check(sys::SNESCreate(comm.raw(), &mut raw))? };
         let mut snes = Snes {
             raw,
-            slot: Box::new(Slot { problem: None, comm, domain_error: None }),
+            slot: Box::new(Slot {
+                problem: None,
+                comm,
+                domain_error: None,
+            }),
             residual: template.duplicate()?,
             jacobian,
             history: vec![0.0; HISTORY_LEN].into_boxed_slice(),
@@ -122,7 +131,12 @@ impl Snes {
                 let p = cstring(p)?;
                 check(sys::SNESSetOptionsPrefix(snes.raw, p.as_ptr()))?;
             }
-            check(sys::SNESSetFunction(snes.raw, snes.residual.raw(), Some(residual_callback), ctx))?;
+            check(sys::SNESSetFunction(
+                snes.raw,
+                snes.residual.raw(),
+                Some(residual_callback),
+                ctx,
+            ))?;
             check(sys::SNESSetJacobian(
                 snes.raw,
                 snes.jacobian.raw(),
@@ -146,14 +160,25 @@ impl Snes {
     /// options given on the command line are applied afterwards and win.
     pub fn set_tolerances(&mut self, atol: f64, rtol: f64, max_it: usize) -> Result<()> {
         unsafe {
-            check(sys::SNESSetTolerances(self.raw, atol, rtol, -2.0, max_it as Int, -2))?;
+            check(sys::SNESSetTolerances(
+                self.raw,
+                atol,
+                rtol,
+                -2.0,
+                max_it as Int,
+                -2,
+            ))?;
             check(sys::SNESSetFromOptions(self.raw))
         }
     }
 
     /// Solves `F(x) = 0` starting from `x`; a non-converged solve is not an error (see
     /// [`SolveInfo::converged`]), a failing callback or PETSc call is.
-    pub fn solve(&mut self, problem: &mut dyn NonlinearProblem, x: &mut Vector) -> Result<SolveInfo> {
+    pub fn solve(
+        &mut self,
+        problem: &mut dyn NonlinearProblem,
+        x: &mut Vector,
+    ) -> Result<SolveInfo> {
         // The slot holds the problem only for the duration of this call.
         let erased: *mut (dyn NonlinearProblem + '_) = problem;
         let erased: *mut (dyn NonlinearProblem + 'static) = unsafe { std::mem::transmute(erased) };
@@ -164,12 +189,16 @@ impl Snes {
         result
     }
 
-    fn solve_inner(&mut self, problem: &mut dyn NonlinearProblem, x: &mut Vector) -> Result<SolveInfo> {
+    fn solve_inner(
+        &mut self,
+        problem: &mut dyn NonlinearProblem,
+        x: &mut Vector,
+    ) -> Result<SolveInfo> {
         if has_option("-snes_fd_color")? {
             // Coloring needs the non-zero pattern assembled before the first Jacobian evaluation.
-            problem
-                .jacobian(x, &mut self.jacobian)
-                .map_err(|e| super::PetscError::new(-1, &format!("initial Jacobian for coloring: {e:?}")))?;
+            problem.jacobian(x, &mut self.jacobian).map_err(|e| {
+                super::PetscError::new(-1, &format!("initial Jacobian for coloring: {e:?}"))
+            })?;
         }
         let mut reason: sys::SNESConvergedReason = 0;
         let mut its: Int = 0;
@@ -182,7 +211,9 @@ impl Snes {
             check(sys::SNESGetConvergedReason(self.raw, &mut reason))?;
             check(sys::SNESGetIterationNumber(self.raw, &mut its))?;
             check(sys::SNESGetLinearSolveIterations(self.raw, &mut lits))?;
-            check(sys::SNESGetConvergenceHistory(self.raw, &mut a, &mut ia, &mut count))?;
+            check(sys::SNESGetConvergenceHistory(
+                self.raw, &mut a, &mut ia, &mut count,
+            ))?;
         }
         let n = (count.max(0) as usize).min(HISTORY_LEN);
         Ok(SolveInfo {
@@ -224,7 +255,10 @@ unsafe fn run_callback(
 ) -> (c_int, *mut Slot) {
     let slot = slot as *mut Slot;
     let (local, message) = match (*slot).problem {
-        None => (FAILURE, Some(format!("{what} callback called outside Snes::solve"))),
+        None => (
+            FAILURE,
+            Some(format!("{what} callback called outside Snes::solve")),
+        ),
         Some(p) => match catch_unwind(AssertUnwindSafe(|| body(&mut *p))) {
             Ok(Ok(())) => (OK, None),
             Ok(Err(CallbackError::Domain(m))) => {

@@ -3,10 +3,24 @@
 //! Nothing outside `crate::petsc` touches these declarations; the safe types of the parent module
 //! wrap them. The compile-time assertions pin the PETSc build the Rust side is written for:
 //! 32-bit `PetscInt`, real double `PetscScalar`.
-#![allow(non_upper_case_globals, non_camel_case_types, non_snake_case, dead_code)]
+#![allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    dead_code
+)]
 #![allow(clippy::all)]
 include!(concat!(env!("OUT_DIR"), "/petsc_bindings.rs"));
 
-const _: () = assert!(std::mem::size_of::<PetscInt>() == 4, "rubberfric needs 32-bit PetscInt");
-const _: () = assert!(std::mem::size_of::<PetscScalar>() == 8, "rubberfric needs real double PetscScalar");
-const _: () = assert!(std::mem::size_of::<PetscReal>() == 8, "rubberfric needs PetscReal = f64");
+const _: () = assert!(
+    std::mem::size_of::<PetscInt>() == 4,
+    "rubberfric needs 32-bit PetscInt"
+);
+const _: () = assert!(
+    std::mem::size_of::<PetscScalar>() == 8,
+    "rubberfric needs real double PetscScalar"
+);
+const _: () = assert!(
+    std::mem::size_of::<PetscReal>() == 8,
+    "rubberfric needs PetscReal = f64"
+);

@@ -24,7 +24,13 @@ impl Vector {
     /// A sequential vector of length `n` on `MPI_COMM_SELF`.
     pub fn seq(n: usize) -> Result<Vector> {
         let mut raw: sys::Vec = std::ptr::null_mut();
-        unsafe { check(sys::VecCreateSeq(Comm::self_comm().raw(), n as Int, &mut raw))? };
+        unsafe {
+            check(sys::VecCreateSeq(
+                Comm::self_comm().raw(),
+                n as Int,
+                &mut raw,
+            ))?
+        };
         Ok(Vector { raw, owned: true })
     }
 
@@ -61,10 +67,24 @@ impl Vector {
 
     /// Adds (or inserts) entries by global index; call [`Vector::assemble`] afterwards.
     pub fn set_values(&mut self, indices: &[Int], values: &[f64], add: bool) -> Result<()> {
-        assert_eq!(indices.len(), values.len(), "indices and values differ in length");
-        let mode = if add { sys::InsertMode_ADD_VALUES } else { sys::InsertMode_INSERT_VALUES };
+        assert_eq!(
+            indices.len(),
+            values.len(),
+            "indices and values differ in length"
+        );
+        let mode = if add {
+            sys::InsertMode_ADD_VALUES
+        } else {
+            sys::InsertMode_INSERT_VALUES
+        };
         unsafe {
-            check(sys::VecSetValues(self.raw, indices.len() as Int, indices.as_ptr(), values.as_ptr(), mode))
+            check(sys::VecSetValues(
+                self.raw,
+                indices.len() as Int,
+                indices.as_ptr(),
+                values.as_ptr(),
+                mode,
+            ))
         }
     }
 
@@ -107,7 +127,11 @@ impl Vector {
         let mut ptr: *const f64 = std::ptr::null();
         unsafe { check(sys::VecGetArrayRead(self.raw, &mut ptr))? };
         let len = self.local_len()?;
-        Ok(ReadArray { vec: self, ptr, len })
+        Ok(ReadArray {
+            vec: self,
+            ptr,
+            len,
+        })
     }
 
     /// Write access to the locally owned entries.
@@ -115,7 +139,11 @@ impl Vector {
         let mut ptr: *mut f64 = std::ptr::null_mut();
         let len = self.local_len()?;
         unsafe { check(sys::VecGetArray(self.raw, &mut ptr))? };
-        Ok(WriteArray { vec: self, ptr, len })
+        Ok(WriteArray {
+            vec: self,
+            ptr,
+            len,
+        })
     }
 
     fn local_len(&self) -> Result<usize> {
@@ -215,7 +243,13 @@ impl GhostScatter {
                 sys::PetscCopyMode_PETSC_COPY_VALUES,
                 &mut is,
             ))?;
-            let created = check(sys::VecScatterCreate(template.raw(), is, local.raw(), std::ptr::null_mut(), &mut scatter));
+            let created = check(sys::VecScatterCreate(
+                template.raw(),
+                is,
+                local.raw(),
+                std::ptr::null_mut(),
+                &mut scatter,
+            ));
             sys::ISDestroy(&mut is);
             created?;
         }

@@ -70,7 +70,11 @@ impl Units {
 
 impl Default for Units {
     fn default() -> Self {
-        Units { length: Self::default_length(), stress: Self::default_stress(), time: Self::default_time() }
+        Units {
+            length: Self::default_length(),
+            stress: Self::default_stress(),
+            time: Self::default_time(),
+        }
     }
 }
 
@@ -133,9 +137,9 @@ impl Surface {
     pub fn max_height(&self) -> f64 {
         match self {
             Surface::Flat => 0.0,
-            Surface::Sinusoid { amplitude, .. } | Surface::Ridges { amplitude } | Surface::EggBox { amplitude } => {
-                amplitude.abs()
-            }
+            Surface::Sinusoid { amplitude, .. }
+            | Surface::Ridges { amplitude }
+            | Surface::EggBox { amplitude } => amplitude.abs(),
             Surface::Sum { components } => components.iter().map(|c| c.amplitude.abs()).sum(),
         }
     }
@@ -207,23 +211,32 @@ pub struct Branch {
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Material {
     /// Compressible Neo-Hookean with shear modulus μ and bulk modulus K.
-    NeoHookean { shear_modulus: f64, bulk_modulus: f64 },
+    NeoHookean {
+        shear_modulus: f64,
+        bulk_modulus: f64,
+    },
     /// Finite-strain generalized Maxwell: long-term shear modulus G∞, bulk modulus K, branches.
-    Viscoelastic { shear_modulus: f64, bulk_modulus: f64, branches: Vec<Branch> },
+    Viscoelastic {
+        shear_modulus: f64,
+        bulk_modulus: f64,
+        branches: Vec<Branch>,
+    },
 }
 
 impl Material {
     /// Long-term shear modulus G∞.
     pub fn shear_modulus(&self) -> f64 {
         match self {
-            Material::NeoHookean { shear_modulus, .. } | Material::Viscoelastic { shear_modulus, .. } => *shear_modulus,
+            Material::NeoHookean { shear_modulus, .. }
+            | Material::Viscoelastic { shear_modulus, .. } => *shear_modulus,
         }
     }
 
     /// Bulk modulus K.
     pub fn bulk_modulus(&self) -> f64 {
         match self {
-            Material::NeoHookean { bulk_modulus, .. } | Material::Viscoelastic { bulk_modulus, .. } => *bulk_modulus,
+            Material::NeoHookean { bulk_modulus, .. }
+            | Material::Viscoelastic { bulk_modulus, .. } => *bulk_modulus,
         }
     }
 
@@ -231,9 +244,11 @@ impl Material {
     pub fn instantaneous_shear_modulus(&self) -> f64 {
         match self {
             Material::NeoHookean { shear_modulus, .. } => *shear_modulus,
-            Material::Viscoelastic { shear_modulus, branches, .. } => {
-                shear_modulus + branches.iter().map(|b| b.modulus).sum::<f64>()
-            }
+            Material::Viscoelastic {
+                shear_modulus,
+                branches,
+                ..
+            } => shear_modulus + branches.iter().map(|b| b.modulus).sum::<f64>(),
         }
     }
 
@@ -419,7 +434,8 @@ impl Scene {
 
     /// The embedded default scene.
     pub fn default_scene() -> Scene {
-        Scene::from_str(DEFAULT_SCENE, "<default scene>").expect("the embedded default scene is valid")
+        Scene::from_str(DEFAULT_SCENE, "<default scene>")
+            .expect("the embedded default scene is valid")
     }
 
     /// Parses and validates scene text; `name` is used in error messages.
@@ -438,19 +454,34 @@ impl Scene {
     pub fn validate(&self) -> Result<(), (String, String)> {
         let err = |field: &str, msg: String| Err((field.to_string(), msg));
         if self.version != SCENE_VERSION {
-            return err("version", format!("expected {SCENE_VERSION} (the scene format this program reads), found {}", self.version));
+            return err(
+                "version",
+                format!(
+                    "expected {SCENE_VERSION} (the scene format this program reads), found {}",
+                    self.version
+                ),
+            );
         }
         let g = &self.geometry;
         if g.dim != 2 && g.dim != 3 {
-            return err("geometry.dim", format!("expected 2 (plane strain) or 3, found {}", g.dim));
+            return err(
+                "geometry.dim",
+                format!("expected 2 (plane strain) or 3, found {}", g.dim),
+            );
         }
         positive("geometry.wavelength", g.wavelength)?;
         positive("geometry.height", g.height)?;
         if g.periods == 0 {
-            return err("geometry.periods", "expected at least 1 period, found 0".into());
+            return err(
+                "geometry.periods",
+                "expected at least 1 period, found 0".into(),
+            );
         }
         if g.width_periods == 0 {
-            return err("geometry.width_periods", "expected at least 1 period, found 0".into());
+            return err(
+                "geometry.width_periods",
+                "expected at least 1 period, found 0".into(),
+            );
         }
 
         match &self.surface {
@@ -464,13 +495,19 @@ impl Scene {
             }
             Surface::Sum { components } => {
                 if components.is_empty() {
-                    return err("surface.components", "expected at least one component".into());
+                    return err(
+                        "surface.components",
+                        "expected at least one component".into(),
+                    );
                 }
                 for c in components {
                     non_negative("surface.components.amplitude", c.amplitude)?;
                     finite("surface.components.phase", c.phase)?;
                     if c.harmonic == 0 {
-                        return err("surface.components.harmonic", "expected an integer ≥ 1 (wavelength λ/n), found 0".into());
+                        return err(
+                            "surface.components.harmonic",
+                            "expected an integer ≥ 1 (wavelength λ/n), found 0".into(),
+                        );
                     }
                 }
             }
@@ -478,7 +515,11 @@ impl Scene {
         if self.surface.needs_3d() && g.dim != 3 {
             return err(
                 "surface.type",
-                format!("the surface \"{}\" is three-dimensional, but geometry.dim = {}", self.surface.name(), g.dim),
+                format!(
+                    "the surface \"{}\" is three-dimensional, but geometry.dim = {}",
+                    self.surface.name(),
+                    g.dim
+                ),
             );
         }
         let hmax = self.surface.max_height();
@@ -494,19 +535,31 @@ impl Scene {
         if hmax > 0.25 * g.wavelength {
             return err(
                 "surface.amplitude",
-                format!("expected h/λ ≤ 0.25 (steeper surfaces fold the contact face), found h/λ = {}", hmax / g.wavelength),
+                format!(
+                    "expected h/λ ≤ 0.25 (steeper surfaces fold the contact face), found h/λ = {}",
+                    hmax / g.wavelength
+                ),
             );
         }
 
         let d = &self.discretization;
         if !(1..=4).contains(&d.degree) {
-            return err("discretization.degree", format!("expected a degree from 1 to 4, found {}", d.degree));
+            return err(
+                "discretization.degree",
+                format!("expected a degree from 1 to 4, found {}", d.degree),
+            );
         }
         if d.elements_per_wavelength == 0 {
-            return err("discretization.elements_per_wavelength", "expected at least 1 element, found 0".into());
+            return err(
+                "discretization.elements_per_wavelength",
+                "expected at least 1 element, found 0".into(),
+            );
         }
         if d.elements_height == 0 {
-            return err("discretization.elements_height", "expected at least 1 element, found 0".into());
+            return err(
+                "discretization.elements_height",
+                "expected at least 1 element, found 0".into(),
+            );
         }
         let along_x = d.elements_per_wavelength * g.periods;
         if along_x < d.degree + 1 {
@@ -521,7 +574,10 @@ impl Scene {
         }
         if let Some(nz) = d.elements_width {
             if g.dim != 3 {
-                return err("discretization.elements_width", format!("only 3D scenes have a width, but geometry.dim = {}", g.dim));
+                return err(
+                    "discretization.elements_width",
+                    format!("only 3D scenes have a width, but geometry.dim = {}", g.dim),
+                );
             }
             if nz < d.degree + 1 {
                 return err(
@@ -531,7 +587,13 @@ impl Scene {
             }
         }
         if !(d.grading.is_finite() && d.grading >= 1.0) {
-            return err("discretization.grading", format!("expected a ratio ≥ 1 (top/bottom element height), found {}", d.grading));
+            return err(
+                "discretization.grading",
+                format!(
+                    "expected a ratio ≥ 1 (top/bottom element height), found {}",
+                    d.grading
+                ),
+            );
         }
 
         let m = &self.material;
@@ -562,7 +624,10 @@ impl Scene {
         }
         positive("contact.tolerance", c.tolerance)?;
         if c.max_uzawa == 0 {
-            return err("contact.max_uzawa", "expected at least 1 update, found 0".into());
+            return err(
+                "contact.max_uzawa",
+                "expected at least 1 update, found 0".into(),
+            );
         }
 
         let l = &self.loading;
@@ -570,10 +635,19 @@ impl Scene {
         non_negative("loading.velocity", l.velocity)?;
         non_negative("loading.hold_time", l.hold_time)?;
         if l.pressure_steps == 0 {
-            return err("loading.pressure_steps", "expected at least 1 step, found 0".into());
+            return err(
+                "loading.pressure_steps",
+                "expected at least 1 step, found 0".into(),
+            );
         }
         if l.steps_per_period < 2 {
-            return err("loading.steps_per_period", format!("expected at least 2 steps per period, found {}", l.steps_per_period));
+            return err(
+                "loading.steps_per_period",
+                format!(
+                    "expected at least 2 steps per period, found {}",
+                    l.steps_per_period
+                ),
+            );
         }
         positive("loading.steady_tolerance", l.steady_tolerance)?;
 
@@ -581,7 +655,10 @@ impl Scene {
         positive("solver.rtol", s.rtol)?;
         positive("solver.atol", s.atol)?;
         if s.max_newton == 0 {
-            return err("solver.max_newton", "expected at least 1 iteration, found 0".into());
+            return err(
+                "solver.max_newton",
+                "expected at least 1 iteration, found 0".into(),
+            );
         }
         Ok(())
     }
@@ -594,7 +671,10 @@ impl Scene {
         let mut groups = vec![
             ("p/G_inf", self.loading.pressure / g_inf),
             ("h/lambda", self.surface.max_height() / lambda),
-            ("G0/G_inf", self.material.instantaneous_shear_modulus() / g_inf),
+            (
+                "G0/G_inf",
+                self.material.instantaneous_shear_modulus() / g_inf,
+            ),
             ("K/G_inf", self.material.bulk_modulus() / g_inf),
             ("H/lambda", self.geometry.height / lambda),
             ("L/lambda", self.geometry.periods as f64),
@@ -610,7 +690,10 @@ fn positive(field: &str, v: f64) -> Result<(), (String, String)> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err((field.to_string(), format!("expected a positive number, found {v}")))
+        Err((
+            field.to_string(),
+            format!("expected a positive number, found {v}"),
+        ))
     }
 }
 
@@ -618,7 +701,10 @@ fn non_negative(field: &str, v: f64) -> Result<(), (String, String)> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err((field.to_string(), format!("expected a non-negative number, found {v}")))
+        Err((
+            field.to_string(),
+            format!("expected a non-negative number, found {v}"),
+        ))
     }
 }
 
@@ -626,20 +712,36 @@ fn finite(field: &str, v: f64) -> Result<(), (String, String)> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err((field.to_string(), format!("expected a finite number, found {v}")))
+        Err((
+            field.to_string(),
+            format!("expected a finite number, found {v}"),
+        ))
     }
 }
 
 /// Converts a TOML/serde error into a [`SceneError`] with its line.
 fn parse_error(e: &toml::de::Error, text: &str, name: &str) -> SceneError {
-    let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-    let message = e.message().trim().lines().map(str::trim).collect::<Vec<_>>().join("; ");
+    let line = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let message = e
+        .message()
+        .trim()
+        .lines()
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join("; ");
     // serde names the unknown or missing field in the message; the span points at its line.
     let field = e
         .span()
         .and_then(|s| enclosing_section(text, s.start))
         .unwrap_or_default();
-    SceneError { file: name.to_string(), line, field, message }
+    SceneError {
+        file: name.to_string(),
+        line,
+        field,
+        message,
+    }
 }
 
 /// The `[section]` header in force at byte offset `at`.
@@ -674,7 +776,11 @@ fn locate(text: &str, field: &str) -> Option<usize> {
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
         if t.starts_with('[') {
-            current = t.trim_start_matches('[').split(']').next().map(|s| s.trim().to_string());
+            current = t
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .map(|s| s.trim().to_string());
             if current.as_deref() == section {
                 section_line = Some(i + 1);
             }
@@ -709,7 +815,11 @@ mod tests {
         let text = DEFAULT_SCENE.replace("bulk_modulus = 100.0", "bulk_modulus = -100.0");
         let e = Scene::from_str(&text, "x.toml").unwrap_err();
         assert_eq!(e.field, "material.bulk_modulus");
-        let expected_line = text.lines().position(|l| l.contains("bulk_modulus = -100.0")).unwrap() + 1;
+        let expected_line = text
+            .lines()
+            .position(|l| l.contains("bulk_modulus = -100.0"))
+            .unwrap()
+            + 1;
         assert_eq!(e.line, Some(expected_line));
         assert!(e.to_string().contains("expected a positive number"), "{e}");
     }
@@ -719,7 +829,11 @@ mod tests {
         let text = DEFAULT_SCENE.replace("periods = 1 ", "periods = 1\nwavelenght = 2 ");
         let e = Scene::from_str(&text, "x.toml").unwrap_err();
         assert!(e.message.contains("unknown field `wavelenght`"), "{e}");
-        let expected_line = text.lines().position(|l| l.starts_with("wavelenght")).unwrap() + 1;
+        let expected_line = text
+            .lines()
+            .position(|l| l.starts_with("wavelenght"))
+            .unwrap()
+            + 1;
         assert_eq!(e.line, Some(expected_line));
         assert_eq!(e.field, "[geometry]");
     }

@@ -266,6 +266,8 @@ pub struct RveProblem<'a> {
     /// Trial history written by the last residual/Jacobian evaluation.
     trial_history: Vec<f64>,
     contact: MortarContact,
+    /// Per contact-face element: its slave nodes.
+    face_slaves: Vec<FaceSlaves>,
     /// Sum of the element internal forces on the fixed (top) DOFs per component, from the last
     /// residual pass on this rank: the reaction that holds the plate.
     fixed_force: [f64; 3],
@@ -275,6 +277,12 @@ pub struct RveProblem<'a> {
     ghost_position: Vec<usize>,
     scatter: GhostScatter,
     scratch: Scratch,
+}
+
+/// The local basis functions of a face element that live on the contact face, and their slave nodes.
+struct FaceSlaves {
+    local: Vec<usize>,
+    nodes: Vec<usize>,
 }
 
 #[derive(Default)]
@@ -358,8 +366,18 @@ impl<'a> RveProblem<'a> {
             mark(&vol.evaluate(e).control_points);
         }
         let mut fc = face.clone();
+        let mut face_slaves = Vec::with_capacity(fc.n_items());
         for f in 0..fc.n_items() {
-            mark(&fc.evaluate(f).control_points);
+            let cps = &fc.evaluate(f).control_points;
+            mark(cps);
+            let local: Vec<usize> = (0..cps.len())
+                .filter(|&a| rve.node_of_cp[cps[a]].is_some())
+                .collect();
+            let nodes = local
+                .iter()
+                .filter_map(|&a| rve.node_of_cp[cps[a]])
+                .collect();
+            face_slaves.push(FaceSlaves { local, nodes });
         }
         let ghost_indices: Vec<Int> = (0..rve.n_dofs())
             .filter(|&g| needed[g])
@@ -393,6 +411,7 @@ impl<'a> RveProblem<'a> {
             history,
             trial_history,
             contact,
+            face_slaves,
             pressure_profile: Vec::new(),
             fixed_force: [0.0; 3],
             ghost_position,
@@ -416,15 +435,10 @@ impl<'a> RveProblem<'a> {
             .map(|r| pattern.row(r).to_vec())
             .collect();
         // Contact couples slave nodes sharing a common node's support.
-        let mut fc = self.face.clone();
-        let elements: Vec<Vec<usize>> = (0..fc.n_items())
-            .map(|f| {
-                fc.evaluate(f)
-                    .control_points
-                    .iter()
-                    .filter_map(|&cp| rve.node_of_cp[cp])
-                    .collect()
-            })
+        let elements: Vec<&[usize]> = self
+            .face_slaves
+            .iter()
+            .map(|f| f.nodes.as_slice())
             .collect();
         let coupling = contact_coupling_pattern(rve.face_control_points.len(), &elements)
             .map_err(|e| ModelError(format!("contact pattern: {e:?}")))?;
@@ -524,19 +538,6 @@ impl<'a> RveProblem<'a> {
             .map_err(|e| CallbackError::Failure(e.to_string()))
     }
 
-    fn local_displacement(&self, ghosts: &[f64], cps: &[usize], out: &mut Vec<f64>) {
-        let dim = self.rve.dim;
-        out.clear();
-        for &cp in cps {
-            for c in 0..dim {
-                out.push(match self.rve.space.dof(cp, c) {
-                    Dof::Free(g) => ghosts[self.ghost_position[g]],
-                    _ => 0.0,
-                });
-            }
-        }
-    }
-
     /// Evaluates the whole contact face at the ghosted displacement: pressures, and optionally the
     /// owned rows of the contact residual and tangent.
     fn contact_pass(
@@ -548,20 +549,19 @@ impl<'a> RveProblem<'a> {
         let dim = self.rve.dim;
         let rve = self.rve;
         let nf = self.face.n_items();
-        let mut points: Vec<(Vec<usize>, Vec<usize>, Vec<f64>, f64, [f64; 3], NormalGap)> =
-            Vec::new();
+        let mut points: Vec<(usize, Vec<f64>, f64, [f64; 3], NormalGap)> = Vec::new();
         let mut u = Vec::new();
         self.contact.begin_gap_pass();
         for f in 0..nf {
-            let ev = self.face.evaluate(f).clone();
-            self.local_displacement(ghosts, &ev.control_points, &mut u);
-            let local: Vec<usize> = (0..ev.n_basis())
-                .filter(|&a| rve.node_of_cp[ev.control_points[a]].is_some())
-                .collect();
-            let nodes: Vec<usize> = local
-                .iter()
-                .map(|&a| rve.node_of_cp[ev.control_points[a]].unwrap())
-                .collect();
+            let ev = self.face.evaluate(f);
+            gather_local(
+                rve,
+                &self.ghost_position,
+                ghosts,
+                &ev.control_points,
+                &mut u,
+            );
+            let slaves = &self.face_slaves[f];
             for qp in ev.points() {
                 let mut x = qp.position;
                 for (a, &na) in qp.basis.iter().enumerate() {
@@ -569,9 +569,9 @@ impl<'a> RveProblem<'a> {
                         x[c] += na * u[a * dim + c];
                     }
                 }
-                let shape: Vec<f64> = local.iter().map(|&a| qp.basis[a]).collect();
+                let shape: Vec<f64> = slaves.local.iter().map(|&a| qp.basis[a]).collect();
                 let fp = FacePoint {
-                    nodes: &nodes,
+                    nodes: &slaves.nodes,
                     shape: &shape,
                     weight: qp.weight,
                     position: x,
@@ -583,9 +583,8 @@ impl<'a> RveProblem<'a> {
                 self.contact
                     .add_gap_point(&fp, &gap)
                     .map_err(|e| CallbackError::Failure(format!("{e:?}")))?;
-                points.push((local.clone(), nodes.clone(), shape, qp.weight, x, gap));
+                points.push((f, shape, qp.weight, x, gap));
             }
-            let _ = f;
         }
         self.contact
             .update_pressures(&self.contact_params.enforcement)
@@ -602,7 +601,8 @@ impl<'a> RveProblem<'a> {
         if tangent.is_some() {
             self.contact.begin_gradient_pass();
         }
-        for (_, nodes, shape, weight, x, gap) in &points {
+        for (f, shape, weight, x, gap) in &points {
+            let nodes = &self.face_slaves[*f].nodes;
             let fp = FacePoint {
                 nodes,
                 shape,
@@ -772,15 +772,13 @@ impl<'a> RveProblem<'a> {
             for (k, e) in self.elements.clone().enumerate() {
                 let ev = self.volume.evaluate(e);
                 let n = ev.n_basis() * dim;
-                s.u_local.clear();
-                for &cp in &ev.control_points {
-                    for c in 0..dim {
-                        s.u_local.push(match self.rve.space.dof(cp, c) {
-                            Dof::Free(g) => ghosts[self.ghost_position[g]],
-                            _ => 0.0,
-                        });
-                    }
-                }
+                gather_local(
+                    self.rve,
+                    &self.ghost_position,
+                    ghosts,
+                    &ev.control_points,
+                    &mut s.u_local,
+                );
                 s.r_local.resize(n, 0.0);
                 let old = &self.history[k * hl..(k + 1) * hl];
                 let new = &mut self.trial_history[k * hl..(k + 1) * hl];
@@ -853,6 +851,26 @@ pub fn interpolated_contact_fraction(profile: &mut [(f64, f64)], length: f64) ->
         };
     }
     active / length
+}
+
+/// Displacement coefficients of the control points `cps` (`out[a·dim + c]`) from the ghosted free
+/// values; fixed components are zero.
+fn gather_local(
+    rve: &Rve,
+    ghost_position: &[usize],
+    ghosts: &[f64],
+    cps: &[usize],
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    for &cp in cps {
+        for c in 0..rve.dim {
+            out.push(match rve.space.dof(cp, c) {
+                Dof::Free(g) => ghosts[ghost_position[g]],
+                _ => 0.0,
+            });
+        }
+    }
 }
 
 fn insert_block(

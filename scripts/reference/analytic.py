@@ -9,6 +9,9 @@ Steady sliding at velocity v over h·cos(kx), k = 2π/λ, in full contact, ω = 
 
     full contact from   p* = k h |E*(kv)| / 2 = π |E*| h / λ,
     μ_linear          = (k h)² Im E*(kv) / (4 p0)      (p0 ≥ p*, H ≫ λ).
+
+In 3D the surfaces ``sinusoid`` and ``ridges`` are invariant in z: the small-deformation field is
+the plane-strain one, so the same predictions hold. The egg-box has none here.
 """
 
 from __future__ import annotations
@@ -34,9 +37,10 @@ def plane_strain_modulus(omega: float, g_inf: float, bulk: float, moduli, times)
 def predictions(scene) -> dict:
     """``{"mu_linear", "full_contact_pressure"}`` for a single-sinusoid scene (None where not defined).
 
-    ``mu_linear`` is None when the surface is not one sinusoid or when p0 < p* (partial contact).
+    ``mu_linear`` is None when the surface is not one sinusoid (2D or 3D) or 3D ridges, or when
+    p0 < p* (partial contact).
     """
-    if scene.surface_type != "sinusoid" or not scene.components:
+    if scene.surface_type not in ("sinusoid", "ridges") or not scene.components:
         return {"mu_linear": None, "full_contact_pressure": None}
     h = scene.components[0].amplitude
     k = 2.0 * math.pi / scene.wavelength

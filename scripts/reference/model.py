@@ -79,7 +79,8 @@ from petsc4py import PETSc
 import dolfinx_mpc
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "meshes"))
-import rve2d  # noqa: E402  (meshes/rve2d.py: the gmsh geometry source)
+import rve2d  # noqa: E402  (meshes/rve2d.py: the gmsh geometry source, 2D)
+import rve3d  # noqa: E402  (meshes/rve3d.py: the gmsh geometry source, 3D)
 
 # The JIT build (setuptools) logs every compiler call at INFO through the root logger's handler,
 # which ffcx installs; keep only warnings and errors on it.
@@ -95,24 +96,43 @@ class NewtonFailure(Exception):
         self.residuals = residuals
 
 
-def mesh_counts(scene, h_factor: float) -> tuple[int, int]:
-    """Elements along x and over the height: the scene's counts divided by ``h_factor``."""
+CELLS = {2: ("quadrilateral", "triangle"), 3: ("hexahedron", "tetrahedron")}
+
+
+def default_cell(scene) -> str:
+    """Quadrilaterals in 2D, hexahedra in 3D."""
+    return CELLS[scene.dim][0]
+
+
+def mesh_counts(scene, h_factor: float) -> tuple:
+    """Elements along x, over the height and (3D) along z: the scene's counts divided by
+    ``h_factor``; ``(nx, ny)`` in 2D, ``(nx, ny, nz)`` in 3D."""
     if not h_factor > 0:
         raise ValueError(f"--h-factor must be positive, got {h_factor}")
     nx = max(1, math.ceil(scene.elements_per_wavelength * scene.periods / h_factor))
     ny = max(1, math.ceil(scene.elements_height / h_factor))
+    if scene.dim == 3:
+        return nx, ny, max(1, math.ceil(scene.elements_width / h_factor))
     return nx, ny
 
 
-def build_mesh(scene, nx: int, ny: int, cell: str, comm):
+def build_mesh(scene, counts: tuple, cell: str, comm):
     """The gmsh RVE (built on rank 0) distributed by ``gmshio.model_to_mesh``."""
+    if cell not in CELLS[scene.dim]:
+        raise ValueError(f"--cell {cell}: a {scene.dim}D scene takes {' or '.join(CELLS[scene.dim])}")
     gmsh.initialize()
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         if comm.rank == 0:
-            rve2d.build_rve2d(scene.length, scene.height, nx, ny, scene.grading,
-                              quadrilaterals=(cell == "quadrilateral"))
-        msh, _, facet_tags = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2)
+            if scene.dim == 3:
+                nx, ny, nz = counts
+                rve3d.build_rve3d(scene.length, scene.height, scene.width, nx, ny, nz, scene.grading,
+                                  hexahedra=(cell == "hexahedron"))
+            else:
+                nx, ny = counts
+                rve2d.build_rve2d(scene.length, scene.height, nx, ny, scene.grading,
+                                  quadrilaterals=(cell == "quadrilateral"))
+        msh, _, facet_tags = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=scene.dim)
     finally:
         gmsh.finalize()
     return msh, facet_tags
@@ -127,37 +147,76 @@ def _inplane(t):
     return ufl.as_vector([t[0, 0], t[1, 1], t[0, 1]])
 
 
+def _sym6(q):
+    """3×3 symmetric tensor from the components [11, 22, 33, 12, 13, 23] (3D history)."""
+    return ufl.as_matrix([[q[0], q[3], q[4]], [q[3], q[1], q[5]], [q[4], q[5], q[2]]])
+
+
+def _voigt6(t):
+    return ufl.as_vector([t[0, 0], t[1, 1], t[2, 2], t[0, 1], t[0, 2], t[1, 2]])
+
+
 class RVEProblem:
     """The discrete RVE at one load state: call :meth:`set_state`, :meth:`solve`, :meth:`commit`."""
 
-    def __init__(self, scene, order: int, nx: int, ny: int, cell: str = "quadrilateral",
+    def __init__(self, scene, order: int, counts: tuple, cell: str | None = None,
                  comm=MPI.COMM_WORLD):
         self.scene, self.order, self.comm = scene, order, comm
-        self.msh, facet_tags = build_mesh(scene, nx, ny, cell, comm)
+        self.dim = dim = scene.dim
+        cell = cell or default_cell(scene)
+        self.msh, facet_tags = build_mesh(scene, counts, cell, comm)
         msh = self.msh
         lam, length = scene.wavelength, scene.length
         self.V = fem.VectorFunctionSpace(msh, ("Lagrange", order))
         V = self.V
 
-        # Top: u_x = 0.
+        # Top: u_x = 0 (and u_z = 0 in 3D).
         fdim = msh.topology.dim - 1
         top_facets = facet_tags.indices[facet_tags.values == rve2d.TOP]
-        top_dofs = fem.locate_dofs_topological(V.sub(0), fdim, top_facets)
-        self.bcs = [fem.dirichletbc(PETSc.ScalarType(0), top_dofs, V.sub(0))]
+        self.bcs = []
+        for comp in ((0,) if dim == 2 else (0, 2)):
+            top_dofs = fem.locate_dofs_topological(V.sub(comp), fdim, top_facets)
+            self.bcs.append(fem.dirichletbc(PETSc.ScalarType(0), top_dofs, V.sub(comp)))
 
-        # Periodic in x: u(L, y) = u(0, y).
         tol = 1e-8 * lam
-
-        def right(x):
-            return np.isclose(x[0], length, atol=tol)
-
-        def to_left(x):
-            y = x.copy()
-            y[0] = x[0] - length
-            return y
-
         self.mpc = dolfinx_mpc.MultiPointConstraint(V)
-        self.mpc.create_periodic_constraint_geometrical(V, right, to_left, self.bcs)
+        if dim == 2:
+            # Periodic in x: u(L, y) = u(0, y).
+            def right(x):
+                return np.isclose(x[0], length, atol=tol)
+
+            def to_left(x):
+                y = x.copy()
+                y[0] = x[0] - length
+                return y
+
+            self.mpc.create_periodic_constraint_geometrical(V, right, to_left, self.bcs)
+        else:
+            # Periodic in x and z, every slave tied to a DOF that is not itself a slave:
+            # x = L (without the edge z = W) -> x = 0; z = W (without the edge x = L) -> z = 0;
+            # the edge x = L, z = W -> the edge x = 0, z = 0.
+            width = scene.width
+
+            def shifted(dx, dz):
+                def relation(x):
+                    y = x.copy()
+                    y[0] = x[0] - dx
+                    y[2] = x[2] - dz
+                    return y
+                return relation
+
+            def x_face(x):
+                return np.isclose(x[0], length, atol=tol) & ~np.isclose(x[2], width, atol=tol)
+
+            def z_face(x):
+                return np.isclose(x[2], width, atol=tol) & ~np.isclose(x[0], length, atol=tol)
+
+            def edge(x):
+                return np.isclose(x[0], length, atol=tol) & np.isclose(x[2], width, atol=tol)
+
+            self.mpc.create_periodic_constraint_geometrical(V, x_face, shifted(length, 0.0), self.bcs)
+            self.mpc.create_periodic_constraint_geometrical(V, z_face, shifted(0.0, width), self.bcs)
+            self.mpc.create_periodic_constraint_geometrical(V, edge, shifted(length, width), self.bcs)
         self.mpc.finalize()
         self.u = fem.Function(self.mpc.function_space, name="u")
         self.u_saved = self.u.vector.copy()
@@ -169,7 +228,9 @@ class RVEProblem:
         ds = ufl.Measure("ds", domain=msh, subdomain_data=facet_tags,
                          metadata={"quadrature_degree": 2 * order + 6})
         ds_bottom, ds_top = ds(rve2d.BOTTOM), ds(rve2d.TOP)
-        qe = ufl.VectorElement("Quadrature", msh.ufl_cell(), degree=qdeg, dim=3, quad_scheme="default")
+        nhist = 3 if dim == 2 else 6    # [11, 22, 12] in plane strain, [11, 22, 33, 12, 13, 23] in 3D
+        sym, voigt = (_sym, _inplane) if dim == 2 else (_sym6, _voigt6)
+        qe = ufl.VectorElement("Quadrature", msh.ufl_cell(), degree=qdeg, dim=nhist, quad_scheme="default")
         Q = fem.FunctionSpace(msh, qe)
         nbr = len(scene.branch_moduli)
         self.q_old = [fem.Function(Q, name=f"Q{i + 1}") for i in range(nbr)]
@@ -185,8 +246,11 @@ class RVEProblem:
 
         # Rubber.
         u, v, du = self.u, ufl.TestFunction(V), ufl.TrialFunction(V)
-        f2 = ufl.Identity(2) + ufl.grad(u)
-        f = ufl.as_matrix([[f2[0, 0], f2[0, 1], 0], [f2[1, 0], f2[1, 1], 0], [0, 0, 1]])
+        if dim == 2:
+            f2 = ufl.Identity(2) + ufl.grad(u)
+            f = ufl.as_matrix([[f2[0, 0], f2[0, 1], 0], [f2[1, 0], f2[1, 1], 0], [0, 0, 1]])
+        else:
+            f = ufl.Identity(3) + ufl.grad(u)
         c = f.T * f
         j = ufl.det(f)
         i1 = ufl.tr(c)
@@ -195,7 +259,7 @@ class RVEProblem:
         h_sum = ufl.as_matrix([[0] * 3] * 3)
         h_i = []
         for i in range(nbr):
-            hi = self.e[i] * (self.e[i] * _sym(self.q_old[i]) - self.beta[i] * _sym(self.s_old))
+            hi = self.e[i] * (self.e[i] * sym(self.q_old[i]) - self.beta[i] * sym(self.s_old))
             h_i.append(hi)
             h_sum = h_sum + hi
         w = (kb / 4.0 * (j ** 2 - 1.0 - 2.0 * ufl.ln(j))
@@ -213,13 +277,32 @@ class RVEProblem:
         xi = xc[0] - self.shift
         s = -scene.max_height
         ds_dx = 0
-        for comp in scene.components:
-            arg = comp.harmonic * k * xi + comp.phase
-            s = s + comp.amplitude * ufl.cos(arg)
-            ds_dx = ds_dx - comp.amplitude * comp.harmonic * k * ufl.sin(arg)
-        wslope = ufl.sqrt(1.0 + ds_dx ** 2)
-        gap = (xc[1] - s) / wslope
-        normal = ufl.as_vector([-ds_dx / wslope, 1.0 / wslope])
+        if dim == 2:
+            for comp in scene.components:
+                arg = comp.harmonic * k * xi + comp.phase
+                s = s + comp.amplitude * ufl.cos(arg)
+                ds_dx = ds_dx - comp.amplitude * comp.harmonic * k * ufl.sin(arg)
+            wslope = ufl.sqrt(1.0 + ds_dx ** 2)
+            gap = (xc[1] - s) / wslope
+            normal = ufl.as_vector([-ds_dx / wslope, 1.0 / wslope])
+        else:
+            # s(x, z) = profile(x − c)·w(z) − Σ|h_j|, w = cos(kz) for the egg-box, 1 otherwise.
+            profile, dprofile = 0, 0
+            for comp in scene.components:
+                arg = comp.harmonic * k * xi + comp.phase
+                profile = profile + comp.amplitude * ufl.cos(arg)
+                dprofile = dprofile - comp.amplitude * comp.harmonic * k * ufl.sin(arg)
+            if scene.surface_type == "egg_box":
+                s = s + profile * ufl.cos(k * xc[2])
+                ds_dx = dprofile * ufl.cos(k * xc[2])
+                ds_dz = -profile * k * ufl.sin(k * xc[2])
+            else:
+                s = s + profile
+                ds_dx = dprofile
+                ds_dz = 0
+            wslope = ufl.sqrt(1.0 + ds_dx ** 2 + ds_dz ** 2)
+            gap = (xc[1] - s) / wslope
+            normal = ufl.as_vector([-ds_dx / wslope, 1.0 / wslope, -ds_dz / wslope])
         eps = scene.penalty * g_inf / lam
         self.augmented = scene.enforcement == "augmented_lagrangian"
         if self.augmented:
@@ -251,8 +334,8 @@ class RVEProblem:
         # History update expressions at the quadrature points of dx.
         cell_type = basix.cell.string_to_type(msh.topology.cell_name())
         points, _ = basix.make_quadrature(cell_type, qdeg)
-        self.s_new_expr = fem.Expression(_inplane(s_iso), points)
-        self.q_new_expr = [fem.Expression(_inplane(h_i[i] + self.beta[i] * self.e[i] * s_iso), points)
+        self.s_new_expr = fem.Expression(voigt(s_iso), points)
+        self.q_new_expr = [fem.Expression(voigt(h_i[i] + self.beta[i] * self.e[i] * s_iso), points)
                            for i in range(nbr)]
         imap = msh.topology.index_map(msh.topology.dim)
         self.cells = np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32)
@@ -294,10 +377,14 @@ class RVEProblem:
         self.shift.value = shift
 
     def set_uniform_displacement(self, uy: float):
-        """The initial iterate u = (0, uy) (satisfies the periodic and top conditions)."""
+        """The initial iterate u = (0, uy[, 0]) (satisfies the periodic and top conditions)."""
         with self.u.vector.localForm() as loc:
             loc.set(0.0)
-        self.u.interpolate(lambda x: np.vstack([np.zeros(x.shape[1]), np.full(x.shape[1], uy)]))
+        if self.dim == 2:
+            self.u.interpolate(lambda x: np.vstack([np.zeros(x.shape[1]), np.full(x.shape[1], uy)]))
+        else:
+            self.u.interpolate(lambda x: np.vstack([np.zeros(x.shape[1]), np.full(x.shape[1], uy),
+                                                    np.zeros(x.shape[1])]))
         self.u.x.scatter_forward()
 
     # -- Newton ---------------------------------------------------------------------------------
@@ -392,9 +479,10 @@ class RVEProblem:
     # -- resultants -----------------------------------------------------------------------------
 
     def contact_resultants(self) -> tuple[float, float, float]:
-        """(F_x, F_y, contact fraction): force of the surface on the rubber, active face share."""
+        """(F_x, F_y, contact fraction): force of the surface on the rubber (per unit depth in 2D),
+        active share of the face."""
         vals = [self.comm.allreduce(fem.assemble_scalar(fm), op=MPI.SUM) for fm in self.force_forms]
-        return vals[0], vals[1], vals[2] / self.scene.length
+        return vals[0], vals[1], vals[2] / self.scene.face_area
 
 
 def _parse_petsc_options(text: str) -> dict:

@@ -7,8 +7,12 @@ out-of-range values are errors; every error names the file and the dotted field.
 of the Rust reader. Fields that only steer rubberfric's own discretization (``degree``,
 ``locking``) are read and reported but do not change the reference's Lagrange discretization.
 
-Only what the reference solves is accepted: ``geometry.dim = 2`` (plane strain), surfaces ``flat``,
-``sinusoid`` and ``sum``, contact ``enforcement = "penalty"`` or ``"augmented_lagrangian"``,
+Only what the reference solves is accepted: ``geometry.dim = 2`` (plane strain) with surfaces
+``flat``, ``sinusoid`` and ``sum``; ``geometry.dim = 3`` with these (invariant in z) and the 3D
+surfaces ``ridges`` (``h cos(2πx/λ)``, invariant in z) and ``egg_box``
+(``h cos(2πx/λ) cos(2πz/λ)``), the RVE ``W = width_periods·λ`` wide with
+``discretization.elements_width`` elements along z (default ``elements_per_wavelength ×
+width_periods``); contact ``enforcement = "penalty"`` or ``"augmented_lagrangian"``,
 ``loading.velocity > 0``. Anything else is rejected with a message naming the field.
 """
 
@@ -47,8 +51,9 @@ class Scene:
     wavelength: float
     periods: int
     height: float
-    surface_type: str
-    components: list[Harmonic]          # s(x) = Σ h_j cos(2π n_j x/λ + φ_j)  (empty: flat)
+    surface_type: str                   # "flat" | "sinusoid" | "sum" | "ridges" | "egg_box"
+    components: list[Harmonic]          # s(x) = Σ h_j cos(2π n_j x/λ + φ_j)  (empty: flat);
+                                        # egg_box: s(x, z) = s(x)·cos(2πz/λ)
     degree: int
     elements_per_wavelength: int
     elements_height: int
@@ -75,12 +80,25 @@ class Scene:
     rtol: float
     atol: float
     max_newton: int
+    dim: int = 2                        # 2: plane strain, 3: the box [0, L] x [0, H] x [0, W]
+    width_periods: int = 1              # 3D: W = width_periods·λ
+    elements_width: int = 0             # 3D: elements along z over W (0 in 2D)
     extra: dict = field(default_factory=dict)
 
     @property
     def length(self) -> float:
         """RVE length L = periods·λ."""
         return self.periods * self.wavelength
+
+    @property
+    def width(self) -> float:
+        """3D: RVE width W = width_periods·λ (the depth 1 of plane strain in 2D)."""
+        return self.width_periods * self.wavelength if self.dim == 3 else 1.0
+
+    @property
+    def face_area(self) -> float:
+        """Area of the contact face: L·W in 3D, L (per unit depth) in 2D."""
+        return self.length * self.width if self.dim == 3 else self.length
 
     @property
     def max_height(self) -> float:
@@ -103,6 +121,8 @@ class Scene:
         g["K/G_inf"] = self.bulk_modulus / self.shear_modulus
         g["H/lambda"] = self.height / self.wavelength
         g["L/lambda"] = float(self.periods)
+        if self.dim == 3:
+            g["W/lambda"] = float(self.width_periods)
         return g
 
 
@@ -192,9 +212,6 @@ def load_scene(path: str | Path) -> Scene:
     dim = r.num("geometry", g, "dim", kind=int)
     if dim not in (2, 3):
         r.fail("geometry.dim", f"expected 2 (plane strain) or 3, found {dim}")
-    if dim == 3:
-        r.fail("geometry.dim", "the FEniCSx reference solves plane strain only (geometry.dim = 2); "
-                               "3D scenes are not supported by scripts/reference")
     wavelength = r.num("geometry", g, "wavelength")
     r.positive("geometry.wavelength", wavelength)
     height = r.num("geometry", g, "height")
@@ -202,6 +219,9 @@ def load_scene(path: str | Path) -> Scene:
     periods = r.num("geometry", g, "periods", 1, int)
     if periods == 0:
         r.fail("geometry.periods", "expected at least 1 period, found 0")
+    width_periods = r.num("geometry", g, "width_periods", 1, int)
+    if width_periods == 0:
+        r.fail("geometry.width_periods", "expected at least 1 period, found 0")
 
     s = r.section("surface")
     stype = s.get("type")
@@ -227,9 +247,15 @@ def load_scene(path: str | Path) -> Scene:
                 r.fail("surface.components.harmonic", "expected an integer ≥ 1 (wavelength λ/n), found 0")
             components.append(Harmonic(a, n, r.num("surface.components", c, "phase", 0.0)))
     elif stype in ("ridges", "egg_box"):
-        r.fail("surface.type", f"the surface \"{stype}\" is three-dimensional, but geometry.dim = 2")
+        if dim != 3:
+            r.fail("surface.type", f"the surface \"{stype}\" is three-dimensional, but geometry.dim = {dim}")
+        r.keys("surface", s, {"type", "amplitude"})
+        a = r.num("surface", s, "amplitude")
+        r.non_negative("surface.amplitude", a)
+        components = [Harmonic(a, 1, 0.0)]
     else:
-        r.fail("surface.type", f"unknown surface type {stype!r}, expected \"flat\", \"sinusoid\" or \"sum\"")
+        r.fail("surface.type", f"unknown surface type {stype!r}, expected \"flat\", \"sinusoid\", \"sum\", "
+                               f"\"ridges\" or \"egg_box\"")
     hmax = sum(c.amplitude for c in components)
     if hmax >= 0.5 * height:
         r.fail("surface.amplitude", f"inconsistent geometry: the surface height {hmax} must be at most H/2 = {0.5 * height}")
@@ -237,7 +263,8 @@ def load_scene(path: str | Path) -> Scene:
         r.fail("surface.amplitude", f"expected h/λ ≤ 0.25, found h/λ = {hmax / wavelength}")
 
     d = r.section("discretization")
-    r.keys("discretization", d, {"degree", "elements_per_wavelength", "elements_height", "grading", "locking"})
+    r.keys("discretization", d, {"degree", "elements_per_wavelength", "elements_height", "elements_width",
+                                 "grading", "locking"})
     degree = r.num("discretization", d, "degree", kind=int)
     if not 1 <= degree <= 4:
         r.fail("discretization.degree", f"expected a degree from 1 to 4, found {degree}")
@@ -247,6 +274,15 @@ def load_scene(path: str | Path) -> Scene:
     eh = r.num("discretization", d, "elements_height", kind=int)
     if eh == 0:
         r.fail("discretization.elements_height", "expected at least 1 element, found 0")
+    elements_width = 0
+    if "elements_width" in d:
+        if dim != 3:
+            r.fail("discretization.elements_width", f"only 3D scenes have a width, but geometry.dim = {dim}")
+        elements_width = r.num("discretization", d, "elements_width", kind=int)
+        if elements_width == 0:
+            r.fail("discretization.elements_width", "expected at least 1 element, found 0")
+    elif dim == 3:
+        elements_width = epw * width_periods
     grading = r.num("discretization", d, "grading", 1.0)
     if grading < 1.0:
         r.fail("discretization.grading", f"expected a ratio ≥ 1 (top/bottom element height), found {grading}")
@@ -334,4 +370,5 @@ def load_scene(path: str | Path) -> Scene:
                  grading, locking, mtype, g_inf, kb, moduli, times, enforcement, penalty,
                  contact_tolerance, max_uzawa, pressure, pressure_steps,
                  hold_time, velocity, sliding_periods, steps_per_period, steady_tolerance, max_cutbacks,
-                 petsc_options, rtol, atol, max_newton)
+                 petsc_options, rtol, atol, max_newton,
+                 dim=dim, width_periods=width_periods, elements_width=elements_width)

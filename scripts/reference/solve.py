@@ -1,12 +1,16 @@
 #!/usr/bin/python3
 """FEniCSx (dolfinx 0.5.2 + dolfinx_mpc 0.5, gmsh 4.8) Lagrange-element reference of a rubberfric
-scene: a plane-strain viscoelastic RVE pressed onto a rigid surface and slid over it.
+scene: a viscoelastic RVE (plane strain, or a 3D box) pressed onto a rigid surface and slid over it.
 
     /usr/bin/python3 scripts/reference/solve.py SCENE --out DIR [--order 1|2] [--h-factor F]
-                     [--cell quadrilateral|triangle] [--quiet]
+                     [--cell quadrilateral|triangle|hexahedron|tetrahedron] [--quiet]
     mpirun -n 2 /usr/bin/python3 scripts/reference/solve.py SCENE --out DIR
 
 The discretization, law, contact and boundary conditions are documented in ``model.py``.
+``geometry.dim = 2``: plane strain on quadrilaterals (default) or triangles. ``geometry.dim = 3``:
+the box [0, L] x [0, H] x [0, W] on hexahedra (default) or tetrahedra, periodic in x and z, the
+surface sliding along x; forces are then totals over the face L·W instead of per unit depth (μ and
+the contact fraction are ratios and compare directly with the 2D values).
 
 **Load path** (as the scene's ``[loading]``):
 
@@ -26,7 +30,7 @@ linearly), recursively up to ``max_cutbacks`` halvings; history is committed aft
 (sub)step.
 
 **Homogenization.** ``F = ∫ p n dΓ₀`` is the force of the surface on the rubber; ``F_N = F_y``
-(upward), ``F_T = F_x`` (along the surface velocity), ``μ(t) = F_T/F_N``. Over the last whole period
+(upward), ``F_T = F_x`` (along the surface velocity, also in 3D), ``μ(t) = F_T/F_N``. Over the last whole period
 (``steps_per_period`` steps): ``mu.mean = ⟨F_T⟩/⟨F_N⟩``, ``mu.min``/``mu.max`` of ``μ(t)``,
 ``contact.fraction`` the mean share of the face quadrature measure with ``p > 0``.
 
@@ -52,13 +56,15 @@ import analytic  # noqa: E402
 
 
 def parse_args(argv):
-    ap = argparse.ArgumentParser(description="FEniCSx Lagrange reference of a rubberfric scene (plane strain).")
+    ap = argparse.ArgumentParser(description="FEniCSx Lagrange reference of a rubberfric scene (2D plane strain or 3D).")
     ap.add_argument("scene", help="scene TOML file (the rubberfric format)")
     ap.add_argument("--out", required=True, help="output directory (result.json, timeseries.csv)")
     ap.add_argument("--order", type=int, choices=(1, 2), default=2, help="Lagrange order (default 2)")
     ap.add_argument("--h-factor", type=float, default=1.0,
                     help="element size factor: the scene's element counts are divided by it (default 1)")
-    ap.add_argument("--cell", choices=("quadrilateral", "triangle"), default="quadrilateral")
+    ap.add_argument("--cell", choices=("quadrilateral", "triangle", "hexahedron", "tetrahedron"), default=None,
+                    help="cell type: quadrilateral (default) or triangle in 2D, hexahedron (default) or "
+                         "tetrahedron in 3D")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap.parse_args(argv)
 
@@ -174,19 +180,20 @@ def main(argv=None) -> int:
 
     comm = MPI.COMM_WORLD
     wall0 = time.perf_counter()
+    cell = args.cell or model.default_cell(scene)
     try:
-        nx, ny = model.mesh_counts(scene, args.h_factor)
-        pb = model.RVEProblem(scene, args.order, nx, ny, args.cell, comm)
+        counts = model.mesh_counts(scene, args.h_factor)
+        pb = model.RVEProblem(scene, args.order, counts, cell, comm)
     except ValueError as e:
         print(f"solve.py: {args.scene}: {e}", file=sys.stderr)
         return 2
     setup_s = time.perf_counter() - wall0
     run = Run(scene, pb, args.quiet, comm.rank)
-    cellname = {"quadrilateral": "Q", "triangle": "P"}[args.cell]
+    cellname = {"quadrilateral": "Q", "triangle": "P", "hexahedron": "Q", "tetrahedron": "P"}[cell]
     run.say(f"scene: {scene.title or args.scene}")
     for k, v in scene.dimensionless_groups().items():
         run.say(f"  {k:>14} = {v:.6g}")
-    run.say(f"mesh {nx} x {ny} {args.cell}s, grading {scene.grading}, Lagrange {cellname}{args.order}, "
+    run.say(f"mesh {' x '.join(map(str, counts))} {cell}s, grading {scene.grading}, Lagrange {cellname}{args.order}, "
             f"{pb.dofs} independent DOFs ({pb.dofs_total} with periodic slaves), {comm.size} rank(s), "
             f"setup {setup_s:.1f} s")
     try:
@@ -204,7 +211,7 @@ def main(argv=None) -> int:
     pred = analytic.predictions(scene)
     result = {
         "code": "fenicsx",
-        "element": f"{cellname}{args.order}" if args.cell == "quadrilateral" else f"P{args.order}",
+        "element": f"{cellname}{args.order}",
         "scene": os.path.abspath(args.scene),
         "title": scene.title,
         "mu": {"mean": mu_mean, "min": min(mus), "max": max(mus), "steady": steady,
@@ -219,13 +226,18 @@ def main(argv=None) -> int:
                    "newton_iterations": run.newton_total, "cutbacks": run.cutbacks,
                    "uzawa_updates": run.uzawa_total, "enforcement": scene.enforcement,
                    "steps": len(run.rows)},
-        "mesh": {"nx": nx, "ny": ny, "cell": args.cell, "order": args.order, "grading": scene.grading,
+        "mesh": {"nx": counts[0], "ny": counts[1], "cell": cell, "order": args.order, "grading": scene.grading,
                  "h_factor": args.h_factor, "quadrature_degree": pb.qdeg,
                  "top_boundary": "uniform pressure traction, u_x = 0",
                  "gap": "vertical gap / sqrt(1 + s'^2)"},
         "timing": {"wall_s": wall, "setup_s": setup_s},
         "units": scene.units,
     }
+    if scene.dim == 3:
+        result["mesh"].update({"nz": counts[2], "top_boundary": "uniform pressure traction, u_x = u_z = 0",
+                               "gap": "vertical gap / sqrt(1 + |grad s|^2)", "dim": 3})
+        result["geometry"] = {"dim": 3, "length": scene.length, "height": scene.height, "width": scene.width,
+                              "surface": scene.surface_type}
     if comm.rank == 0:
         os.makedirs(args.out, exist_ok=True)
         atomic_write(os.path.join(args.out, "result.json"), json.dumps(result, indent=2) + "\n")

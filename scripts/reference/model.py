@@ -1,9 +1,14 @@
-"""The plane-strain RVE as a dolfinx 0.5 / dolfinx_mpc 0.5 problem: mesh, Lagrange space, rubber
-law, contact, boundary conditions and a Newton solver.
+"""The RVE (plane strain, or the 3D box) as a dolfinx 0.5 / dolfinx_mpc 0.5 problem: mesh, Lagrange
+space, rubber law, contact, boundary conditions and a Newton solver.
 
-**Kinematics** (plane strain). Displacement ``u`` in vector Lagrange Q1/Q2 (quadrilaterals) or P1/P2 (triangles) on the gmsh mesh of
-``meshes/rve2d.py``; ``F = I + ∇u`` padded to 3×3 with ``F₃₃ = 1``; ``C = FᵀF``, ``J = det F``,
-``I₁ = tr C``.
+**Kinematics** (plane strain, ``geometry.dim = 2``). Displacement ``u`` in vector Lagrange Q1/Q2
+(quadrilaterals) or P1/P2 (triangles) on the gmsh mesh of ``meshes/rve2d.py``; ``F = I + ∇u``
+padded to 3×3 with ``F₃₃ = 1``; ``C = FᵀF``, ``J = det F``, ``I₁ = tr C``.
+
+**Kinematics** (3D, ``geometry.dim = 3``). The box [0, L] x [0, H] x [0, W], ``W =
+width_periods·λ``, meshed by ``meshes/rve3d.py`` (hexahedra, or tetrahedra, graded toward the
+contact face as in 2D; ``elements_width`` elements along z); ``u`` in vector Lagrange Q1/Q2 or
+P1/P2 with three components, ``F = I + ∇u`` the full 3×3 gradient, the same law and potential.
 
 **Rubber** (the law of ``src/material/viscoelastic.rs``; Simo 1987, Holzapfel §6.10). Per step,
 at fixed old history ``(Q_iⁿ, S_isoⁿ)``, with ``β_i = G_i/G∞``, ``e_i = exp(−Δt/(2τ_i))``,
@@ -19,7 +24,8 @@ so that ``S = 2∂W/∂C = K/2 (J² − 1) C⁻¹ + (1 + δ) S_iso + H`` with
 
 evaluated at the quadrature points by ``dolfinx.fem.Expression.eval`` and written into
 quadrature-element functions (in-plane components ``[11, 22, 12]``; the out-of-plane ones never
-enter the in-plane residual because ``C₃₃ ≡ 1`` and ``F₁₃ = F₂₃ = 0``). ``Δt = 0`` is the glassy
+enter the in-plane residual because ``C₃₃ ≡ 1`` and ``F₁₃ = F₂₃ = 0``; in 3D the six components
+``[11, 22, 33, 12, 13, 23]``). ``Δt = 0`` is the glassy
 response (modulus G0 = G∞ + Σ G_i). A Neo-Hookean scene is the case without branches. The scene's
 ``locking = "fbar"`` is not reproduced: near-incompressibility is handled by the element order
 (order 2 recommended; order 1 locks for K/G∞ ≫ 1).
@@ -32,7 +38,13 @@ position ``x = X + u`` of a face point:
     g = (x_y − s(x_x − c)) / √(1 + s'²),     n = (−s', 1)/√(1 + s'²),     p = ε ⟨−g⟩,
 
 with ``ε = penalty·G∞/λ``, ``⟨·⟩`` the Macaulay bracket (``ufl.conditional``) and ``s'`` taken at
-``x_x − c``: the vertical gap scaled by the slope factor, the first-order approximation of the normal
+``x_x − c``. In 3D the surface is ``y = s(x − c, z)`` (sliding along x), with ``s(ξ, z) = s(ξ)``
+for ``sinusoid``, ``sum`` and ``ridges`` (``h cos 2πξ/λ``) and ``s(ξ, z) = h cos(2πξ/λ) cos(2πz/λ)
+− h`` for ``egg_box``, and
+
+    g = (x_y − s) / √(1 + |∇s|²),     n = (−∂s/∂x, 1, −∂s/∂z)/√(1 + |∇s|²),
+
+the same first-order normal gap: the vertical gap scaled by the slope factor, the first-order approximation of the normal
 gap of the closest-point projection (exact for a flat surface; the error is of second order in g
 times the curvature s''). The surface
 exerts the traction ``p n`` per reference length, so the contact contribution to the residual is
@@ -49,6 +61,11 @@ multiplier of the previous step is the start of the next.
 
 **Boundary conditions.** Periodic in x (dolfinx_mpc geometric constraint, right face slave of the
 left face); top ``Y = H``: ``u_x = 0`` and the uniform dead pressure ``p`` (traction ``(0, −p)``).
+In 3D periodic in x and z by three constraints whose masters are never slaves: the face ``x = L``
+without the edge ``z = W`` tied to ``x = 0``, the face ``z = W`` without the edge ``x = L`` tied
+to ``z = 0``, the edge ``x = L, z = W`` tied to the edge ``x = 0, z = 0``; top: ``u_x = u_z = 0``
+and the pressure (traction ``(0, −p, 0)``). Resultants are then totals over the face ``L·W`` and
+the contact fraction is the active share of that area.
 This replaces rubberfric's rigid plate: the two differ by the periodic field that reaches the top,
 ~(1 + kH)e^{−kH} (1.4 % at H = λ, 5·10⁻⁵ at H = 2λ), so comparisons use H ≥ 2λ.
 

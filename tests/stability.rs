@@ -282,8 +282,8 @@ fn coarse_time_steps_and_low_degree() {
 }
 
 /// The augmented Lagrangian with a soft penalty (1e2: Uzawa converges slowly): a run either meets
-/// the penetration tolerance (1e-3·h) or stops with the Uzawa diagnosis; it never accepts a step
-/// above the tolerance (which gave μ = 0.006 instead of 0.059 at penalty 1e1).
+/// its tolerance (penetration 1e-3·h, multiplier change ε·1e-3·h) or stops with the Uzawa
+/// diagnosis; it never accepts a step above the tolerance (which gave μ = 0.006 instead of 0.059 at penalty 1e1).
 #[test]
 fn augmented_lagrangian_soft_penalty_meets_its_tolerance_or_stops() {
     let dir = scratch("stability_penalty_al_1e2_check");
@@ -307,7 +307,7 @@ fn augmented_lagrangian_soft_penalty_meets_its_tolerance_or_stops() {
             );
         }
         _ => assert!(
-            log.contains("did not reach the penetration tolerance"),
+            log.contains("the augmented Lagrangian did not reach its tolerance"),
             "{log}"
         ),
     }
@@ -321,10 +321,13 @@ fn steepest_surface() {
     check_case("steep_h0.25");
 }
 
-/// The glassy limit in partial contact: the mean of μ over 16 steps aliases the element-periodic
-/// force ripple of an under-resolved contact zone and comes out negative.
+/// The glassy limit (vτ/λ = 1e3, true μ of order 1e-5) in partial contact with the augmented
+/// Lagrangian. With the multipliers of the previous step the contact pressure lagged the moving
+/// surface by what the Uzawa tolerance leaves, which gave a period mean of −2e-5 (−4.5e-4 with 24
+/// steps per period); carried with the surface, the multipliers no longer lag and the mean is
+/// non-negative.
 #[test]
-#[ignore = "issue 8: negative period mean from mesh-ripple aliasing, see docs/stability.md"]
 fn glassy_limit_mean_is_non_negative() {
     check_case("velocity_1e3");
+    check_case("velocity_1e4");
 }

@@ -258,9 +258,15 @@ pub struct ConstraintCheck {
 }
 
 impl ConstraintCheck {
-    /// `max_penetration ≤ gap_tolerance`.
-    pub fn satisfied(&self, gap_tolerance: f64) -> bool {
+    /// The discrete Karush–Kuhn–Tucker conditions of the augmented Lagrangian within the gap
+    /// tolerance `δ`: no node penetrates by more than `δ` (`max_penetration ≤ δ`), and one more
+    /// Uzawa update would change no multiplier by more than the pressure `ε δ`
+    /// (`max_A |p_A − λ̄_A| ≤ ε δ`). The second condition is complementarity: a node that has
+    /// opened by more than `δ` while still carrying a multiplier above `ε δ` pushes the rubber away
+    /// with a pressure the exact solution does not have, and no penetration measure can see it.
+    pub fn satisfied(&self, gap_tolerance: f64, penalty: f64) -> bool {
         self.max_penetration <= gap_tolerance
+            && self.max_multiplier_change <= penalty * gap_tolerance
     }
 }
 
@@ -664,6 +670,74 @@ impl MortarContact {
         c
     }
 
+    /// Carries the multipliers with a rigid surface that moved by `shift` along x over a face
+    /// periodic in x with period `period`: `λ̄_A ← λ̄(x_A − shift)`, the multiplier field of the
+    /// last state read as a function of x (nodes with `m_A > 0`, at the reference positions
+    /// `positions[A]`, coincident positions mod `period` averaged) and interpolated linearly,
+    /// separately on each line of equal z. In steady sliding the contact pressure travels with the
+    /// surface, so this is the first-order prediction of the new multipliers; without it they lag
+    /// the surface by one step and the Uzawa loop approaches the solution from the lagging side,
+    /// which biases the tangential force by the amount its tolerance leaves.
+    pub fn convect_multipliers(
+        &mut self,
+        positions: &[[f64; 3]],
+        shift: f64,
+        period: f64,
+    ) -> Result<(), MortarError> {
+        if positions.len() != self.n_nodes() {
+            return Err(MortarError::BufferLength {
+                name: "positions",
+                expected: self.n_nodes(),
+                found: positions.len(),
+            });
+        }
+        require_positive("period", period)?;
+        let tol = 1e-9 * period;
+        // Lines of equal z (one line in 2D).
+        let mut lines: Vec<(f64, Vec<usize>)> = Vec::new();
+        for (a, x) in positions.iter().enumerate() {
+            match lines.iter_mut().find(|(z, _)| (z - x[2]).abs() <= tol) {
+                Some((_, nodes)) => nodes.push(a),
+                None => lines.push((x[2], vec![a])),
+            }
+        }
+        let mut updated = self.multiplier.clone();
+        for (_, nodes) in &lines {
+            // Samples (x mod period, λ̄) of the nodes with support on the face, merged by position.
+            let mut samples: Vec<(f64, f64, usize)> = Vec::new();
+            let mut sorted: Vec<(f64, f64)> = nodes
+                .iter()
+                .filter(|&&a| self.nodal_area[a] > 0.0)
+                .map(|&a| (positions[a][0].rem_euclid(period), self.multiplier[a]))
+                .collect();
+            sorted.sort_by(|p, q| p.0.total_cmp(&q.0));
+            for (x, l) in sorted {
+                match samples.last_mut() {
+                    Some((xs, ls, n)) if (x - *xs).abs() <= tol => {
+                        *ls += l;
+                        *n += 1;
+                    }
+                    _ => samples.push((x, l, 1)),
+                }
+            }
+            if samples.len() < 2 {
+                continue;
+            }
+            let samples: Vec<(f64, f64)> = samples
+                .into_iter()
+                .map(|(x, l, n)| (x, l / n as f64))
+                .collect();
+            for &a in nodes {
+                if self.nodal_area[a] > 0.0 {
+                    let x = (positions[a][0] - shift).rem_euclid(period);
+                    updated[a] = periodic_linear_interpolation(&samples, x, period).max(0.0);
+                }
+            }
+        }
+        self.multiplier = updated;
+        Ok(())
+    }
+
     /// Uzawa update `λ̄_A ← p_A` (after a converged solve); returns `max_A |p_A − λ̄_A^old|`.
     pub fn uzawa_update(&mut self) -> f64 {
         let mut change: f64 = 0.0;
@@ -673,6 +747,27 @@ impl MortarContact {
         }
         change
     }
+}
+
+/// Value at `x ∈ [0, period)` of the periodic piecewise-linear interpolant of `samples` (sorted by
+/// position in `[0, period)`, at least two).
+fn periodic_linear_interpolation(samples: &[(f64, f64)], x: f64, period: f64) -> f64 {
+    let n = samples.len();
+    let i = samples.partition_point(|s| s.0 <= x);
+    let (x0, v0) = if i == 0 {
+        (samples[n - 1].0 - period, samples[n - 1].1)
+    } else {
+        samples[i - 1]
+    };
+    let (x1, v1) = if i == n {
+        (samples[0].0 + period, samples[0].1)
+    } else {
+        samples[i]
+    };
+    if x1 - x0 <= 0.0 {
+        return v0;
+    }
+    v0 + (v1 - v0) * (x - x0) / (x1 - x0)
 }
 
 /// Node-to-node coupling of the contact tangent, CSR layout: the neighbours of slave node `B` are

@@ -790,7 +790,7 @@ fn rigid_face_uzawa(
                 let mut state = a.contact;
                 let check = state.constraint_check();
                 history.push(check.max_penetration);
-                if check.satisfied(params.gap_tolerance) {
+                if check.satisfied(params.gap_tolerance, params.enforcement.penalty()) {
                     return Ok((uzawa, check.max_penetration));
                 }
                 state.uzawa_update();
@@ -931,4 +931,67 @@ fn far_points_use_the_vertical_gap() {
         .point_gap(&s, 2, [0.3, 0.0, 0.0])
         .unwrap();
     assert_eq!(g.method, GapMethod::ClosestPoint);
+}
+
+/// `convect_multipliers` carries a multiplier field with the surface: on two lines of equal z
+/// (with different fields, a periodic duplicate node and a node without support), the carried
+/// values match the shifted fields within the linear-interpolation bound `Δx²/8·max|f''|`.
+#[test]
+fn convected_multipliers_follow_the_shifted_field() {
+    let (n, length) = (40usize, 2.0f64);
+    let dx = length / n as f64;
+    let k = 2.0 * PI / length;
+    let fields: [&dyn Fn(f64) -> f64; 2] = [&|x: f64| 1.0 + 0.5 * (k * x).cos(), &|x: f64| {
+        (0.8 * (k * x).sin()).max(0.0)
+    }];
+    let mut positions = Vec::new();
+    let mut values = Vec::new();
+    for (line, f) in fields.iter().enumerate() {
+        for a in 0..n {
+            let x = (a as f64 + 0.5) * dx;
+            positions.push([x, 0.0, line as f64]);
+            values.push(f(x));
+        }
+    }
+    // A periodic copy of the first node of line 0 (outside [0, L)) and a node without support.
+    positions.push([0.5 * dx + length, 0.0, 0.0]);
+    values.push(fields[0](0.5 * dx));
+    positions.push([0.3, 0.0, 0.0]);
+    values.push(7.0);
+    let nodes = positions.len();
+    let mut c = MortarContact::new(nodes, 3).unwrap();
+    c.nodal_areas_mut().fill(dx);
+    c.nodal_areas_mut()[nodes - 1] = 0.0;
+    c.set_multipliers(&values).unwrap();
+    let shift = 3.37 * dx;
+    c.convect_multipliers(&positions, shift, length).unwrap();
+    let lam = c.multipliers();
+    let bound = dx * dx / 8.0 * 0.8 * k * k;
+    for a in 0..nodes - 1 {
+        let line = positions[a][2] as usize;
+        let expected = fields[line](positions[a][0] - shift);
+        // The clipped field has a kink at its zeros: allow the slope jump there.
+        let tol = if line == 1 {
+            bound + 0.8 * k * dx
+        } else {
+            bound
+        };
+        assert!(
+            (lam[a] - expected).abs() <= tol,
+            "node {a} (line {line}): {} vs {expected} (bound {tol:e})",
+            lam[a]
+        );
+        assert!(lam[a] >= 0.0);
+    }
+    assert_eq!(
+        lam[nodes - 1],
+        7.0,
+        "a node without support keeps its multiplier"
+    );
+    // A whole period of shift returns the field (up to round-off).
+    let before = c.multipliers().to_vec();
+    c.convect_multipliers(&positions, length, length).unwrap();
+    for (x, y) in before.iter().zip(c.multipliers()) {
+        assert!((x - y).abs() <= 1e-12, "{x} vs {y}");
+    }
 }

@@ -60,6 +60,36 @@ pub fn is_steady(previous: &PeriodStats, latest: &PeriodStats, tolerance: f64) -
     (latest.mean - previous.mean).abs() <= tolerance * scale
 }
 
+/// Geometric extrapolation of the period averages to the periodic (steady) state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SteadyEstimate {
+    /// `μ∞ = μ̄_k + Δ_k·r/(1 − r)` (Aitken's Δ² on the last three period averages).
+    pub mu: f64,
+    /// Decay ratio of the transient per period, `r = Δ_k/Δ_{k−1}`.
+    pub ratio: f64,
+}
+
+/// After a sudden load the viscoelastic RVE creeps towards the periodic state, and the period
+/// averages approach it geometrically, `μ̄_k ≈ μ∞ + C r^k` (one slow retardation mode, `r ≈
+/// exp(−T/τ_c)` for period T). From the last three averages, with `Δ_k = μ̄_k − μ̄_{k−1}`,
+/// `r = Δ_k/Δ_{k−1}` and `μ∞ = μ̄_k + Δ_k r/(1 − r)`. `None` with fewer than three periods, or when
+/// the differences do not shrink with a constant sign (`0 < r < 0.95`; a ratio near 1 would
+/// amplify noise), or when they already vanish.
+pub fn steady_estimate(periods: &[PeriodStats]) -> Option<SteadyEstimate> {
+    let [.., a, b, c] = periods else {
+        return None;
+    };
+    let (d1, d2) = (b.mean - a.mean, c.mean - b.mean);
+    if d1 == 0.0 || d2 == 0.0 {
+        return None;
+    }
+    let ratio = d2 / d1;
+    (ratio > 0.0 && ratio < 0.95).then(|| SteadyEstimate {
+        mu: c.mean + d2 * ratio / (1.0 - ratio),
+        ratio,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -99,5 +129,30 @@ mod tests {
         let a = period_stats(&samples(1e-13, 0.05, 24)).unwrap();
         let b = period_stats(&samples(-1e-13, 0.05, 24)).unwrap();
         assert!(is_steady(&a, &b, 0.01));
+    }
+
+    fn stats(mean: f64) -> PeriodStats {
+        PeriodStats {
+            mean,
+            min: mean,
+            max: mean,
+            mean_tangential_force: mean,
+            mean_normal_force: 1.0,
+        }
+    }
+
+    #[test]
+    fn geometric_transient_is_extrapolated_to_its_limit() {
+        let periods: Vec<PeriodStats> = (1..=6)
+            .map(|k| stats(0.052 - 0.01 * 0.63f64.powi(k)))
+            .collect();
+        let e = steady_estimate(&periods).unwrap();
+        assert!((e.mu - 0.052).abs() < 1e-15, "{e:?}");
+        assert!((e.ratio - 0.63).abs() < 1e-12);
+        // Oscillating, growing or vanishing differences give no estimate.
+        assert!(steady_estimate(&[stats(0.05), stats(0.06), stats(0.05)]).is_none());
+        assert!(steady_estimate(&[stats(0.05), stats(0.06), stats(0.08)]).is_none());
+        assert!(steady_estimate(&[stats(0.05), stats(0.05), stats(0.05)]).is_none());
+        assert!(steady_estimate(&periods[..2]).is_none());
     }
 }

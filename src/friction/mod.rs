@@ -10,8 +10,9 @@
 //! Each step is one SNES solve from the previous converged state; a failed solve is retried with
 //! the step halved (sub-steps interpolate load and shift), up to `max_cutbacks` successive halvings,
 //! and the sub-step grows back by doubling after each success. History is committed only after a
-//! converged (sub-)step. With the augmented Lagrangian, Uzawa updates follow each converged solve
-//! until the penetration tolerance holds.
+//! converged (sub-)step. With the augmented Lagrangian, each sliding (sub-)step starts from the
+//! multipliers carried with the surface by its shift, and Uzawa updates follow each converged solve
+//! until penetration and complementarity hold within the tolerance.
 
 pub mod homogenize;
 pub mod model;
@@ -113,6 +114,16 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
             ),
             None => println!("no sliding phase (velocity 0): contact established, {:.1} s", summary.wall_s),
         }
+        if !summary.steady {
+            if let Some(e) = homogenize::steady_estimate(&summary.periods) {
+                println!(
+                    "  the period averages still approach the periodic state geometrically (ratio {:.3} per \
+                     period): extrapolated μ∞ ≈ {:.6} (result.json mu.steady_estimate); more \
+                     loading.sliding_periods reach it",
+                    e.ratio, e.mu
+                );
+            }
+        }
         println!("results: {}", written.join(", "));
     }
     Ok(())
@@ -184,18 +195,16 @@ pub fn simulate(
     let mut time = 0.0;
 
     // Pressure phase.
-    let dt_p = load.hold_time / load.pressure_steps as f64;
-    for k in 1..=load.pressure_steps {
+    let n_ramp = load.pressure_steps as usize;
+    for k in 1..=n_ramp {
+        let share = k as f64 / n_ramp as f64;
         let target = StepState {
-            pressure: p0 * k as f64 / load.pressure_steps as f64,
+            pressure: p0 * share,
             shift: 0.0,
-            dt: dt_p,
+            dt: load.hold_time / n_ramp as f64,
         };
-        time += dt_p;
-        let phase = format!(
-            "pressure phase, load {:.0} % of p0",
-            100.0 * k as f64 / load.pressure_steps as f64
-        );
+        let phase = format!("pressure phase, load {:.0} % of p0", 100.0 * share);
+        time += target.dt;
         let rec = advance(
             &mut problem,
             &mut snes,
@@ -212,7 +221,7 @@ pub fn simulate(
         if tty {
             println!(
                 "  press {k:>3}/{}  t = {time:.4e}  Newton {:>2}  F_N = {:.4e}  contact {:.3}",
-                load.pressure_steps, rec.newton_iterations, rec.normal_force, rec.contact_fraction
+                n_ramp, rec.newton_iterations, rec.normal_force, rec.contact_fraction
             );
         }
         steps.push(rec);
@@ -403,6 +412,10 @@ fn advance(
         };
         x.copy_to(&mut saved).map_err(|e| e.to_string())?;
         let multipliers = problem.multipliers();
+        // The contact pressure travels with the surface: start from the carried multipliers.
+        problem
+            .convect_multipliers(f * (target.shift - prev.shift))
+            .map_err(|e| format!("{where_}: {e}"))?;
         let mut outcome = snes
             .solve(problem, x)
             .map_err(|e| format!("{where_}: {e}"))?;
@@ -429,20 +442,21 @@ fn advance(
                 }
             }
             if outcome.converged() && !satisfied {
-                // The last update's solve converged but its penetration is unchecked.
-                satisfied = problem
-                    .penetration_within_tolerance(x)
+                // The last update's solve converged but its constraint state is unchecked.
+                let c = problem
+                    .contact_summary(x)
                     .map_err(|e| format!("step {step}: Uzawa check: {e:?}"))?;
-                if !satisfied {
-                    let c = problem
-                        .contact_summary(x)
-                        .map_err(|e| format!("step {step}: {e:?}"))?;
+                if !c.constraint_satisfied {
+                    let tol = problem.contact_params.gap_tolerance;
+                    let eps = problem.contact_params.enforcement.penalty();
                     return Err(format!(
-                        "{where_}: the augmented Lagrangian did not reach the penetration tolerance after \
-                         contact.max_uzawa = {max_uzawa} updates (penetration {:.3e} > tolerance {:.3e}); raise \
-                         contact.penalty (faster Uzawa convergence) or contact.max_uzawa",
+                        "{where_}: the augmented Lagrangian did not reach its tolerance after contact.max_uzawa = \
+                         {max_uzawa} updates (penetration {:.3e}, tolerance {tol:.3e}; largest multiplier change \
+                         {:.3e}, tolerance ε·{tol:.3e} = {:.3e}); raise contact.penalty (faster Uzawa \
+                         convergence) or contact.max_uzawa",
                         c.max_penetration,
-                        problem.contact_params.gap_tolerance
+                        c.max_multiplier_change,
+                        eps * tol
                     ));
                 }
             }

@@ -240,6 +240,11 @@ pub struct ContactSummary {
     pub fraction_interpolated: f64,
     /// Largest penetration `max_A |min(g̃_A/m_A, 0)|`.
     pub max_penetration: f64,
+    /// Largest change one more Uzawa update would make, `max_A |p_A − λ̄_A|` (0 for penalty).
+    pub max_multiplier_change: f64,
+    /// Whether the augmented-Lagrangian conditions hold within the gap tolerance
+    /// ([`crate::contact::ConstraintCheck::satisfied`]; always true for penalty).
+    pub constraint_satisfied: bool,
     /// Number of active slave nodes.
     pub active_nodes: usize,
     /// Smallest and largest nodal contact pressure `p_A` over the active nodes (0 if none).
@@ -273,6 +278,9 @@ pub struct RveProblem<'a> {
     fixed_force: [f64; 3],
     /// `(current x, p̃_h)` (unbracketed) at every face point of the last contact pass.
     pressure_profile: Vec<(f64, f64)>,
+    /// Reference positions of the slave nodes (face control points) and the RVE length in x.
+    face_positions: Vec<[f64; 3]>,
+    length: f64,
 
     ghost_position: Vec<usize>,
     scatter: GhostScatter,
@@ -413,6 +421,12 @@ impl<'a> RveProblem<'a> {
             contact,
             face_slaves,
             pressure_profile: Vec::new(),
+            face_positions: rve
+                .face_control_points
+                .iter()
+                .map(|&cp| rve.patch.control_points()[cp])
+                .collect(),
+            length: scene.geometry.wavelength * scene.geometry.periods as f64,
             fixed_force: [0.0; 3],
             ghost_position,
             scatter,
@@ -676,6 +690,7 @@ impl<'a> RveProblem<'a> {
             .to_vec();
         let r = self.contact_pass(&ghosts, None, None)?;
         let check = self.contact.constraint_check();
+        let al = self.is_augmented_lagrangian();
         Ok(ContactSummary {
             force: [r.force[0], r.force[1], r.force[2]],
             fraction: r.area_fraction(),
@@ -685,6 +700,12 @@ impl<'a> RveProblem<'a> {
                 r.area_fraction()
             },
             max_penetration: check.max_penetration,
+            max_multiplier_change: if al { check.max_multiplier_change } else { 0.0 },
+            constraint_satisfied: !al
+                || check.satisfied(
+                    self.contact_params.gap_tolerance,
+                    self.contact_params.enforcement.penalty(),
+                ),
             active_nodes: check.active_nodes,
             nodal_pressure_range: {
                 let active: Vec<f64> = self
@@ -724,18 +745,29 @@ impl<'a> RveProblem<'a> {
     }
 
     /// Augmented Lagrangian: one Uzawa update of the multipliers at the converged state; returns
-    /// whether the constraint tolerance was already met before the update.
+    /// whether the constraint conditions already held before the update.
     pub fn uzawa_step(&mut self, x: &Vector) -> Result<bool, CallbackError> {
-        if self.penetration_within_tolerance(x)? {
+        if self.constraint_satisfied(x)? {
             return Ok(true);
         }
         self.contact.uzawa_update();
         Ok(false)
     }
 
-    /// Whether the largest penetration at `x` is within the augmented-Lagrangian tolerance.
-    pub fn penetration_within_tolerance(&mut self, x: &Vector) -> Result<bool, CallbackError> {
-        Ok(self.contact_summary(x)?.max_penetration <= self.contact_params.gap_tolerance)
+    /// Whether the augmented-Lagrangian conditions hold at `x` within the gap tolerance.
+    pub fn constraint_satisfied(&mut self, x: &Vector) -> Result<bool, CallbackError> {
+        Ok(self.contact_summary(x)?.constraint_satisfied)
+    }
+
+    /// Augmented Lagrangian: carries the multipliers with the surface, which moved by `shift`
+    /// along x since the last converged state ([`MortarContact::convect_multipliers`]).
+    pub fn convect_multipliers(&mut self, shift: f64) -> Result<(), ModelError> {
+        if !self.is_augmented_lagrangian() || shift == 0.0 {
+            return Ok(());
+        }
+        self.contact
+            .convect_multipliers(&self.face_positions, shift, self.length)
+            .map_err(|e| ModelError(format!("{e:?}")))
     }
 
     pub fn multipliers(&self) -> Vec<f64> {

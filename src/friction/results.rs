@@ -15,6 +15,7 @@ use crate::output::plot::Plot;
 use crate::output::{write_atomic, Csv};
 use crate::scene::{self, Scene};
 
+use super::homogenize::steady_estimate;
 use super::RunSummary;
 
 /// Small-deformation predictions for a single sinusoid: `(full-contact pressure, μ_linear)`.
@@ -53,6 +54,7 @@ pub fn analytic(scene: &Scene) -> (Option<f64>, Option<f64>) {
 /// The `result.json` document.
 pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
     let last = s.periods.last();
+    let steady = steady_estimate(&s.periods);
     let (p_full, mu_linear) = analytic(scene);
     let groups: serde_json::Map<String, Value> = scene
         .dimensionless_groups()
@@ -69,6 +71,8 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
             "max": last.map(|p| p.max),
             "steady": s.steady,
             "periods": s.periods.iter().map(|p| p.mean).collect::<Vec<_>>(),
+            "steady_estimate": steady.map(|e| e.mu),
+            "transient_ratio": steady.map(|e| e.ratio),
         },
         "dimensionless": groups,
         "analytic": { "mu_linear": mu_linear, "full_contact_pressure": p_full },
@@ -77,6 +81,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
             "fraction_interpolated": s.final_contact.fraction_interpolated,
             "fraction_pointwise": s.final_contact.fraction,
             "max_penetration": s.final_contact.max_penetration,
+            "max_multiplier_change": s.final_contact.max_multiplier_change,
             "active_nodes": s.final_contact.active_nodes,
             "nodal_pressure_min": s.final_contact.nodal_pressure_range[0],
             "nodal_pressure_max": s.final_contact.nodal_pressure_range[1],

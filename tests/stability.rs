@@ -313,12 +313,23 @@ fn augmented_lagrangian_soft_penalty_meets_its_tolerance_or_stops() {
     }
 }
 
-/// h/λ = 0.25: the pressure phase converges, but in sliding the line search stalls (the active set
-/// chatters between Newton iterates) and the run crawls through cutbacks past the time limit.
+/// h/λ = 0.25 on 12 elements per λ: the element size is 0.82 of the valley's radius of curvature
+/// 1/(hk²), the rubber face cannot follow the valley and the line search stalls in sliding. The
+/// run used to crawl through cutbacks past any time limit; now it stops, and both the start-up
+/// warning and the error name the mesh as the cause with the element count that resolves it (24
+/// elements per λ, resolution 0.41, converge without a cutback: `scripts/stability`,
+/// case `steep_h0.25_fine`).
 #[test]
-#[ignore = "issue 8: h/λ = 0.25 too slow in sliding (active-set chattering), see docs/stability.md"]
-fn steepest_surface() {
-    check_case("steep_h0.25");
+fn steepest_surface_stops_and_names_the_mesh() {
+    match check_case("steep_h0.25") {
+        Outcome::Diagnosed(msg) => assert!(
+            msg.contains("radius of curvature") && msg.contains("elements_per_wavelength ≥ 25"),
+            "the diagnosis must name the curvature resolution: {msg}"
+        ),
+        other => {
+            panic!("h/λ = 0.25 on 12 elements: expected the curvature diagnosis, got {other:?}")
+        }
+    }
 }
 
 /// The glassy limit (vτ/λ = 1e3, true μ of order 1e-5) in partial contact with the augmented

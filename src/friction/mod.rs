@@ -80,6 +80,9 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
             .map(|(k, v)| format!("{k} = {v:.4}"))
             .collect();
         println!("  {}", groups.join(", "));
+        if let Some(w) = curvature_warning(scene) {
+            println!("  warning: {w}");
+        }
         let elements = scene.discretization.elements_per_wavelength;
         if scene.loading.velocity > 0.0 && scene.loading.steps_per_period < 2 * elements {
             println!(
@@ -127,6 +130,23 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         println!("results: {}", written.join(", "));
     }
     Ok(())
+}
+
+/// A warning when the contact-face elements are too coarse for the surface's curvature
+/// ([`Scene::curvature_resolution`] above 0.5).
+pub fn curvature_warning(scene: &Scene) -> Option<String> {
+    let r = scene.curvature_resolution();
+    (r > 0.5).then(|| {
+        format!(
+            "the contact-face elements (λ/{} = {:.3e}) are {r:.2} of the smallest radius of curvature of the surface \
+             ({:.3e}): the rubber face cannot follow the valleys and Newton may stall in sliding; use \
+             discretization.elements_per_wavelength ≥ {}",
+            scene.discretization.elements_per_wavelength,
+            scene.geometry.wavelength / scene.discretization.elements_per_wavelength as f64,
+            1.0 / scene.surface.max_curvature(scene.geometry.wavelength),
+            scene.elements_for_curvature()
+        )
+    })
 }
 
 /// Runs the load path of a scene; `progress` receives human-readable progress lines. With
@@ -493,13 +513,16 @@ fn advance(
                 };
                 return Err(format!(
                     "Newton diverged at {where_}, sub-step {f:.3e} of the step, after {max_cutbacks} cutbacks: \
-                     {} after {} iterations, last residual norm {:.3e}{}. Try more steps (loading.pressure_steps / \
+                     {} after {} iterations, last residual norm {:.3e}{}. {}Try more steps (loading.pressure_steps / \
                      loading.steps_per_period), more cutbacks (loading.max_cutbacks), a smaller contact.penalty, or \
                      -snes_linesearch_type l2.{relaxation_hint}",
                     outcome.reason_name(),
                     outcome.iterations,
                     outcome.final_residual(),
-                    outcome.domain_error.as_deref().map(|d| format!(" ({d})")).unwrap_or_default()
+                    outcome.domain_error.as_deref().map(|d| format!(" ({d})")).unwrap_or_default(),
+                    curvature_warning(scene)
+                        .map(|w| format!("Likely cause: {w}. "))
+                        .unwrap_or_default()
                 ));
             }
             frac *= 0.5;

@@ -144,6 +144,23 @@ impl Surface {
         }
     }
 
+    /// Upper bound of the surface curvature `|s''|` (for the egg box, of its principal
+    /// curvatures at small slope), for the wavelength `λ`: `h k²` for one sinusoid,
+    /// `Σ |h_j| (n_j k)²` for a sum, with `k = 2π/λ`.
+    pub fn max_curvature(&self, wavelength: f64) -> f64 {
+        let k = 2.0 * std::f64::consts::PI / wavelength;
+        match self {
+            Surface::Flat => 0.0,
+            Surface::Sinusoid { amplitude, .. }
+            | Surface::Ridges { amplitude }
+            | Surface::EggBox { amplitude } => amplitude.abs() * k * k,
+            Surface::Sum { components } => components
+                .iter()
+                .map(|c| c.amplitude.abs() * (c.harmonic as f64 * k).powi(2))
+                .sum(),
+        }
+    }
+
     fn needs_3d(&self) -> bool {
         matches!(self, Surface::Ridges { .. } | Surface::EggBox { .. })
     }
@@ -667,6 +684,21 @@ impl Scene {
     }
 
     /// Dimensionless groups of DESIGN.md §3: `(name, value)`.
+    /// Contact-face element size over the smallest radius of curvature of the surface,
+    /// `(λ/n)·max|s''|`. Above about 0.5 the rubber face cannot follow the valleys: Newton's line
+    /// search stalls in sliding (h/λ = 0.25 on 12 elements per λ: 0.82 stalls, 24: 0.41 converges).
+    pub fn curvature_resolution(&self) -> f64 {
+        let g = &self.geometry;
+        g.wavelength / self.discretization.elements_per_wavelength as f64
+            * self.surface.max_curvature(g.wavelength)
+    }
+
+    /// Elements per wavelength for a curvature resolution of 0.4.
+    pub fn elements_for_curvature(&self) -> u32 {
+        let g = &self.geometry;
+        (g.wavelength * self.surface.max_curvature(g.wavelength) / 0.4).ceil() as u32
+    }
+
     pub fn dimensionless_groups(&self) -> Vec<(&'static str, f64)> {
         let lambda = self.geometry.wavelength;
         let g_inf = self.material.shear_modulus();
@@ -847,5 +879,36 @@ mod tests {
         let g: std::collections::HashMap<_, _> = s.dimensionless_groups().into_iter().collect();
         assert!((g["v*tau/lambda"] - 1.0 / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
         assert!((g["G0/G_inf"] - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn curvature_resolution_of_sinusoids() {
+        let mut s = Scene::default_scene();
+        // h/λ = 0.05 on 24 elements per λ: (λ/24)·h k².
+        let k = 2.0 * std::f64::consts::PI;
+        assert!((s.curvature_resolution() - 0.05 * k * k / 24.0).abs() < 1e-12);
+        s.surface = Surface::Sinusoid {
+            amplitude: 0.25,
+            phase: 0.0,
+        };
+        s.discretization.elements_per_wavelength = 12;
+        assert!((s.curvature_resolution() - 0.25 * k * k / 12.0).abs() < 1e-12);
+        assert_eq!(s.elements_for_curvature(), 25);
+        s.surface = Surface::Sum {
+            components: vec![
+                Harmonic {
+                    amplitude: 0.01,
+                    harmonic: 1,
+                    phase: 0.0,
+                },
+                Harmonic {
+                    amplitude: -0.002,
+                    harmonic: 3,
+                    phase: 0.5,
+                },
+            ],
+        };
+        assert!((s.surface.max_curvature(1.0) - (0.01 + 0.002 * 9.0) * k * k).abs() < 1e-12);
+        assert_eq!(Surface::Flat.max_curvature(1.0), 0.0);
     }
 }

@@ -139,7 +139,7 @@ pub fn curvature_warning(scene: &Scene) -> Option<String> {
     (r > 0.5).then(|| {
         format!(
             "the contact-face elements (λ/{} = {:.3e}) are {r:.2} of the smallest radius of curvature of the surface \
-             ({:.3e}): the rubber face cannot follow the valleys and Newton may stall in sliding; use \
+             ({:.3e}): the rubber face cannot follow the valleys and Newton may stall; use \
              discretization.elements_per_wavelength ≥ {}",
             scene.discretization.elements_per_wavelength,
             scene.geometry.wavelength / scene.discretization.elements_per_wavelength as f64,

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Coarse checks of the FEniCSx reference (scripts/reference/solve.py), small enough for a 2-core CI
-machine (well under 2 minutes including the JIT compilation of the forms).
+machine (about a minute including the JIT compilation of the forms).
 
 1. Linear limit: ``scripts/reference/scenes/linear_small_amplitude.toml`` at ``--h-factor 2``
    (8 × 6 Q2 elements) gives μ within 1 % of ``(k h)² Im E*(kv)/(4 p0)`` (DESIGN.md §3), the
@@ -8,6 +8,11 @@ machine (well under 2 minutes including the JIT compilation of the forms).
 2. Parallel consistency: ``scripts/reference/scenes/ci_coarse.toml`` (augmented Lagrangian, 8 × 6
    Q2 elements) gives the same μ serially and under ``mpirun -n 2`` (relative difference ≤ 1e-8),
    and a positive μ with partial contact.
+3. 3D: ``scripts/reference/scenes/ridges_3d_small_amplitude.toml`` coarsened (6 × 4 × 1 Q2
+   hexahedra, 16 steps per period, 2 sliding periods), periodic in x and z. The ridges are
+   invariant in z, so μ equals that of the plane-strain counterpart (same scene with ``dim = 2``
+   and a ``sinusoid``, solved on the same x-y mesh) to round-off (≤ 1e-8), and the analytic linear
+   value within 3 % (measured −1.6 %, mostly the time integration at 16 steps per period).
 
 Run: ``/usr/bin/python3 tests/reference_smoke.py`` (or under pytest).
 """
@@ -50,6 +55,39 @@ def test_linear_limit():
     assert r["mu"]["steady"] is True
 
 
+def _variant(text, replacements):
+    for old, new in replacements:
+        assert old in text, f"scene line {old!r} not found"
+        text = text.replace(old, new)
+    return text
+
+
+def test_ridges_3d():
+    with open(os.path.join(SCENES, "ridges_3d_small_amplitude.toml")) as fh:
+        text = _variant(fh.read(), [("elements_height = 8", "elements_height = 4"),
+                                    ("elements_width = 3", "elements_width = 1"),
+                                    ("sliding_periods = 4", "sliding_periods = 2"),
+                                    ("steps_per_period = 32", "steps_per_period = 16")])
+    plane = _variant(text, [("dim = 3", "dim = 2"), ("width_periods = 1\n", ""),
+                            ("elements_width = 1\n", ""), ('type = "ridges"', 'type = "sinusoid"')])
+    with tempfile.TemporaryDirectory() as tmp:
+        scene3, scene2 = os.path.join(tmp, "ridges_3d.toml"), os.path.join(tmp, "plane_strain.toml")
+        for path, body in ((scene3, text), (scene2, plane)):
+            with open(path, "w") as fh:
+                fh.write(body)
+        expected = analytic.predictions(load_scene(scene3))["mu_linear"]
+        assert expected is not None, "the 3D ridges scene must be in full contact"
+        r3 = solve(scene3, os.path.join(tmp, "out3"))
+        r2 = solve(scene2, os.path.join(tmp, "out2"))
+    m3, m2 = r3["mu"]["mean"], r2["mu"]["mean"]
+    rel2d, rel = abs(m3 - m2) / abs(m2), (m3 - expected) / expected
+    print(f"ridges 3D: mu = {m3:.8g} ({r3['solver']['dofs']} DOFs, {r3['timing']['wall_s']:.1f} s), "
+          f"plane strain {m2:.8g} (rel. diff {rel2d:.1e}), analytic {expected:.6g} (rel. diff {rel:+.3%})")
+    assert r3["element"] == "Q2" and r3["mesh"]["nz"] == 1
+    assert rel2d <= 1e-8, f"3D ridges {m3} and plane strain {m2} differ by {rel2d:.2e}"
+    assert abs(rel) <= 0.03, f"mu = {m3} differs from the analytic {expected} by {rel:+.3%}"
+
+
 def test_serial_equals_two_ranks():
     scene = os.path.join(SCENES, "ci_coarse.toml")
     with tempfile.TemporaryDirectory() as out1, tempfile.TemporaryDirectory() as out2:
@@ -69,7 +107,7 @@ def test_serial_equals_two_ranks():
 if __name__ == "__main__":
     import traceback
     passed = failed = 0
-    for test in (test_linear_limit, test_serial_equals_two_ranks):
+    for test in (test_linear_limit, test_serial_equals_two_ranks, test_ridges_3d):
         try:
             test()
             passed += 1

@@ -11,7 +11,14 @@ Steady sliding at velocity v over h·cos(kx), k = 2π/λ, in full contact, ω = 
     μ_linear          = (k h)² Im E*(kv) / (4 p0)      (p0 ≥ p*, H ≫ λ).
 
 In 3D the surfaces ``sinusoid`` and ``ridges`` are invariant in z: the small-deformation field is
-the plane-strain one, so the same predictions hold. The egg-box has none here.
+the plane-strain one, so the same predictions hold. The egg-box ``h cos kx cos kz`` is the sum of
+two oblique sinusoids of amplitude h/2 and wavevectors (k, ±k); the half-space answers a component
+of wavevector q with the pressure amplitude |q|E*(q_x v)/2 per unit amplitude (E* the same
+modulus), and the components add in the linear theory (each contributes
+``|q| q_x h_c² Im E*(q_x v)/4`` to the mean tangential traction), so that
+
+    full contact from   p* = √2 k h |E*(kv)| / 2,
+    μ_linear          = (√2/2) (k h)² Im E*(kv) / (4 p0).
 """
 
 from __future__ import annotations
@@ -37,15 +44,20 @@ def plane_strain_modulus(omega: float, g_inf: float, bulk: float, moduli, times)
 def predictions(scene) -> dict:
     """``{"mu_linear", "full_contact_pressure"}`` for a single-sinusoid scene (None where not defined).
 
-    ``mu_linear`` is None when the surface is not one sinusoid (2D or 3D) or 3D ridges, or when
-    p0 < p* (partial contact).
+    ``mu_linear`` is None when the surface is not one sinusoid (2D or 3D), 3D ridges or the
+    egg-box, or when p0 < p* (partial contact).
     """
-    if scene.surface_type not in ("sinusoid", "ridges") or not scene.components:
+    if scene.surface_type not in ("sinusoid", "ridges", "egg_box") or not scene.components:
         return {"mu_linear": None, "full_contact_pressure": None}
     h = scene.components[0].amplitude
     k = 2.0 * math.pi / scene.wavelength
     e = plane_strain_modulus(k * scene.velocity, scene.shear_modulus, scene.bulk_modulus,
                              scene.branch_moduli, scene.branch_times)
     p_full = k * h * abs(e) / 2.0
-    mu = (k * h) ** 2 * e.imag / (4.0 * scene.pressure) if scene.pressure >= p_full else None
+    mu = (k * h) ** 2 * e.imag / (4.0 * scene.pressure)
+    if scene.surface_type == "egg_box":
+        p_full *= math.sqrt(2.0)
+        mu *= math.sqrt(0.5)
+    if scene.pressure < p_full:
+        mu = None
     return {"mu_linear": mu, "full_contact_pressure": p_full}

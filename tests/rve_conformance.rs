@@ -1,7 +1,8 @@
 //! Conformance of the RVE problem as a nonlinear system, in-process (no PETSc, no MPI): the
 //! assembled Jacobian equals central differences of the assembled residual, for every surface,
-//! penalty and augmented Lagrangian, F-bar on and off, at a sliding state with viscous history
-//! and (augmented Lagrangian) non-zero multipliers; serial and partitioned assembly agree.
+//! penalty, augmented Lagrangian and Lagrange multipliers, F-bar on and off, at a sliding state
+//! with viscous history and non-zero multipliers (Uzawa multipliers, or multiplier unknowns of
+//! both signs); serial and partitioned assembly agree.
 
 use nalgebra::DMatrix;
 
@@ -13,6 +14,17 @@ use rubberfric::testing::{check_jacobian, JacobianCheck, SeededRng};
 /// A small scene: `surface` is the `[surface]` section's body, `enforcement` and `locking` the
 /// contact and locking choices.
 fn scene(dim: u32, surface: &str, enforcement: &str, locking: &str) -> Scene {
+    scene_of_degree(dim, surface, enforcement, locking, 2)
+}
+
+/// [`scene`] with NURBS degree `degree`.
+fn scene_of_degree(
+    dim: u32,
+    surface: &str,
+    enforcement: &str,
+    locking: &str,
+    degree: u32,
+) -> Scene {
     let (geometry, elements) = if dim == 2 {
         (
             "dim = 2\nwavelength = 1.0\nheight = 1.0",
@@ -21,7 +33,7 @@ fn scene(dim: u32, surface: &str, enforcement: &str, locking: &str) -> Scene {
     } else {
         (
             "dim = 3\nwavelength = 1.0\nheight = 1.0",
-            "elements_per_wavelength = 3\nelements_height = 3\nelements_width = 3",
+            "elements_per_wavelength = 4\nelements_height = 3\nelements_width = 4",
         )
     };
     let text = format!(
@@ -31,7 +43,7 @@ fn scene(dim: u32, surface: &str, enforcement: &str, locking: &str) -> Scene {
 [surface]
 {surface}
 [discretization]
-degree = 2
+degree = {degree}
 {elements}
 grading = 2.0
 locking = "{locking}"
@@ -106,7 +118,15 @@ fn sliding_state(problem: &mut RveProblem, spec: &RveSpec, seed: u64, base: &[f6
         shift: 0.13,
         dt: 0.02,
     };
-    base.iter().map(|b| b + rng.symmetric(amplitude)).collect()
+    let mut u: Vec<f64> = base.iter().map(|b| b + rng.symmetric(amplitude)).collect();
+    // Multiplier unknowns: pressures around p0, a few of them negative (an iterate releasing
+    // nodes), so that active and inactive complementarity rows both occur.
+    let first = problem.rve().n_dofs();
+    for (a, v) in u[first..].iter_mut().enumerate() {
+        let sign = if a % 4 == 1 { -0.3 } else { 1.0 };
+        *v = spec.load.pressure * sign * (1.0 + rng.symmetric(0.5));
+    }
+    u
 }
 
 fn check(scene: &Scene, seed: u64) -> JacobianCheck {
@@ -124,6 +144,11 @@ fn check(scene: &Scene, seed: u64) -> JacobianCheck {
             problem.multipliers().iter().any(|m| *m > 0.0),
             "the state carries multipliers"
         );
+    }
+    if problem.n_multipliers() > 0 {
+        assert_eq!(u.len(), rve.n_dofs() + problem.n_multipliers());
+        let lambda = &u[rve.n_dofs()..];
+        assert!(lambda.iter().any(|l| *l > 0.0) && lambda.iter().any(|l| *l < 0.0));
     }
     let mut k = jacobian_of(&mut problem, &u);
     // The Jacobian carries a regularizing spring on the plate DOF that the residual has not
@@ -152,14 +177,14 @@ fn jacobian_matches_finite_differences_for_every_surface_and_enforcement() {
     ];
     let mut cases = Vec::new();
     for s in surfaces_2d {
-        for e in ["penalty", "augmented_lagrangian"] {
+        for e in ["penalty", "augmented_lagrangian", "lagrange_multiplier"] {
             for l in ["fbar", "none"] {
                 cases.push((2, s, e, l));
             }
         }
     }
     for s in surfaces_3d {
-        for e in ["penalty", "augmented_lagrangian"] {
+        for e in ["penalty", "augmented_lagrangian", "lagrange_multiplier"] {
             cases.push((3, s, e, "fbar"));
         }
     }
@@ -171,6 +196,30 @@ fn jacobian_matches_finite_differences_for_every_surface_and_enforcement() {
         println!("{name}: {c}");
         if !(c.relative_error < TOLERANCE) {
             failures.push(format!("{name}: {c}"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "tangent mismatches:\n{}",
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn multiplier_tangent_matches_finite_differences_for_degrees_1_to_3() {
+    let mut failures = Vec::new();
+    for degree in 1..=3 {
+        for (dim, surface) in [
+            (2, "type = \"sinusoid\"\namplitude = 0.05"),
+            (3, "type = \"egg_box\"\namplitude = 0.03"),
+        ] {
+            let s = scene_of_degree(dim, surface, "lagrange_multiplier", "fbar", degree);
+            let c = check(&s, 40 + degree as u64);
+            let name = format!("{dim}D p = {degree} {surface:?}");
+            println!("{name}: {c}");
+            if !(c.relative_error < TOLERANCE) {
+                failures.push(format!("{name}: {c}"));
+            }
         }
     }
     assert!(
@@ -219,12 +268,18 @@ fn a_tangent_of_another_formulation_fails_the_check() {
 
 #[test]
 fn partitioned_assembly_sums_to_the_serial_one() {
-    // Two ranks' shares (their element slabs, their owned rows of the face) add up to the serial
-    // residual and Jacobian, to round-off.
+    for enforcement in ["augmented_lagrangian", "lagrange_multiplier"] {
+        partitioned_assembly_sums_to_the_serial_one_for(enforcement);
+    }
+}
+
+/// Two ranks' shares (their element slabs, their owned rows of the face; the multipliers on
+/// the last rank) add up to the serial residual and Jacobian, to round-off.
+fn partitioned_assembly_sums_to_the_serial_one_for(enforcement: &str) {
     let s = scene(
         2,
         "type = \"sinusoid\"\namplitude = 0.05",
-        "augmented_lagrangian",
+        enforcement,
         "fbar",
     );
     let spec = RveSpec::from_scene(&s).unwrap();

@@ -171,6 +171,10 @@ impl NewtonSolver for DenseNewton {
         Ok(())
     }
 
+    fn owned_values(&mut self) -> Result<Vec<f64>, String> {
+        Ok(self.u.clone())
+    }
+
     fn save(&mut self) -> Result<(), String> {
         self.saved.copy_from_slice(&self.u);
         Ok(())

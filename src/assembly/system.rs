@@ -77,6 +77,8 @@ pub trait NewtonSolver {
     fn read_values(&mut self, system: &dyn NonlinearSystem) -> Result<Vec<f64>, String>;
     /// Sets the owned part of the solution (this rank's contiguous range of unknowns).
     fn set_owned(&mut self, values: &[f64]) -> Result<(), String>;
+    /// The owned part of the solution.
+    fn owned_values(&mut self) -> Result<Vec<f64>, String>;
     /// Remembers the current solution.
     fn save(&mut self) -> Result<(), String>;
     /// Returns to the remembered solution.

@@ -12,6 +12,11 @@
 //!    active nodes, summed per coupled node pair and inserted for every pair of the coupling
 //!    pattern, so that the insertion sequence does not depend on the active set).
 //!
+//! With Lagrange multipliers ([`ContactFace::use_multiplier_unknowns`]) the pressures are the
+//! multiplier unknowns `λ_A` of the global system, the force pass also fills the complementarity
+//! rows `C_A` and the couplings `∂r_B/∂λ_A = −G_AB`, `∂C_A/∂x_B`, `∂C_A/∂λ_A` over every node's
+//! whole support (again a fixed insertion sequence), and no outer products are formed.
+//!
 //! The face is one-dimensional (two-dimensional in 3D) and cheap, so a distributed run evaluates
 //! all of it on every rank and keeps its own rows ([`crate::assembly::OwnedRows`]): the weighted
 //! gaps then need no reduction, and serial and parallel runs sum the same numbers.
@@ -65,6 +70,10 @@ pub struct ContactFace<'p> {
     coupling: Option<NodeCoupling>,
     /// The outer-product tangent per coupled pair of the last tangent evaluation.
     pair_blocks: Vec<nalgebra::Matrix3<f64>>,
+    /// `S(A)`: the slave nodes sharing a face element with node `A` (sorted).
+    supports: Vec<Vec<usize>>,
+    /// Lagrange multipliers: the global unknown of each node's multiplier `λ_A`.
+    multiplier_dofs: Option<Vec<Dof>>,
 }
 
 fn mortar_failure(e: impl std::fmt::Debug) -> EvalError {
@@ -91,7 +100,7 @@ impl<'p> ContactFace<'p> {
             node_of_cp[cp] = Some(node);
         }
         let mut fc = face.clone();
-        let slaves = (0..fc.n_items())
+        let slaves: Vec<FaceSlaves> = (0..fc.n_items())
             .map(|f| {
                 let cps = &fc.evaluate(f).control_points;
                 let local: Vec<usize> = (0..cps.len())
@@ -112,6 +121,16 @@ impl<'p> ContactFace<'p> {
             .collect();
         let mortar =
             MortarContact::new(control_points.len(), dim).map_err(|e| format!("contact: {e:?}"))?;
+        let mut supports: Vec<Vec<usize>> = vec![Vec::new(); control_points.len()];
+        for f in &slaves {
+            for &a in &f.nodes {
+                supports[a].extend_from_slice(&f.nodes);
+            }
+        }
+        for s in &mut supports {
+            s.sort_unstable();
+            s.dedup();
+        }
         Ok(ContactFace {
             dim,
             face,
@@ -126,7 +145,31 @@ impl<'p> ContactFace<'p> {
             pressure_profile: Vec::new(),
             coupling: None,
             pair_blocks: Vec::new(),
+            supports,
+            multiplier_dofs: None,
         })
+    }
+
+    /// Number of slave nodes (one multiplier each with Lagrange multipliers).
+    pub fn n_nodes(&self) -> usize {
+        self.control_points.len()
+    }
+
+    /// Lagrange multipliers: the multiplier of node `A` is the global unknown `first + A`.
+    pub fn use_multiplier_unknowns(&mut self, first: usize) {
+        self.multiplier_dofs = Some((0..self.n_nodes()).map(|a| Dof::Free(first + a)).collect());
+    }
+
+    /// Lagrange multipliers: the multiplier values `λ_A` of the iterate to evaluate next.
+    pub fn set_multiplier_values(&mut self, values: &[f64]) -> Result<(), EvalError> {
+        self.mortar
+            .set_multiplier_unknowns(values)
+            .map_err(mortar_failure)
+    }
+
+    /// Reference positions of the slave nodes.
+    pub fn node_positions(&self) -> &[[f64; 3]] {
+        &self.node_positions
     }
 
     /// The control points of the face elements, one list per element (for ghost sets).
@@ -292,6 +335,11 @@ impl<'p> ContactFace<'p> {
                 }
             }
         }
+        if let Some(lm) = self.multiplier_dofs.as_deref() {
+            return self
+                .multiplier_rows(lm, residual, tangent)
+                .map(|()| resultants);
+        }
         if let Some(jac) = tangent {
             // The outer products (ε/m_A) G_A ⊗ G_A of the active nodes, summed per coupled node
             // pair and inserted for every pair of the coupling pattern (zero blocks where no node
@@ -331,9 +379,78 @@ impl<'p> ContactFace<'p> {
         Ok(resultants)
     }
 
+    /// Lagrange multipliers: the complementarity rows `C_A` into `residual`, and into `tangent` the
+    /// blocks `∂r_B/∂λ_A = −G_AB`, `∂C_A/∂x_B` and `∂C_A/∂λ_A` for every node `A` and every `B` of
+    /// its support (zeros where the derivative vanishes, so the sequence is fixed).
+    fn multiplier_rows(
+        &self,
+        lm: &[Dof],
+        residual: Option<&mut dyn VectorInsert>,
+        tangent: Option<&mut dyn MatrixInsert>,
+    ) -> Result<(), EvalError> {
+        let dim = self.dim;
+        let c = self.params.enforcement.penalty();
+        if let Some(res) = residual {
+            for (a, dof) in lm.iter().enumerate() {
+                let (value, _, _) = self.mortar.complementarity(a, c);
+                res.add_vector(std::slice::from_ref(dof), &[value])?;
+            }
+        }
+        if let Some(jac) = tangent {
+            let mut column = [0.0; 3];
+            let mut row = [0.0; 3];
+            for (a, dof) in lm.iter().enumerate() {
+                let (_, dc_dg, dc_dlambda) = self.mortar.complementarity(a, c);
+                let gradient = self.mortar.gap_gradient(a);
+                for &b in &self.supports[a] {
+                    let g = gradient
+                        .iter()
+                        .find(|(node, _)| *node == b)
+                        .map_or(nalgebra::Vector3::zeros(), |(_, g)| *g);
+                    for k in 0..dim {
+                        column[k] = -g[k];
+                        row[k] = dc_dg * g[k];
+                    }
+                    let node = &self.node_dofs[b * dim..(b + 1) * dim];
+                    jac.add_matrix_block(node, std::slice::from_ref(dof), &column[..dim])?;
+                    jac.add_matrix_block(std::slice::from_ref(dof), node, &row[..dim])?;
+                }
+                jac.add_matrix_block(
+                    std::slice::from_ref(dof),
+                    std::slice::from_ref(dof),
+                    &[dc_dlambda],
+                )?;
+            }
+        }
+        Ok(())
+    }
+
     /// The contact couplings of the rows in `owned`: pushes onto `rows[g − owned.start]` the
-    /// columns that the contact tangent can fill (slave nodes sharing a common node's support).
+    /// columns that the contact tangent can fill (slave nodes sharing a common node's support;
+    /// with Lagrange multipliers, also each node's multiplier and the multipliers' rows).
     pub fn add_pattern(&self, owned: &Range<usize>, rows: &mut [Vec<usize>]) -> Result<(), String> {
+        if let Some(lm) = self.multiplier_dofs.as_deref() {
+            let dim = self.dim;
+            for (a, dof) in lm.iter().enumerate() {
+                let Dof::Free(la) = *dof else { continue };
+                for &b in &self.supports[a] {
+                    for k in 0..dim {
+                        let Dof::Free(g) = self.node_dofs[b * dim + k] else {
+                            continue;
+                        };
+                        if owned.contains(&g) {
+                            rows[g - owned.start].push(la);
+                        }
+                        if owned.contains(&la) {
+                            rows[la - owned.start].push(g);
+                        }
+                    }
+                }
+                if owned.contains(&la) {
+                    rows[la - owned.start].push(la);
+                }
+            }
+        }
         let elements: Vec<&[usize]> = self.slaves.iter().map(|f| f.nodes.as_slice()).collect();
         let coupling = contact_coupling_pattern(self.control_points.len(), &elements)
             .map_err(|e| format!("contact pattern: {e:?}"))?;

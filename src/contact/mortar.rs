@@ -23,6 +23,21 @@
 //! Both are `p_A = ⟨λ̄_A − ε g̃_A/m_A⟩` (penalty: `λ̄ = 0`), active when the bracket's argument is
 //! strictly positive, with `∂p_A/∂g̃_A = −(ε/m_A) H_A`.
 //!
+//! **Lagrange multipliers** (semismooth Newton, primal–dual active set; Hüeber & Wohlmuth 2005,
+//! Popp et al. 2009): `p_A = λ_A` is an unknown of the global system, and each node adds the
+//! nonlinear complementarity equation, scaled by `m_A` to a force,
+//!
+//! ```text
+//!   C_A = m_A (λ_A − ⟨λ_A − c g̃_A/m_A⟩) = { c g̃_A   if λ_A − c g̃_A/m_A > 0 (active)
+//!                                          { m_A λ_A  otherwise (inactive),
+//! ```
+//!
+//! whose zeros are exactly `g̃_A ≥ 0, λ_A ≥ 0, λ_A g̃_A = 0` for any `c > 0`. Its generalized
+//! derivative is `∂C_A/∂x_B = c G_AB` (active) or `∂C_A/∂λ_A = m_A` (inactive); the contact
+//! residual `r_B = −Σ_A λ_A G_AB` is linear in `λ`, with `∂r_B/∂λ_A = −G_AB` for every node.
+//! `c` only decides which nodes a Newton iterate predicts active; the converged state does not
+//! depend on it (docs/theory.md §10.5).
+//!
 //! **Residual and tangent** (`r = ∂Π/∂x`, contribution to the internal force):
 //!
 //! ```text
@@ -67,17 +82,26 @@ pub enum Enforcement {
     Penalty { penalty: f64 },
     /// `p_A = ⟨λ̄_A − ε g̃_A/m_A⟩` with Uzawa updates of `λ̄_A`.
     AugmentedLagrangian { penalty: f64 },
+    /// `p_A = λ_A`, unknowns of the global system with the complementarity equations `C_A = 0`
+    /// and the complementarity parameter `c` (pressure per length).
+    LagrangeMultiplier { complementarity: f64 },
 }
 
 impl Enforcement {
-    /// `ε` (pressure per length).
+    /// `ε` (pressure per length); for Lagrange multipliers the complementarity parameter `c`.
     pub fn penalty(&self) -> f64 {
         match *self {
             Self::Penalty { penalty } | Self::AugmentedLagrangian { penalty } => penalty,
+            Self::LagrangeMultiplier { complementarity } => complementarity,
         }
     }
+    /// Whether the pressures use Uzawa multipliers `λ̄_A` (augmented Lagrangian).
     fn uses_multipliers(&self) -> bool {
         matches!(self, Self::AugmentedLagrangian { .. })
+    }
+    /// Whether the multipliers are unknowns of the global system.
+    pub fn is_lagrange_multiplier(&self) -> bool {
+        matches!(self, Self::LagrangeMultiplier { .. })
     }
 }
 
@@ -115,6 +139,14 @@ impl ContactParams {
             enforcement: Enforcement::AugmentedLagrangian { penalty },
             gap_tolerance,
             ..Self::penalty(penalty)
+        }
+    }
+
+    /// Lagrange multipliers with the complementarity parameter `c`.
+    pub fn lagrange_multiplier(complementarity: f64) -> Self {
+        Self {
+            enforcement: Enforcement::LagrangeMultiplier { complementarity },
+            ..Self::penalty(complementarity)
         }
     }
 
@@ -325,8 +357,12 @@ pub struct MortarContact {
     nodal_area: Vec<f64>,
     multiplier: Vec<f64>,
     pressure: Vec<f64>,
-    /// `−∂p_A/∂g̃_A = ε/m_A` if active, else 0.
+    /// `−∂p_A/∂g̃_A = ε/m_A` if active, else 0 (always 0 for Lagrange multipliers).
     stiffness: Vec<f64>,
+    /// `H_A`: node `A` is active.
+    active: Vec<bool>,
+    /// Lagrange multipliers: the gradients are formed for every node, not only the active ones.
+    all_gradients: bool,
     /// `G_A = [(B, G_AB)]` for active `A` (capacity kept between iterations).
     gradient: Vec<Vec<(usize, Vector3<f64>)>>,
 }
@@ -344,6 +380,8 @@ impl MortarContact {
             multiplier: vec![0.0; n_nodes],
             pressure: vec![0.0; n_nodes],
             stiffness: vec![0.0; n_nodes],
+            active: vec![false; n_nodes],
+            all_gradients: false,
             gradient: vec![Vec::new(); n_nodes],
         })
     }
@@ -436,12 +474,46 @@ impl MortarContact {
         Ok(())
     }
 
+    /// Lagrange multipliers: sets `λ_A` from the unknowns of a Newton iterate (finite, of any
+    /// sign: an iterate may carry negative values on nodes it is about to release).
+    pub fn set_multiplier_unknowns(&mut self, values: &[f64]) -> Result<(), MortarError> {
+        if values.len() != self.n_nodes() {
+            return Err(MortarError::BufferLength {
+                name: "multipliers",
+                expected: self.n_nodes(),
+                found: values.len(),
+            });
+        }
+        if let Some(&v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(ParameterError {
+                name: "contact.multiplier",
+                value: v,
+                requirement: "finite",
+            }
+            .into());
+        }
+        self.multiplier.copy_from_slice(values);
+        Ok(())
+    }
+
     /// `p_A = ⟨λ̄_A − ε g̃_A/m_A⟩` (`λ̄ = 0` for penalty) and the active set `H_A`, from the
     /// (rank-summed) `g̃`, `m`. Nodes with `m_A = 0` get `p_A = 0`.
     pub fn update_pressures(&mut self, enforcement: &Enforcement) -> Result<(), MortarError> {
         let eps = enforcement.penalty();
         require_positive("contact.penalty", eps)?;
         let al = enforcement.uses_multipliers();
+        self.all_gradients = enforcement.is_lagrange_multiplier();
+        if self.all_gradients {
+            // p_A = λ_A; active where λ_A − c g̃_A/m_A > 0.
+            for a in 0..self.n_nodes() {
+                let m = self.nodal_area[a];
+                let lam = self.multiplier[a];
+                self.pressure[a] = lam;
+                self.stiffness[a] = 0.0;
+                self.active[a] = m > 0.0 && lam - eps * self.weighted_gap[a] / m > 0.0;
+            }
+            return Ok(());
+        }
         for a in 0..self.n_nodes() {
             let m = self.nodal_area[a];
             let (p, k) = if m > 0.0 {
@@ -457,24 +529,40 @@ impl MortarContact {
             };
             self.pressure[a] = p;
             self.stiffness[a] = k;
+            self.active[a] = k > 0.0;
         }
         Ok(())
+    }
+
+    /// Lagrange multipliers: the complementarity residual `C_A` of node `A` (a force) and its
+    /// generalized derivative: `(C_A, ∂C_A/∂g̃_A, ∂C_A/∂λ_A)`.
+    pub fn complementarity(&self, a: usize, c: f64) -> (f64, f64, f64) {
+        let m = self.nodal_area[a];
+        if self.active[a] {
+            (c * self.weighted_gap[a], c, 0.0)
+        } else if m > 0.0 {
+            (m * self.multiplier[a], 0.0, m)
+        } else {
+            // A node without face measure: C_A = λ_A.
+            (self.multiplier[a], 0.0, 1.0)
+        }
     }
 
     /// Nodal pressures `p_A`.
     pub fn pressures(&self) -> &[f64] {
         &self.pressure
     }
-    /// `H_A`: node `A` is active (`λ̄_A − ε g̃_A/m_A > 0`).
+    /// `H_A`: node `A` is active (`λ̄_A − ε g̃_A/m_A > 0`; `λ_A − c g̃_A/m_A > 0` for Lagrange
+    /// multipliers).
     pub fn is_active(&self, a: usize) -> bool {
-        self.stiffness[a] > 0.0
+        self.active[a]
     }
     /// Argument of the Macaulay bracket `λ̄_A − ε g̃_A/m_A` divided by `ε` (a length); its modulus is
     /// the distance of node `A` from the kink. `None` where `m_A = 0`.
     pub fn kink_distance(&self, a: usize, enforcement: &Enforcement) -> Option<f64> {
         let m = self.nodal_area[a];
         if m > 0.0 {
-            let lam = if enforcement.uses_multipliers() {
+            let lam = if enforcement.uses_multipliers() || enforcement.is_lagrange_multiplier() {
                 self.multiplier[a]
             } else {
                 0.0
@@ -556,7 +644,8 @@ impl MortarContact {
         self.gradient.iter_mut().for_each(|g| g.clear());
     }
 
-    /// Pass 2: `G_AB += N_A N_B (∂g/∂x) w` for the active nodes `A` of one face point.
+    /// Pass 2: `G_AB += N_A N_B (∂g/∂x) w` for the active nodes `A` of one face point (for every
+    /// node with Lagrange multipliers).
     pub fn add_gradient_point(
         &mut self,
         point: &FacePoint,
@@ -564,7 +653,7 @@ impl MortarContact {
     ) -> Result<(), MortarError> {
         self.check_point(point)?;
         for (&a, &na) in point.nodes.iter().zip(point.shape) {
-            if self.stiffness[a] == 0.0 || na == 0.0 {
+            if (self.stiffness[a] == 0.0 && !self.all_gradients) || na == 0.0 {
                 continue;
             }
             let ga = (na * point.weight) * gap.gap_gradient;
@@ -579,7 +668,8 @@ impl MortarContact {
         Ok(())
     }
 
-    /// Sparse `G_A = [(B, ∂g̃_A/∂x_B)]` of an active node (empty for inactive ones).
+    /// Sparse `G_A = [(B, ∂g̃_A/∂x_B)]` of an active node (empty for inactive ones, except with
+    /// Lagrange multipliers).
     pub fn gap_gradient(&self, a: usize) -> &[(usize, Vector3<f64>)] {
         &self.gradient[a]
     }

@@ -144,11 +144,21 @@ pub fn simulate(
         owned: ranges[rank].clone(),
     };
     let mut problem = RveProblem::new(&rve, &spec, &partition).map_err(|e| text(&e))?;
+    if problem.n_multipliers() > 0 {
+        // Contact multipliers make the Jacobian a saddle-point matrix: the rows of active nodes
+        // have a zero diagonal. PETSc's own LU does not pivot, so it eliminates the multipliers
+        // (numbered last) last, where their pivots are the non-zero Schur complement; MUMPS
+        // pivots and ignores this option.
+        petsc
+            .set_default_option("-pc_factor_mat_ordering_type", Some("natural"))
+            .map_err(|e| text(&e))?;
+    }
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
+    let owned_start = problem.owned().start;
     let mut solver = SnesNewton::new(
         petsc.world(),
         &mut problem,
-        partition.owned.start,
+        owned_start,
         &pattern,
         (
             spec.newton.absolute,
@@ -177,7 +187,7 @@ pub fn simulate_in_process(
     let rve = Rve::new(&spec).map_err(|e| text(&e))?;
     let problem = RveProblem::new(&rve, &spec, &Partition::serial(&rve)).map_err(|e| text(&e))?;
     let mut solver = DenseNewton::new(
-        rve.n_dofs(),
+        crate::assembly::NonlinearSystem::n_unknowns(&problem),
         spec.newton.absolute,
         spec.newton.relative,
         spec.newton.max_iterations,

@@ -3,11 +3,18 @@
 //!
 //! A step is one SNES solve from the previous converged state. A failed solve is retried with the
 //! step halved (sub-steps interpolate load and shift), up to `max_cutbacks` successive halvings;
-//! after each success the sub-step doubles again, and the next output step starts from the last
-//! successful sub-step size. History is committed only after a converged (sub-)step. With the
+//! after each success the sub-step doubles again, and the next output step starts from the size
+//! proposed after the last success (twice the last successful sub-step, at most a whole step). History is committed only after a converged (sub-)step. With the
 //! augmented Lagrangian each (sub-)step starts from the multipliers carried with the surface by
 //! its shift, and Uzawa updates follow each converged solve until penetration and
-//! complementarity hold within the tolerance (docs/theory.md §10.4).
+//! complementarity hold within the tolerance (docs/theory.md §10.4). With Lagrange multipliers the
+//! contact conditions are part of the Newton system and no Uzawa loop runs; the multiplier
+//! unknowns are carried with the surface in the same way.
+//!
+//! **Predictor.** With `[solver] predictor = "secant"`, a sliding (sub-)step starts from the
+//! linear extrapolation `u_n + (Δc/Δc_n)(u_n − u_{n−1})` of the last two converged states in the
+//! shift `c` (displacements and multiplier unknowns alike), so that the first Newton iterate sees
+//! the contact zone already moved with the surface.
 
 use crate::assembly::{NewtonSolver, SolveReport};
 use crate::rve::{ContactSummary, RveProblem, RveSpec, StepState};
@@ -45,6 +52,9 @@ pub struct Stepper<'a, 's> {
     fraction: f64,
     /// The state of the last converged step.
     pub converged: StepState,
+    /// The owned solution increment of the last converged sliding (sub-)step and its shift
+    /// increment, for the secant predictor.
+    last_increment: Option<(Vec<f64>, f64)>,
 }
 
 fn text(e: impl std::fmt::Display) -> String {
@@ -68,7 +78,41 @@ impl<'a, 's> Stepper<'a, 's> {
                 shift: 0.0,
                 dt: 0.0,
             },
+            last_increment: None,
         }
+    }
+
+    /// Moves the solution to the first iterate of a (sub-)step with shift increment `ds` and
+    /// pressure increment `dp`: the multiplier unknowns carried with the surface, or the secant
+    /// extrapolation (docs at the top). `before` is the owned solution at the last converged state.
+    fn predict(&mut self, before: &[f64], ds: f64, dp: f64) -> Result<(), String> {
+        let secant = self.spec.predictor == crate::scene::Predictor::Secant && dp == 0.0;
+        let mut owned = before.to_vec();
+        match &self.last_increment {
+            Some((du, ds_prev)) if secant && ds != 0.0 && *ds_prev != 0.0 => {
+                let r = ds / ds_prev;
+                for (u, d) in owned.iter_mut().zip(du) {
+                    *u += r * d;
+                }
+                if self.problem.n_multipliers() > 0 {
+                    let mut carried = before.to_vec();
+                    self.problem
+                        .convect_multiplier_unknowns(&mut carried, ds)
+                        .map_err(text)?;
+                    let first = self.problem.rve().n_dofs();
+                    let owned_range = self.problem.owned();
+                    for g in owned_range.clone().filter(|&g| g >= first) {
+                        owned[g - owned_range.start] = carried[g - owned_range.start];
+                    }
+                }
+            }
+            _ if self.problem.n_multipliers() > 0 => self
+                .problem
+                .convect_multiplier_unknowns(&mut owned, ds)
+                .map_err(text)?,
+            _ => return Ok(()),
+        }
+        self.solver.set_owned(&owned)
     }
 
     /// The values the problem reads, at the current solution.
@@ -108,15 +152,28 @@ impl<'a, 's> Stepper<'a, 's> {
             self.solver.save()?;
             let multipliers = self.problem.multipliers();
             // The contact pressure travels with the surface: start from the carried multipliers.
+            let ds = f * (target.shift - prev.shift);
+            let dp = f * (target.pressure - prev.pressure);
             self.problem
-                .convect_multipliers(f * (target.shift - prev.shift))
+                .convect_multipliers(ds)
                 .map_err(|e| format!("{where_}: {e}"))?;
+            let before = self.solver.owned_values()?;
+            self.predict(&before, ds, dp)
+                .map_err(|e| format!("{where_}: predictor: {e}"))?;
             let (converged, outcome) = self.solve_with_uzawa(&where_, &mut newton)?;
             if converged {
+                self.last_increment = if ds != 0.0 && dp == 0.0 {
+                    let mut du = self.solver.owned_values()?;
+                    for (d, b) in du.iter_mut().zip(&before) {
+                        *d -= b;
+                    }
+                    Some((du, ds))
+                } else {
+                    None
+                };
                 self.problem.commit_history();
                 done = s;
                 consecutive = 0;
-                self.fraction = f;
                 frac = (2.0 * frac).min(1.0);
             } else {
                 self.solver.restore()?;
@@ -131,6 +188,9 @@ impl<'a, 's> Stepper<'a, 's> {
                 frac *= 0.5;
             }
         }
+        // The next step starts from the size proposed after the last success (a sub-step cut
+        // short by the end of the step does not hold the size down).
+        self.fraction = frac;
         self.converged = target;
         self.totals.newton += newton;
         self.totals.cutbacks += cutbacks;

@@ -342,6 +342,10 @@ impl NewtonSolver for SnesNewton {
         Ok(())
     }
 
+    fn owned_values(&mut self) -> std::result::Result<Vec<f64>, String> {
+        Ok(self.x.read().map_err(text)?.to_vec())
+    }
+
     fn save(&mut self) -> std::result::Result<(), String> {
         self.x.copy_to(&mut self.saved).map_err(text)
     }

@@ -10,6 +10,11 @@
 //! rigid-body mode once the crests are in contact; the first Newton iterate is a uniform downward
 //! translation that puts the crests into contact ([`RveProblem::contact_translation`]).
 //!
+//! **Contact multipliers.** With Lagrange multipliers the unknowns are the free DOFs followed by
+//! one multiplier `λ_A` per slave node (global index `n_dofs + A`), and the residual gains the
+//! complementarity rows `C_A` of [`crate::contact::mortar`]; the rank whose DOF range ends at
+//! `n_dofs` also owns all multipliers (the face is small against the volume).
+//!
 //! **Distribution.** A [`Partition`] gives this rank's volume elements (an x-slab) and its
 //! contiguous range of owned DOFs. The contact face is evaluated in full on every rank, which keeps
 //! only its owned rows. The problem reads the values of [`RveProblem::read_indices`] (every DOF of
@@ -103,7 +108,10 @@ pub struct RveProblem<'a> {
     pub state: StepState,
     volume: ElementEvaluator<'a>,
     elements: Range<usize>,
+    /// Owned unknowns (DOFs, and the multipliers on the rank that owns them).
     owned: Range<usize>,
+    /// Number of multiplier unknowns (0 unless contact uses Lagrange multipliers).
+    n_multipliers: usize,
     /// History values per element.
     history_per_element: usize,
     /// Committed history of this rank's elements.
@@ -126,8 +134,20 @@ impl<'a> RveProblem<'a> {
             .map_err(|e| SpecError(format!("surface: {e}")))?;
         let volume = ElementEvaluator::new(&rve.patch, Domain::Volume, None)
             .map_err(|e| SpecError(format!("quadrature: {e}")))?;
-        let face = ContactFace::new(&rve.patch, &rve.space, Side::Bottom, spec.contact, surface)
-            .map_err(SpecError)?;
+        let mut face =
+            ContactFace::new(&rve.patch, &rve.space, Side::Bottom, spec.contact, surface)
+                .map_err(SpecError)?;
+        let n_multipliers = if spec.contact.enforcement.is_lagrange_multiplier() {
+            face.use_multiplier_unknowns(rve.n_dofs());
+            face.n_nodes()
+        } else {
+            0
+        };
+        let n_unknowns = rve.n_dofs() + n_multipliers;
+        let mut owned = partition.owned.clone();
+        if owned.end == rve.n_dofs() {
+            owned.end = n_unknowns;
+        }
         let elements = volume
             .partition(partition.ranks)
             .map_err(|e| SpecError(format!("partition: {e}")))?[partition.rank]
@@ -153,8 +173,9 @@ impl<'a> RveProblem<'a> {
         for cps in face.element_control_points() {
             mark(&cps);
         }
-        let read_indices: Vec<usize> = (0..rve.n_dofs()).filter(|&g| needed[g]).collect();
-        let mut read_position = vec![usize::MAX; rve.n_dofs()];
+        needed.resize(n_unknowns, true);
+        let read_indices: Vec<usize> = (0..n_unknowns).filter(|&g| needed[g]).collect();
+        let mut read_position = vec![usize::MAX; n_unknowns];
         for (k, &g) in read_indices.iter().enumerate() {
             read_position[g] = k;
         }
@@ -173,7 +194,8 @@ impl<'a> RveProblem<'a> {
             },
             volume,
             elements,
-            owned: partition.owned.clone(),
+            owned,
+            n_multipliers,
             history_per_element,
             trial_history: history.clone(),
             history,
@@ -190,6 +212,17 @@ impl<'a> RveProblem<'a> {
 
     pub fn contact_params(&self) -> &ContactParams {
         &self.contact_params
+    }
+
+    /// This rank's owned unknowns: its DOF range of the [`Partition`], extended by the
+    /// multipliers on the rank whose range ends at the last DOF.
+    pub fn owned(&self) -> Range<usize> {
+        self.owned.clone()
+    }
+
+    /// Number of multiplier unknowns (0 unless contact uses Lagrange multipliers).
+    pub fn n_multipliers(&self) -> usize {
+        self.n_multipliers
     }
 
     /// The values this rank reads, taken from a full vector of all free DOFs (serial use).
@@ -220,11 +253,19 @@ impl<'a> RveProblem<'a> {
 
     /// The Jacobian's exact non-zero pattern of the owned rows (global column indices).
     pub fn jacobian_pattern(&self) -> Result<Vec<Vec<usize>>, SpecError> {
-        let pattern = self.rve.space.row_pattern(self.owned.clone());
+        let n = self.rve.n_dofs();
+        let dofs = self.owned.start.min(n)..self.owned.end.min(n);
+        let pattern = self.rve.space.row_pattern(dofs);
         let mut rows: Vec<Vec<usize>> = self
             .owned
             .clone()
-            .map(|r| pattern.row(r).to_vec())
+            .map(|r| {
+                if r < n {
+                    pattern.row(r).to_vec()
+                } else {
+                    Vec::new()
+                }
+            })
             .collect();
         self.face
             .add_pattern(&self.owned, &mut rows)
@@ -325,6 +366,13 @@ impl<'a> RveProblem<'a> {
         tangent: Option<&mut dyn MatrixInsert>,
     ) -> Result<ContactResultants, EvalError> {
         let rve = self.rve;
+        if self.n_multipliers > 0 {
+            let first = rve.n_dofs();
+            let lambda: Vec<f64> = (first..first + self.n_multipliers)
+                .map(|g| u[self.read_position[g]])
+                .collect();
+            self.face.set_multiplier_values(&lambda)?;
+        }
         let read_position = &self.read_position;
         self.face
             .gap_pass(&mut |cps, out| Self::gather(rve, read_position, u, cps, out))?;
@@ -389,7 +437,8 @@ impl<'a> RveProblem<'a> {
         values
     }
 
-    /// Contact forces and measures at the state `u` (after a converged solve).
+    /// Contact forces and measures at the state `u` (after a converged solve). With Lagrange
+    /// multipliers the constraints hold to the solver's tolerance once it has converged.
     pub fn contact_summary(&mut self, u: &[f64]) -> Result<ContactSummary, EvalError> {
         self.set_surface_shift()?;
         let r = self.contact_pass(u, None, None)?;
@@ -451,11 +500,20 @@ impl<'a> RveProblem<'a> {
         self.face.convect_multipliers(shift, self.length)
     }
 
+    /// Augmented Lagrangian: the Uzawa multipliers `λ̄` (empty otherwise; Lagrange multipliers
+    /// are part of the solution).
     pub fn multipliers(&self) -> Vec<f64> {
+        if !self.is_augmented_lagrangian() {
+            return Vec::new();
+        }
         self.face.mortar().multipliers().to_vec()
     }
 
+    /// Augmented Lagrangian: restores the Uzawa multipliers saved by [`Self::multipliers`].
     pub fn restore_multipliers(&mut self, values: &[f64]) -> Result<(), EvalError> {
+        if !self.is_augmented_lagrangian() {
+            return Ok(());
+        }
         self.face
             .mortar_mut()
             .set_multipliers(values)
@@ -468,11 +526,37 @@ impl<'a> RveProblem<'a> {
             Enforcement::AugmentedLagrangian { .. }
         )
     }
+
+    /// Lagrange multipliers: carries the multiplier unknowns among the owned values `owned`
+    /// (this rank's solution, [`Self::owned`]) with the surface, which moved by `shift` along x
+    /// ([`crate::contact::MortarContact::convect_multipliers`]); the nodal areas are those of the
+    /// last evaluation. Does nothing on a rank that owns no multipliers.
+    pub fn convect_multiplier_unknowns(
+        &mut self,
+        owned: &mut [f64],
+        shift: f64,
+    ) -> Result<(), EvalError> {
+        let first = self.rve.n_dofs();
+        if self.n_multipliers == 0 || shift == 0.0 || !self.owned.contains(&first) {
+            return Ok(());
+        }
+        let start = first - self.owned.start;
+        let lambda = &mut owned[start..start + self.n_multipliers];
+        // Released nodes carry no pressure: convect the bracketed multipliers.
+        let positive: Vec<f64> = lambda.iter().map(|&l| l.max(0.0)).collect();
+        let mortar = self.face.mortar_mut();
+        mortar
+            .set_multipliers(&positive)
+            .map_err(|e| EvalError::Failure(format!("{e:?}")))?;
+        self.face.convect_multipliers(shift, self.length)?;
+        lambda.copy_from_slice(self.face.mortar().multipliers());
+        Ok(())
+    }
 }
 
 impl NonlinearSystem for RveProblem<'_> {
     fn n_unknowns(&self) -> usize {
-        self.rve.n_dofs()
+        self.rve.n_dofs() + self.n_multipliers
     }
 
     /// The rigid-body modes of the rubber, evaluated at the control points: translations `e_c`
@@ -512,6 +596,9 @@ impl NonlinearSystem for RveProblem<'_> {
                 self.owned
                     .clone()
                     .map(|g| {
+                        if g >= rve.n_dofs() {
+                            return 0.0; // multipliers
+                        }
                         let (mut sum, mut count) = (0.0, 0.0);
                         for (cp, comp) in rve.space.members(g) {
                             sum += mode_value(mode, cp, comp);

@@ -93,6 +93,8 @@ pub struct RveSpec {
     /// Enforcement with `ε` and `δ`, and the Uzawa bound.
     pub contact: ContactParams,
     pub newton: NewtonTolerances,
+    /// First iterate of a sliding step.
+    pub predictor: scene::Predictor,
     pub load: LoadPath,
     /// First iterate: the rigid translation that puts the most penetrated node this far into
     /// contact, `2·p0/(n_p·ε) + 10⁻³·s_max` (twice the penalty penetration of the first load step).
@@ -220,6 +222,7 @@ impl RveSpec {
             scene::Enforcement::AugmentedLagrangian => {
                 ContactParams::augmented_lagrangian(eps, scene.contact.tolerance * gap_scale)
             }
+            scene::Enforcement::LagrangeMultiplier => ContactParams::lagrange_multiplier(eps),
         };
         contact.max_uzawa_iterations = scene.contact.max_uzawa as usize;
         contact.validate().map_err(err("contact"))?;
@@ -280,6 +283,7 @@ impl RveSpec {
                 relative: scene.solver.rtol,
                 max_iterations: scene.solver.max_newton as usize,
             },
+            predictor: scene.solver.predictor,
             load,
             first_contact_margin: 2.0 * first / eps + 1e-3 * surface_drop,
             curvature_warning: curvature,

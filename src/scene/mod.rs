@@ -285,6 +285,9 @@ pub enum Enforcement {
     #[default]
     Penalty,
     AugmentedLagrangian,
+    /// Multipliers as unknowns, solved by a semismooth (primal–dual active set) Newton;
+    /// `penalty` sets the complementarity parameter `c = penalty·G∞/λ`.
+    LagrangeMultiplier,
 }
 
 /// Contact between the rubber's bottom face and the rigid surface (frictionless).
@@ -378,6 +381,21 @@ pub struct Solver {
     /// Maximum Newton iterations per step.
     #[serde(default = "Solver::default_max_newton")]
     pub max_newton: u32,
+    /// First Newton iterate of a sliding step: `"secant"` extrapolates the last two converged
+    /// states in the sliding shift, `"none"` starts from the last converged state.
+    #[serde(default)]
+    pub predictor: Predictor,
+}
+
+/// The first Newton iterate of a sliding step.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Predictor {
+    /// The last converged state.
+    #[default]
+    None,
+    /// `u_n + (Δc/Δc_prev)(u_n − u_{n−1})`: linear extrapolation in the sliding shift `c`.
+    Secant,
 }
 
 impl Solver {
@@ -399,6 +417,7 @@ impl Default for Solver {
             rtol: Self::default_rtol(),
             atol: Self::default_atol(),
             max_newton: Self::default_max_newton(),
+            predictor: Predictor::default(),
         }
     }
 }

@@ -225,7 +225,32 @@ fn tangent_matches_fd_3d() {
         locking: "none",
         ..base
     };
-    check_tangent("tangent-eggbox-3d-al-visco", &egg, true);
+    check_tangent("tangent-eggbox-3d-al-visco", &egg.clone(), true);
+    // Lagrange multipliers: the multiplier couplings and the complementarity rows.
+    check_tangent(
+        "tangent-eggbox-3d-lm-visco",
+        &Spec {
+            enforcement: "lagrange_multiplier",
+            ..egg
+        },
+        true,
+    );
+}
+
+/// 2D, sinusoid in partial contact, Lagrange multipliers, p = 1, 2, 3: the global tangent with
+/// the complementarity rows against PETSc's finite differences.
+#[test]
+fn tangent_matches_fd_2d_lagrange_multipliers() {
+    for degree in 1..=3 {
+        let spec = Spec {
+            degree,
+            enforcement: "lagrange_multiplier",
+            material: viscoelastic(20.0),
+            velocity: 1.0,
+            ..Spec::sinusoid_2d()
+        };
+        check_tangent(&format!("tangent-2d-lm-p{degree}"), &spec, true);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -320,6 +345,45 @@ fn patch_test_uniform_pressure_2d_augmented_lagrangian() {
     }
 }
 
+/// 2D contact patch test with Lagrange multipliers (semismooth Newton), p = 1, 2, 3.
+#[test]
+fn patch_test_uniform_pressure_2d_lagrange_multipliers() {
+    for degree in 1..=3 {
+        for (k, (ex, ey, grading)) in PATCH_MESHES_2D.into_iter().enumerate() {
+            let spec = Spec {
+                degree,
+                elements_x: ex,
+                elements_y: ey,
+                grading,
+                enforcement: "lagrange_multiplier",
+                locking: if k % 2 == 0 { "fbar" } else { "none" },
+                rtol: 1e-13,
+                ..Spec::flat_2d()
+            };
+            check_patch(&format!("patch-2d-lm-p{degree}-{ex}x{ey}"), &spec);
+        }
+    }
+}
+
+/// 3D contact patch test with Lagrange multipliers, p = 1, 2, 3, on a graded mesh.
+#[test]
+fn patch_test_uniform_pressure_3d_lagrange_multipliers() {
+    for degree in 1..=3 {
+        let spec = Spec {
+            dim: 3,
+            degree,
+            elements_x: 4,
+            elements_y: 3,
+            grading: 4.0,
+            enforcement: "lagrange_multiplier",
+            pressure_steps: 1,
+            rtol: 1e-13,
+            ..Spec::flat_2d()
+        };
+        check_patch(&format!("patch-3d-lm-p{degree}-4x3x4"), &spec);
+    }
+}
+
 /// 3D contact patch test, p = 1, 2, 3, penalty and augmented Lagrangian, on a uniform and a
 /// graded mesh with different element counts along x (= z) and y.
 #[test]
@@ -377,23 +441,35 @@ fn westergaard(p0: f64) -> Spec {
 }
 
 /// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction_interpolated`)
-/// must match `p0 = p*·sin²(πa/λ)` within 1 % at p0/p* = 0.1, 0.3, 0.6 (Johnson 1985, §13.2).
+/// must match `p0 = p*·sin²(πa/λ)` within 1 % at p0/p* = 0.1, 0.3, 0.6 (Johnson 1985, §13.2),
+/// with the augmented Lagrangian and with Lagrange multipliers.
 #[test]
 fn westergaard_contact_half_width_below_full_contact_pressure() {
     let p_star =
         westergaard_full_contact_pressure(plane_strain_modulus_real(1.0, 100.0), 0.001, 1.0);
     let mut failures = Vec::new();
-    for ratio in [0.1, 0.3, 0.6] {
+    let cases = [
+        (0.1, "augmented_lagrangian"),
+        (0.3, "augmented_lagrangian"),
+        (0.6, "augmented_lagrangian"),
+        (0.1, "lagrange_multiplier"),
+        (0.3, "lagrange_multiplier"),
+        (0.6, "lagrange_multiplier"),
+    ];
+    for (ratio, enforcement) in cases {
         let (v, _) = solve(
-            &format!("westergaard-{ratio}"),
-            &westergaard(ratio * p_star),
+            &format!("westergaard-{ratio}-{enforcement}"),
+            &Spec {
+                enforcement,
+                ..westergaard(ratio * p_star)
+            },
             &[],
         );
         let exact = 2.0 * westergaard_contact_half_width(ratio * p_star, p_star, 1.0);
         let computed = num(&v, "contact.fraction_interpolated");
         let rel = (computed - exact) / exact;
         eprintln!(
-            "westergaard p0/p* = {ratio}: 2a/λ = {computed:.5} vs {exact:.5} ({:+.2} %), {} Newton, {} Uzawa, {:.1} s",
+            "westergaard p0/p* = {ratio}, {enforcement}: 2a/λ = {computed:.5} vs {exact:.5} ({:+.2} %), {} Newton, {} Uzawa, {:.1} s",
             100.0 * rel,
             num(&v, "solver.newton_iterations"),
             num(&v, "solver.uzawa_updates"),
@@ -401,7 +477,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
         );
         if rel.abs() > 0.01 {
             failures.push(format!(
-                "p0/p* = {ratio}: 2a/λ = {computed} vs {exact} ({:+.2} %)",
+                "p0/p* = {ratio}, {enforcement}: 2a/λ = {computed} vs {exact} ({:+.2} %)",
                 100.0 * rel
             ));
         }

@@ -84,6 +84,46 @@ fn two_ranks_reproduce_the_serial_friction_in_2d() {
     );
 }
 
+/// With Lagrange multipliers (owned by the last rank) `mpirun -n 2` reproduces the serial μ to
+/// 1e-10 relative, in 2D and on the coarse 3D ridges.
+#[test]
+fn two_ranks_reproduce_the_serial_friction_with_lagrange_multipliers() {
+    let lm = ("contact.enforcement", Set::S("lagrange_multiplier"));
+    let two_d = scene(SCENE, &[("loading.steps_per_period", Set::I(16)), lm]);
+    let three_d = scene(
+        SCENE,
+        &[
+            ("loading.steps_per_period", Set::I(8)),
+            ("discretization.elements_per_wavelength", Set::I(4)),
+            ("discretization.elements_height", Set::I(4)),
+            ("geometry.dim", Set::I(3)),
+            ("geometry.width_periods", Set::I(1)),
+            ("surface.type", Set::S("ridges")),
+            (
+                "solver.petsc_options",
+                Set::S("-ksp_type preonly -pc_type lu -pc_factor_mat_solver_type mumps"),
+            ),
+            lm,
+        ],
+    );
+    for (name, text) in [("2d", two_d), ("3d", three_d)] {
+        let serial = run_scene(&format!("friction-mpi-lm-{name}-serial"), &text, 1);
+        let parallel = run_scene(&format!("friction-mpi-lm-{name}-parallel"), &text, 2);
+        assert_eq!(parallel["solver"]["ranks"], 2);
+        assert_eq!(num(&serial, "solver.uzawa_updates"), 0.0);
+        let (a, b) = (mu(&serial), mu(&parallel));
+        println!(
+            "{name}, Lagrange multipliers: serial μ = {a:.15e} ({} Newton), 2 ranks μ = {b:.15e} ({} Newton)",
+            num(&serial, "solver.newton_iterations"),
+            num(&parallel, "solver.newton_iterations")
+        );
+        assert!(
+            (a - b).abs() <= 1e-10 * a.abs(),
+            "{name}: serial μ = {a:e}, 2 ranks μ = {b:e}"
+        );
+    }
+}
+
 /// The coarse 3D ridges scene (4 × 4 × 4 elements, p = 2) on two ranks against serial (1e-8
 /// relative), and against the plane-strain scene with the same x-y mesh (2 %). With
 /// `locking = "none"` the z-invariant 3D solution is plane strain exactly (checked to 1e-8); with

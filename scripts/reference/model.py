@@ -57,7 +57,9 @@ counterpart of rubberfric's per-control-point ``λ̄_A``). Per step: Newton at f
 largest nodal penetration ``max(−g)`` on the face exceeds the resolved ``gap_tolerance``
 (``contact.tolerance·h``, λ for a flat surface), the Uzawa update ``λ̄ ← ⟨λ̄ − ε g⟩`` at the face nodes (interpolation of the UFL
 expression) and Newton again, at most ``contact.max_uzawa`` updates (more is a failed step). The
-multiplier of the previous step is the start of the next.
+multiplier of the previous step is the start of the next. A scene with
+``enforcement = "lagrange_multiplier"`` (rubberfric's exact constraint) is solved the same way, to
+the same resolved ``gap_tolerance``.
 
 **Boundary conditions.** Periodic in x (dolfinx_mpc geometric constraint, right face slave of the
 left face); top ``Y = H``: ``u_x = 0`` and the uniform dead pressure ``p`` (traction ``(0, −p)``).
@@ -305,7 +307,9 @@ class RVEProblem:
         gap = (xc[1] - s) / wslope
         normal = ufl.as_vector([-ds_dx / wslope, 1.0 / wslope] + ([-ds_dz / wslope] if dim == 3 else []))
         eps = scene.penalty_stiffness
-        self.augmented = scene.enforcement == "augmented_lagrangian"
+        # Lagrange multipliers (rubberfric's exact constraint) are matched by Uzawa updates to the
+        # resolved gap tolerance.
+        self.augmented = scene.enforcement in ("augmented_lagrangian", "lagrange_multiplier")
         if self.augmented:
             self.L = fem.FunctionSpace(msh, ("Lagrange", order))
             self.multiplier = fem.Function(self.L, name="multiplier")

@@ -10,8 +10,9 @@ reader, and the two codes solve the same numbers.
 On top of rubberfric's validation this module accepts only what the reference solves:
 ``geometry.dim`` 2 (plane strain) or 3; surfaces ``flat``, ``sinusoid`` and ``sum`` (in 3D invariant
 in z), and in 3D ``ridges`` (``h cos(2πx/λ)``) and ``egg_box`` (``h cos(2πx/λ) cos(2πz/λ)``);
-materials ``neo_hookean`` and ``viscoelastic``; contact ``enforcement = "penalty"`` or
-``"augmented_lagrangian"``; ``loading.velocity > 0``. Every error names the file and the dotted
+materials ``neo_hookean`` and ``viscoelastic``; contact ``enforcement = "penalty"``,
+``"augmented_lagrangian"`` or ``"lagrange_multiplier"`` (solved by Uzawa updates to the resolved gap
+tolerance); ``loading.velocity > 0``. Every error names the file and the dotted
 field. Fields that only steer rubberfric's own discretization (``degree``, ``locking``) are read and
 reported but do not change the reference's Lagrange discretization.
 """
@@ -25,7 +26,7 @@ from rubberfric_tools.scene_io import SceneError, check_resolved, resolve_scene
 
 SURFACES = ("flat", "sinusoid", "sum", "ridges", "egg_box")
 MATERIALS = ("neo_hookean", "viscoelastic")
-ENFORCEMENTS = ("penalty", "augmented_lagrangian")
+ENFORCEMENTS = ("penalty", "augmented_lagrangian", "lagrange_multiplier")
 
 __all__ = ["Harmonic", "Scene", "SceneError", "load_scene", "scene_from_resolved"]
 
@@ -63,7 +64,7 @@ class Scene:
     bulk_modulus: float                 # K
     branch_moduli: list[float]          # G_i
     branch_times: list[float]           # τ_i
-    enforcement: str                    # "penalty" | "augmented_lagrangian"
+    enforcement: str                    # "penalty" | "augmented_lagrangian" | "lagrange_multiplier"
     penalty: float                      # dimensionless; ε is penalty_stiffness
     contact_tolerance: float            # dimensionless; the absolute bound is gap_tolerance
     max_uzawa: int
@@ -180,8 +181,9 @@ def scene_from_resolved(doc: dict, file: str | None = None) -> Scene:
         f.fail("loading.velocity", f"the reference slides by whole wavelengths and needs a positive velocity, "
                                    f"found {velocity}")
     gap_tolerance = f.get("gap_tolerance", section="derived", nullable=True)
-    if enforcement == "augmented_lagrangian" and gap_tolerance is None:
-        f.fail("gap_tolerance", "missing in the resolved scene (derived) for the augmented Lagrangian")
+    if enforcement != "penalty" and gap_tolerance is None:
+        what = "the augmented Lagrangian" if enforcement == "augmented_lagrangian" else "Lagrange multipliers"
+        f.fail("gap_tolerance", f"missing in the resolved scene (derived) for {what}")
     elements_width = f.get("discretization.elements_width", int, nullable=True)
     if dim == 3 and elements_width is None:
         f.fail("discretization.elements_width", "missing in the resolved scene of a 3D scene")

@@ -47,6 +47,8 @@ pub struct RunSummary {
     pub periods: Vec<PeriodStats>,
     pub steady: bool,
     pub dofs: usize,
+    /// Contact multiplier unknowns (0 unless contact uses Lagrange multipliers).
+    pub multipliers: usize,
     pub ranks: usize,
     pub newton_iterations: usize,
     pub cutbacks: usize,
@@ -146,11 +148,10 @@ pub fn simulate(
     let mut problem = RveProblem::new(&rve, &spec, &partition).map_err(|e| text(&e))?;
     if problem.n_multipliers() > 0 {
         // Contact multipliers make the Jacobian a saddle-point matrix: the rows of active nodes
-        // have a zero diagonal. PETSc's own LU does not pivot, so it eliminates the multipliers
-        // (numbered last) last, where their pivots are the non-zero Schur complement; MUMPS
-        // pivots and ignores this option.
+        // have a zero diagonal, which PETSc's own LU (no pivoting) cannot factor in a fill-reducing
+        // order. MUMPS pivots; it is the factorization unless the options name another.
         petsc
-            .set_default_option("-pc_factor_mat_ordering_type", Some("natural"))
+            .set_default_option("-pc_factor_mat_solver_type", Some("mumps"))
             .map_err(|e| text(&e))?;
     }
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
@@ -223,6 +224,7 @@ fn run_load_path(
         .map_err(|e| format!("initial contact: {e:?}"))?;
     solver.set_owned(&problem.initial_guess(depth))?;
     let history_values = problem.history_values();
+    let multipliers = problem.n_multipliers();
     let mut stepper = Stepper::new(spec, solver, problem);
 
     let mut steps: Vec<StepRecord> = Vec::new();
@@ -283,6 +285,7 @@ fn run_load_path(
         periods,
         steady,
         dofs: rve.n_dofs(),
+        multipliers,
         ranks,
         newton_iterations: stepper.totals.newton,
         cutbacks: stepper.totals.cutbacks,

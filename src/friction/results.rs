@@ -97,6 +97,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
         },
         "solver": {
             "dofs": s.dofs,
+            "contact_multipliers": s.multipliers,
             "ranks": s.ranks,
             "newton_iterations": s.newton_iterations,
             "cutbacks": s.cutbacks,

@@ -4,17 +4,19 @@
 //! A step is one SNES solve from the previous converged state. A failed solve is retried with the
 //! step halved (sub-steps interpolate load and shift), up to `max_cutbacks` successive halvings;
 //! after each success the sub-step doubles again, and the next output step starts from the size
-//! proposed after the last success (twice the last successful sub-step, at most a whole step). History is committed only after a converged (sub-)step. With the
-//! augmented Lagrangian each (sub-)step starts from the multipliers carried with the surface by
-//! its shift, and Uzawa updates follow each converged solve until penetration and
-//! complementarity hold within the tolerance (docs/theory.md §10.4). With Lagrange multipliers the
-//! contact conditions are part of the Newton system and no Uzawa loop runs; the multiplier
-//! unknowns are carried with the surface in the same way.
+//! proposed after the last success (twice the last successful sub-step, at most a whole step).
+//! History is committed only after a converged (sub-)step. With the augmented Lagrangian each
+//! (sub-)step starts from the multipliers carried with the surface by its shift, and Uzawa updates
+//! follow each converged solve until penetration and complementarity hold within the tolerance
+//! (docs/theory.md §10.4). With Lagrange multipliers (§10.5) the contact conditions are part of
+//! the Newton system and no Uzawa loop runs; the multiplier unknowns are carried with the surface
+//! in the same way.
 //!
 //! **Predictor.** With `[solver] predictor = "secant"`, a sliding (sub-)step starts from the
-//! linear extrapolation `u_n + (Δc/Δc_n)(u_n − u_{n−1})` of the last two converged states in the
-//! shift `c` (displacements and multiplier unknowns alike), so that the first Newton iterate sees
-//! the contact zone already moved with the surface.
+//! linear extrapolation `u_n + (Δc/Δc_n)(u_n − u_{n−1})` of the displacements of the last two
+//! converged states in the shift `c` (multiplier unknowns carried with the surface). On the
+//! default scene it lowers the first residual of a step about 15-fold but costs iterations
+//! (docs/contact-methods.md), so the default is `"none"`.
 
 use crate::assembly::{NewtonSolver, SolveReport};
 use crate::rve::{ContactSummary, RveProblem, RveSpec, StepState};

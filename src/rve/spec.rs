@@ -222,7 +222,12 @@ impl RveSpec {
             scene::Enforcement::AugmentedLagrangian => {
                 ContactParams::augmented_lagrangian(eps, scene.contact.tolerance * gap_scale)
             }
-            scene::Enforcement::LagrangeMultiplier => ContactParams::lagrange_multiplier(eps),
+            // The gap tolerance is unused by the exact constraint; it is the tolerance that a
+            // comparison solver with Uzawa updates (the FEniCSx reference) applies.
+            scene::Enforcement::LagrangeMultiplier => ContactParams {
+                gap_tolerance: scene.contact.tolerance * gap_scale,
+                ..ContactParams::lagrange_multiplier(eps)
+            },
         };
         contact.max_uzawa_iterations = scene.contact.max_uzawa as usize;
         contact.validate().map_err(err("contact"))?;
@@ -335,7 +340,9 @@ pub fn resolved_scene_json(scene: &Scene, file: &str) -> Result<serde_json::Valu
             "element_height_ratio": grading_ratio,
             "penalty_stiffness": spec.penalty_stiffness(),
             "gap_scale": spec.gap_scale,
-            "gap_tolerance": spec.is_augmented_lagrangian().then_some(spec.contact.gap_tolerance),
+            "gap_tolerance": (spec.is_augmented_lagrangian()
+                || spec.contact.enforcement.is_lagrange_multiplier())
+                .then_some(spec.contact.gap_tolerance),
             "force_scale": scene.force_scale(),
             "absolute_atol": spec.newton.absolute,
             "surface_drop": spec.surface_drop,

@@ -7,6 +7,7 @@
 use nalgebra::DMatrix;
 
 use rubberfric::assembly::{NonlinearSystem, VectorEntries};
+use rubberfric::contact::Ncp;
 use rubberfric::rve::{Partition, Rve, RveProblem, RveSpec, StepState};
 use rubberfric::scene::Scene;
 use rubberfric::testing::{check_jacobian, JacobianCheck, SeededRng};
@@ -130,9 +131,15 @@ fn sliding_state(problem: &mut RveProblem, spec: &RveSpec, seed: u64, base: &[f6
 }
 
 fn check(scene: &Scene, seed: u64) -> JacobianCheck {
+    check_with(scene, seed, |_| {})
+}
+
+/// [`check`] of the problem after `configure` (e.g. another complementarity function).
+fn check_with(scene: &Scene, seed: u64, configure: impl FnOnce(&mut RveProblem)) -> JacobianCheck {
     let spec = RveSpec::from_scene(scene).expect("spec");
     let rve = Rve::new(&spec).expect("rve");
     let mut problem = RveProblem::new(&rve, &spec, &Partition::serial(&rve)).expect("problem");
+    configure(&mut problem);
     let base = first_iterate(&mut problem, &spec);
     let u = sliding_state(&mut problem, &spec, seed, &base);
     assert!(
@@ -214,11 +221,13 @@ fn multiplier_tangent_matches_finite_differences_for_degrees_1_to_3() {
             (3, "type = \"egg_box\"\namplitude = 0.03"),
         ] {
             let s = scene_of_degree(dim, surface, "lagrange_multiplier", "fbar", degree);
-            let c = check(&s, 40 + degree as u64);
-            let name = format!("{dim}D p = {degree} {surface:?}");
-            println!("{name}: {c}");
-            if !(c.relative_error < TOLERANCE) {
-                failures.push(format!("{name}: {c}"));
+            for ncp in [Ncp::Max, Ncp::FischerBurmeister] {
+                let c = check_with(&s, 40 + degree as u64, |p| p.set_ncp(ncp));
+                let name = format!("{dim}D p = {degree} {surface:?} {ncp:?}");
+                println!("{name}: {c}");
+                if !(c.relative_error < TOLERANCE) {
+                    failures.push(format!("{name}: {c}"));
+                }
             }
         }
     }

@@ -148,7 +148,8 @@ fn check_case(name: &str) -> Outcome {
 }
 
 /// Every case parses; the only ones validation rejects are the penalties so soft that the
-/// penalty penetration exceeds 10 % of the amplitude (penalty 1e0 and 1e1 on h/λ = 0.05).
+/// penalty penetration exceeds 10 % of the amplitude (penalty 1e0 and 1e1 on h/λ = 0.05; with
+/// Lagrange multipliers the same values are only complementarity parameters and are accepted).
 #[test]
 fn every_stability_scene_parses_and_only_too_soft_penalties_are_rejected() {
     let dir = scene_path("stability");

@@ -160,6 +160,11 @@ impl<'p> ContactFace<'p> {
         self.multiplier_dofs = Some((0..self.n_nodes()).map(|a| Dof::Free(first + a)).collect());
     }
 
+    /// Lagrange multipliers: the complementarity function of the multiplier rows.
+    pub fn set_ncp(&mut self, ncp: super::mortar::Ncp) {
+        self.mortar.set_ncp(ncp);
+    }
+
     /// Lagrange multipliers: the multiplier values `λ_A` of the iterate to evaluate next.
     pub fn set_multiplier_values(&mut self, values: &[f64]) -> Result<(), EvalError> {
         self.mortar

@@ -37,7 +37,7 @@ pub mod surface;
 pub use face::ContactFace;
 pub use mortar::{
     contact_coupling_pattern, ConstraintCheck, ContactParams, ContactResultants, Enforcement,
-    FacePoint, MortarContact, MortarError, NodeCoupling,
+    FacePoint, MortarContact, MortarError, Ncp, NodeCoupling,
 };
 pub use projection::{
     closest_point, vertical_gap, GapMethod, IllPosedAt, NormalGap, ProjectionError,

@@ -36,7 +36,8 @@
 //! derivative is `∂C_A/∂x_B = c G_AB` (active) or `∂C_A/∂λ_A = m_A` (inactive); the contact
 //! residual `r_B = −Σ_A λ_A G_AB` is linear in `λ`, with `∂r_B/∂λ_A = −G_AB` for every node.
 //! `c` only decides which nodes a Newton iterate predicts active; the converged state does not
-//! depend on it (docs/theory.md §10.5).
+//! depend on it (docs/theory.md §10.5). The Fischer–Burmeister function ([`Ncp`]) has the same
+//! zeros and a continuously differentiable squared norm.
 //!
 //! **Residual and tangent** (`r = ∂Π/∂x`, contribution to the internal force):
 //!
@@ -103,6 +104,18 @@ impl Enforcement {
     pub fn is_lagrange_multiplier(&self) -> bool {
         matches!(self, Self::LagrangeMultiplier { .. })
     }
+}
+
+/// The nonlinear complementarity function of the multiplier rows, in `x = m_A λ_A`, `y = c g̃_A`
+/// (both forces); each vanishes exactly where `x ≥ 0, y ≥ 0, x y = 0`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Ncp {
+    /// `x − ⟨x − y⟩` (primal–dual active set): piecewise linear, identifies the active set.
+    #[default]
+    Max,
+    /// Fischer–Burmeister `x + y − √(x² + y²)`: its squared norm is continuously
+    /// differentiable, so a line search on it cannot stall at an active-set kink (slower).
+    FischerBurmeister,
 }
 
 /// Contact parameters.
@@ -363,6 +376,8 @@ pub struct MortarContact {
     active: Vec<bool>,
     /// Lagrange multipliers: the gradients are formed for every node, not only the active ones.
     all_gradients: bool,
+    /// Lagrange multipliers: the complementarity function.
+    ncp: Ncp,
     /// `G_A = [(B, G_AB)]` for active `A` (capacity kept between iterations).
     gradient: Vec<Vec<(usize, Vector3<f64>)>>,
 }
@@ -382,6 +397,7 @@ impl MortarContact {
             stiffness: vec![0.0; n_nodes],
             active: vec![false; n_nodes],
             all_gradients: false,
+            ncp: Ncp::Max,
             gradient: vec![Vec::new(); n_nodes],
         })
     }
@@ -474,6 +490,11 @@ impl MortarContact {
         Ok(())
     }
 
+    /// Lagrange multipliers: the complementarity function of the rows `C_A`.
+    pub fn set_ncp(&mut self, ncp: Ncp) {
+        self.ncp = ncp;
+    }
+
     /// Lagrange multipliers: sets `λ_A` from the unknowns of a Newton iterate (finite, of any
     /// sign: an iterate may carry negative values on nodes it is about to release).
     pub fn set_multiplier_unknowns(&mut self, values: &[f64]) -> Result<(), MortarError> {
@@ -535,9 +556,25 @@ impl MortarContact {
     }
 
     /// Lagrange multipliers: the complementarity residual `C_A` of node `A` (a force) and its
-    /// generalized derivative: `(C_A, ∂C_A/∂g̃_A, ∂C_A/∂λ_A)`.
+    /// generalized derivative: `(C_A, ∂C_A/∂g̃_A, ∂C_A/∂λ_A)`, by the function [`Self::set_ncp`]
+    /// chose.
     pub fn complementarity(&self, a: usize, c: f64) -> (f64, f64, f64) {
         let m = self.nodal_area[a];
+        if self.ncp == Ncp::FischerBurmeister && m > 0.0 {
+            // φ(x, y) = x + y − √(x² + y²) with x = m_A λ_A, y = c g̃_A; at the origin the
+            // generalized derivative (1 − 1/√2)(1, 1).
+            let (x, y) = (m * self.multiplier[a], c * self.weighted_gap[a]);
+            let r = x.hypot(y);
+            let (dx, dy) = if r > 0.0 {
+                (1.0 - x / r, 1.0 - y / r)
+            } else {
+                (
+                    1.0 - std::f64::consts::FRAC_1_SQRT_2,
+                    1.0 - std::f64::consts::FRAC_1_SQRT_2,
+                )
+            };
+            return (x + y - r, c * dy, m * dx);
+        }
         if self.active[a] {
             (c * self.weighted_gap[a], c, 0.0)
         } else if m > 0.0 {

@@ -53,6 +53,8 @@ pub struct RunSummary {
     pub newton_iterations: usize,
     pub cutbacks: usize,
     pub uzawa_updates: usize,
+    /// Lagrange multipliers: failed solves retried with the Fischer–Burmeister rows.
+    pub complementarity_retries: usize,
     pub wall_s: f64,
     pub history_values: usize,
     pub final_contact: ContactSummary,
@@ -290,6 +292,7 @@ fn run_load_path(
         newton_iterations: stepper.totals.newton,
         cutbacks: stepper.totals.cutbacks,
         uzawa_updates: stepper.totals.uzawa,
+        complementarity_retries: stepper.totals.complementarity_retries,
         wall_s: start.elapsed().as_secs_f64(),
         history_values,
         final_contact,

@@ -102,6 +102,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
             "newton_iterations": s.newton_iterations,
             "cutbacks": s.cutbacks,
             "uzawa_updates": s.uzawa_updates,
+            "complementarity_retries": s.complementarity_retries,
             "steps": s.steps.len(),
             "history_values": s.history_values,
         },

@@ -10,7 +10,10 @@
 //! follow each converged solve until penetration and complementarity hold within the tolerance
 //! (docs/theory.md §10.4). With Lagrange multipliers (§10.5) the contact conditions are part of
 //! the Newton system and no Uzawa loop runs; the multiplier unknowns are carried with the surface
-//! in the same way.
+//! in the same way. A semismooth Newton solve that fails is retried once with the
+//! Fischer–Burmeister complementarity rows before the step is cut: where the contact is narrower
+//! than an element the active set can cycle between neighbouring nodes, and the line search on the
+//! piecewise-linear rows stalls at the kinks, while the Fischer–Burmeister merit is smooth.
 //!
 //! **Predictor.** With `[solver] predictor = "secant"`, a sliding (sub-)step starts from the
 //! linear extrapolation `u_n + (Δc/Δc_n)(u_n − u_{n−1})` of the displacements of the last two
@@ -19,6 +22,7 @@
 //! (docs/contact-methods.md), so the default is `"none"`.
 
 use crate::assembly::{NewtonSolver, SolveReport};
+use crate::contact::Ncp;
 use crate::rve::{ContactSummary, RveProblem, RveSpec, StepState};
 
 use super::schedule::{Phase, Step};
@@ -42,6 +46,8 @@ pub struct Totals {
     pub newton: usize,
     pub cutbacks: usize,
     pub uzawa: usize,
+    /// Lagrange multipliers: failed solves retried with the Fischer–Burmeister rows.
+    pub complementarity_retries: usize,
 }
 
 /// A Newton solver (which owns the solution) and the RVE problem, advanced step by step.
@@ -162,7 +168,19 @@ impl<'a, 's> Stepper<'a, 's> {
             let before = self.solver.owned_values()?;
             self.predict(&before, ds, dp)
                 .map_err(|e| format!("{where_}: predictor: {e}"))?;
-            let (converged, outcome) = self.solve_with_uzawa(&where_, &mut newton)?;
+            let (mut converged, mut outcome) = self.solve_with_uzawa(&where_, &mut newton)?;
+            if !converged && self.problem.n_multipliers() > 0 {
+                // The active set may cycle between neighbouring nodes, where the line search
+                // on the piecewise-linear rows stalls: retry with the Fischer–Burmeister rows
+                // before cutting the step (the converged state is the same).
+                self.solver.restore()?;
+                self.predict(&before, ds, dp)
+                    .map_err(|e| format!("{where_}: predictor: {e}"))?;
+                self.problem.set_ncp(Ncp::FischerBurmeister);
+                (converged, outcome) = self.solve_with_uzawa(&where_, &mut newton)?;
+                self.problem.set_ncp(Ncp::Max);
+                self.totals.complementarity_retries += 1;
+            }
             if converged {
                 self.last_increment = if ds != 0.0 && dp == 0.0 {
                     let mut du = self.solver.owned_values()?;

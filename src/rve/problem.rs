@@ -225,6 +225,12 @@ impl<'a> RveProblem<'a> {
         self.n_multipliers
     }
 
+    /// Lagrange multipliers: the complementarity function of the multiplier rows (the converged
+    /// state does not depend on it).
+    pub fn set_ncp(&mut self, ncp: crate::contact::Ncp) {
+        self.face.set_ncp(ncp);
+    }
+
     /// The values this rank reads, taken from a full vector of all free DOFs (serial use).
     pub fn read_values(&self, full: &[f64]) -> Vec<f64> {
         self.read_indices.iter().map(|&g| full[g]).collect()

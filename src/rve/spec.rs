@@ -97,7 +97,8 @@ pub struct RveSpec {
     pub predictor: scene::Predictor,
     pub load: LoadPath,
     /// First iterate: the rigid translation that puts the most penetrated node this far into
-    /// contact, `2·p0/(n_p·ε) + 10⁻³·s_max` (twice the penalty penetration of the first load step).
+    /// contact, `2·p0/(n_p·ε) + 10⁻³·s_max` (twice the penalty penetration of the first load step;
+    /// for Lagrange multipliers the first term is at most `0.05·h_s`).
     pub first_contact_margin: f64,
     /// The curvature warning, if the contact-face elements are too coarse for the surface.
     pub curvature_warning: Option<String>,
@@ -290,7 +291,12 @@ impl RveSpec {
             },
             predictor: scene.solver.predictor,
             load,
-            first_contact_margin: 2.0 * first / eps + 1e-3 * surface_drop,
+            first_contact_margin: if contact.enforcement.is_lagrange_multiplier() {
+                // Any penetration activates a node; c only scales the prediction.
+                (2.0 * first / eps).min(0.05 * gap_scale) + 1e-3 * surface_drop
+            } else {
+                2.0 * first / eps + 1e-3 * surface_drop
+            },
             curvature_warning: curvature,
             warnings,
         })

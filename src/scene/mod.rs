@@ -656,10 +656,13 @@ impl Scene {
 
         let c = &self.contact;
         positive("contact.penalty", c.penalty)?;
-        // The penalty penetration under the nominal pressure must stay small against the surface.
+        // The penalty penetration under the nominal pressure must stay small against the surface
+        // (Lagrange multipliers leave none, whatever the complementarity parameter).
         let eps = self.penalty_stiffness();
         let scale = self.gap_scale();
-        if self.loading.pressure / eps > 0.1 * scale {
+        if c.enforcement != Enforcement::LagrangeMultiplier
+            && self.loading.pressure / eps > 0.1 * scale
+        {
             return err(
                 "contact.penalty",
                 format!(

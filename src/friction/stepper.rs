@@ -19,7 +19,7 @@
 //! linear extrapolation `u_n + (Δc/Δc_n)(u_n − u_{n−1})` of the displacements of the last two
 //! converged states in the shift `c` (multiplier unknowns carried with the surface). On the
 //! default scene it lowers the first residual of a step about 15-fold but costs iterations
-//! (docs/contact-methods.md), so the default is `"none"`.
+//! (docs/theory.md §10.5), so the default is `"none"`.
 
 use crate::assembly::{NewtonSolver, SolveReport};
 use crate::contact::Ncp;

@@ -1,7 +1,7 @@
 //! `rubberfric` command line.
 //!
 //! ```text
-//! rubberfric run [SCENE] [--out DIR] [PETSc options...]
+//! rubberfric run [SCENE] [--out DIR] [--checkpoint-every N] [--resume DIR] [PETSc options...]
 //! rubberfric sweep [SCENE] [--velocity LIST] [--pressure LIST] [--out DIR] [PETSc options...]
 //! rubberfric validate SCENE...
 //! rubberfric scene --default | --resolve SCENE
@@ -54,12 +54,20 @@ enum Command {
     Run {
         /// Scene file (TOML).
         scene: Option<PathBuf>,
-        /// Output directory.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
+        /// Output directory (default: `out`, or the folder given to --resume).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Run even when the estimated memory exceeds what the machine has available.
         #[arg(long)]
         allow_large: bool,
+        /// Write a checkpoint into OUT/checkpoint every N steps (default: every sliding period;
+        /// 0: none).
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<usize>,
+        /// Continue the run whose checkpoint is in the output folder DIR (without SCENE: with the
+        /// scene stored in the checkpoint).
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
     },
     /// Runs a scene over a grid of pressures and velocities (lists `a,b,c` or log ranges `start:end:count`).
     Sweep {
@@ -134,7 +142,7 @@ fn main() -> ExitCode {
     let (ours, petsc_options) = split_petsc_options(std::env::args().collect());
     let cli = Cli::parse_from(ours);
     match run(cli, petsc_options) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(message) => {
             eprintln!("rubberfric: error: {message}");
             ExitCode::FAILURE
@@ -164,7 +172,35 @@ fn check_memory(scene: &Scene) -> Result<(), String> {
     }
 }
 
-fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
+/// The exit code of a run stopped by SIGINT/SIGTERM (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// Locks the output folder on the first rank; every rank fails when that fails.
+fn lock_output(
+    universe: &mpi::environment::Universe,
+    out: &std::path::Path,
+) -> Result<Option<rubberfric::output::OutputLock>, String> {
+    use mpi::collective::SystemOperation;
+    use mpi::traits::CommunicatorCollectives;
+    let world = universe.world();
+    let lock = if world.rank() == 0 {
+        rubberfric::output::OutputLock::acquire(out).map(Some)
+    } else {
+        Ok(None)
+    };
+    let mut failed = 0i32;
+    world.all_reduce_into(&(lock.is_err() as i32), &mut failed, SystemOperation::max());
+    match lock {
+        Err(e) => Err(e),
+        Ok(_) if failed != 0 => Err(format!(
+            "--out {}: the output folder could not be locked",
+            out.display()
+        )),
+        Ok(l) => Ok(l),
+    }
+}
+
+fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
     match cli.command {
         Command::Validate { scenes } => {
             for path in scenes {
@@ -188,12 +224,12 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
                     println!("  warning: {w}");
                 }
             }
-            Ok(())
+            Ok(0)
         }
         Command::Scene { default, resolve } => {
             if default {
                 print!("{}", rubberfric::scene::DEFAULT_SCENE);
-                return Ok(());
+                return Ok(0);
             }
             let path = resolve.expect("clap requires --default or --resolve");
             let (scene, name) = if path.as_os_str() == "-" {
@@ -209,17 +245,26 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
                 "{}",
                 serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?
             );
-            Ok(())
+            Ok(0)
         }
         Command::Run {
             scene,
             out,
             allow_large,
+            checkpoint_every,
+            resume,
         } => {
-            let scene = match &scene {
-                Some(p) => Scene::from_file(p).map_err(|e| e.to_string())?,
-                None => Scene::default_scene(),
+            let scene = match (&scene, &resume) {
+                (Some(p), _) => Scene::from_file(p).map_err(|e| e.to_string())?,
+                (None, Some(dir)) => rubberfric::friction::checkpoint::stored_scene(dir)?,
+                (None, None) => Scene::default_scene(),
             };
+            if let Some(dir) = &resume {
+                rubberfric::friction::checkpoint::check_scene(dir, &scene)?;
+            }
+            let out = out
+                .or_else(|| resume.clone())
+                .unwrap_or_else(|| PathBuf::from("out"));
             if !allow_large {
                 check_memory(&scene)?;
             }
@@ -229,7 +274,32 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
             petsc
                 .set_default_options(&scene.solver.petsc_options)
                 .map_err(|e| e.to_string())?;
-            rubberfric::friction::run_scene(&petsc, &scene, &out).map_err(|e| e.to_string())
+            let _lock = lock_output(&universe, &out)?;
+            // After PETSc's initialization, which installs its own SIGTERM handler.
+            rubberfric::friction::interrupt::install()?;
+            if petsc.rank() == 0 && resume.is_none() {
+                // A new run: nothing of an earlier run in this folder mixes with its outputs.
+                rubberfric::friction::checkpoint::clear(&out);
+                rubberfric::friction::observe::remove_frames(&out.join("vtk"), |_| true);
+            }
+            let control = rubberfric::friction::RunControl {
+                checkpoint_every: checkpoint_every
+                    .unwrap_or_else(|| rubberfric::friction::RunControl::default_interval(&scene)),
+                out: Some(out.clone()),
+                resume,
+                interruptible: true,
+            };
+            let status = rubberfric::friction::run_scene(&petsc, &scene, &out, &control)?;
+            if status == rubberfric::friction::RunStatus::Interrupted {
+                if petsc.rank() == 0 {
+                    eprintln!(
+                        "rubberfric: interrupted (partial results and a checkpoint in {})",
+                        out.display()
+                    );
+                }
+                return Ok(EXIT_INTERRUPTED);
+            }
+            Ok(0)
         }
         Command::Sweep {
             scene,
@@ -256,11 +326,12 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
             petsc
                 .set_default_options(&scene.solver.petsc_options)
                 .map_err(|e| e.to_string())?;
+            let _lock = lock_output(&universe, &out)?;
             rubberfric::friction::sweep::run_sweep(&petsc, &scene, &pressures, &velocities, &out)?;
             if petsc.rank() == 0 {
                 println!("sweep: {}", out.join("sweep.csv").display());
             }
-            Ok(())
+            Ok(0)
         }
         Command::Bratu { n, lambda, out } => {
             if n == 0 {
@@ -303,7 +374,7 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<(), String> {
                     return Err(format!("Bratu did not converge: {}", info.reason_name()));
                 }
             }
-            Ok(())
+            Ok(0)
         }
     }
 }

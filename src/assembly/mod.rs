@@ -23,6 +23,7 @@
 pub mod csr;
 pub mod dense;
 pub mod newton;
+pub mod scaled;
 pub mod sinks;
 pub mod solver;
 pub mod system;

@@ -4,6 +4,8 @@
 //! |---|---|
 //! | [`schedule`] | the load path as data: pressure ramp, then sliding in whole periods ([`Phase`]) |
 //! | [`stepper`] | one output step: SNES solve, adaptive cutback, Uzawa updates, history commit |
+//! | [`checkpoint`] | the state carried between steps, written atomically and read back to resume |
+//! | [`interrupt`] | SIGINT/SIGTERM: stop after the current step with a checkpoint |
 //! | [`observe`] | observers of the converged steps: terminal progress, VTK snapshots |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
 //! | [`results`] | `result.json`, `timeseries.csv`, `mu.svg` |
@@ -13,9 +15,13 @@
 //! [`simulate`] wires the pipeline: scene → [`RveSpec`] → [`Rve`] → [`RveProblem`] (on this rank's
 //! [`Partition`]) → a [`NewtonSolver`] ([`SnesNewton`] under MPI; [`DenseNewton`] in
 //! [`simulate_in_process`]) → [`Stepper`] over the [`schedule`], with observers; the sliding stage
-//! stops early once the period average of μ is steady ([`homogenize`]).
+//! stops early once the period average of μ is steady ([`homogenize`]). The solver sees the
+//! system scaled by a power of two near the inverse force scale ([`crate::assembly::scaled`]),
+//! which keeps its absolute thresholds meaningful in any units without changing a result.
 
+pub mod checkpoint;
 pub mod homogenize;
+pub mod interrupt;
 pub mod observe;
 pub mod results;
 pub mod schedule;
@@ -24,15 +30,18 @@ pub mod sweep;
 pub mod vtk;
 
 use std::io::IsTerminal;
-use std::path::Path;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::assembly::newton::DenseNewton;
+use crate::assembly::scaled::{power_of_two_near_inverse, Scaled, ScaledNewton};
 use crate::assembly::NewtonSolver;
 use crate::petsc::{Petsc, SnesNewton};
 use crate::rve::{ContactSummary, Partition, Rve, RveProblem, RveSpec};
 use crate::scene::Scene;
 
+use checkpoint::RunState;
 use homogenize::{is_steady, period_stats, PeriodStats, Sample};
 use observe::{Observer, Progress, VtkSnapshots};
 pub use schedule::Phase;
@@ -40,9 +49,59 @@ use schedule::{schedule, Stage};
 pub use stepper::StepRecord;
 use stepper::Stepper;
 
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    /// The sliding reached the steady state (or the load path has no sliding).
+    Complete,
+    /// All `loading.sliding_periods` ran without the period average of μ becoming steady.
+    NotSteady,
+    /// Stopped by SIGINT/SIGTERM after a step; a checkpoint resumes it.
+    Interrupted,
+}
+
+impl RunStatus {
+    /// The name in `result.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunStatus::Complete => "complete",
+            RunStatus::NotSteady => "not_steady",
+            RunStatus::Interrupted => "interrupted",
+        }
+    }
+}
+
+/// Checkpoints and interruption of a run.
+#[derive(Clone, Debug, Default)]
+pub struct RunControl {
+    /// Write a checkpoint into `out/checkpoint` every this many steps (0: never).
+    pub checkpoint_every: usize,
+    /// The output folder the checkpoints go into (none: no checkpoints).
+    pub out: Option<PathBuf>,
+    /// Resume from the newest checkpoint in this output folder.
+    pub resume: Option<PathBuf>,
+    /// Stop after the step during which SIGINT/SIGTERM arrived ([`interrupt`]).
+    pub interruptible: bool,
+}
+
+impl RunControl {
+    /// The default checkpoint interval of a scene: one sliding period (or the pressure ramp
+    /// when there is no sliding).
+    pub fn default_interval(scene: &Scene) -> usize {
+        if scene.loading.velocity > 0.0 {
+            scene.loading.steps_per_period as usize
+        } else {
+            scene.loading.pressure_steps as usize
+        }
+    }
+}
+
 /// Everything a run produced.
 #[derive(Clone, Debug)]
 pub struct RunSummary {
+    pub status: RunStatus,
+    /// The number of steps read from the checkpoint this run resumed from (0: a fresh run).
+    pub resumed_steps: usize,
     pub steps: Vec<StepRecord>,
     pub periods: Vec<PeriodStats>,
     pub steady: bool,
@@ -58,8 +117,13 @@ pub struct RunSummary {
     pub top_reaction: [f64; 3],
 }
 
-/// Runs a scene and writes its results into `out`.
-pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String> {
+/// Runs a scene and writes its results into `out`; returns how the run ended.
+pub fn run_scene(
+    petsc: &Petsc,
+    scene: &Scene,
+    out: &Path,
+    control: &RunControl,
+) -> Result<RunStatus, String> {
     let verbose = petsc.rank() == 0;
     let spec = RveSpec::from_scene(scene).map_err(|e| e.to_string())?;
     if verbose {
@@ -85,7 +149,7 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         }
     }
     let vtk_dir = (scene.output.vtk_every > 0).then(|| out.join("vtk"));
-    let summary = simulate(petsc, scene, vtk_dir.as_deref(), &mut |line| {
+    let summary = simulate_with(petsc, scene, vtk_dir.as_deref(), control, &mut |line| {
         if verbose {
             println!("{line}");
         }
@@ -94,21 +158,31 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         let written = results::write_all(scene, &summary, out)
             .map_err(|e| format!("writing results into {}: {e}", out.display()))?;
         let last = summary.periods.last();
-        match last {
-            Some(p) => println!(
-                "mu = {:.6} (min {:.6}, max {:.6}, {}) after {} steps, {} Newton iterations, {} cutbacks, {:.1} s",
-                p.mean,
-                p.min,
-                p.max,
-                if summary.steady { "steady" } else { "not yet steady" },
+        if summary.status == RunStatus::Interrupted {
+            println!(
+                "interrupted after step {} ({} periods): partial results (status \"interrupted\"); \
+                 continue with `rubberfric run --resume {}`",
                 summary.steps.len(),
-                summary.newton_iterations,
-                summary.cutbacks,
-                summary.wall_s
-            ),
-            None => println!("no sliding phase (velocity 0): contact established, {:.1} s", summary.wall_s),
+                summary.periods.len(),
+                out.display()
+            );
+        } else {
+            match last {
+                Some(p) => println!(
+                    "mu = {:.6} (min {:.6}, max {:.6}, {}) after {} steps, {} Newton iterations, {} cutbacks, {:.1} s",
+                    p.mean,
+                    p.min,
+                    p.max,
+                    if summary.steady { "steady" } else { "not yet steady" },
+                    summary.steps.len(),
+                    summary.newton_iterations,
+                    summary.cutbacks,
+                    summary.wall_s
+                ),
+                None => println!("no sliding phase (velocity 0): contact established, {:.1} s", summary.wall_s),
+            }
         }
-        if !summary.steady {
+        if !summary.steady && summary.status != RunStatus::Interrupted {
             if let Some(e) = homogenize::steady_estimate(&summary.periods) {
                 println!(
                     "  the period averages still approach the periodic state geometrically (ratio {:.3} per \
@@ -120,7 +194,7 @@ pub fn run_scene(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<(), String>
         }
         println!("results: {}", written.join(", "));
     }
-    Ok(())
+    Ok(summary.status)
 }
 
 /// Runs the load path of a scene under PETSc (SNES on the MPI world of `petsc`); `progress`
@@ -130,6 +204,17 @@ pub fn simulate(
     petsc: &Petsc,
     scene: &Scene,
     vtk_dir: Option<&Path>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<RunSummary, String> {
+    simulate_with(petsc, scene, vtk_dir, &RunControl::default(), progress)
+}
+
+/// [`simulate`] with checkpoints, resumption and interruption as `control` asks.
+pub fn simulate_with(
+    petsc: &Petsc,
+    scene: &Scene,
+    vtk_dir: Option<&Path>,
+    control: &RunControl,
     progress: &mut dyn FnMut(&str),
 ) -> Result<RunSummary, String> {
     let start = Instant::now();
@@ -145,24 +230,35 @@ pub fn simulate(
     };
     let mut problem = RveProblem::new(&rve, &spec, &partition).map_err(|e| text(&e))?;
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
-    let mut solver = SnesNewton::new(
+    let factor = power_of_two_near_inverse(scene.force_scale());
+    let mut snes = SnesNewton::new(
         petsc.world(),
-        &mut problem,
+        &mut Scaled::new(&mut problem, factor),
         partition.owned.start,
         &pattern,
         (
-            spec.newton.absolute,
+            spec.newton.absolute * factor,
             spec.newton.relative,
             spec.newton.max_iterations,
         ),
     )
     .map_err(|e| text(&e))?;
+    let mut solver = ScaledNewton::new(&mut snes, factor);
     let tty = std::io::stdout().is_terminal() && rank == 0;
     let observers = Observers {
         progress: Progress::new(tty, progress),
         snapshots: VtkSnapshots::new(vtk_dir, scene.output.vtk_every as usize),
     };
-    run_load_path(&spec, &rve, problem, &mut solver, observers, size, start)
+    let run = Run {
+        scene,
+        spec: &spec,
+        rve: &rve,
+        owned: partition.owned.clone(),
+        rank,
+        ranks: size,
+        control,
+    };
+    run.load_path(problem, &mut solver, observers, start)
 }
 
 /// Runs the load path of a scene in this process, without PETSc or MPI, with the dense Newton
@@ -176,17 +272,29 @@ pub fn simulate_in_process(
     let spec = RveSpec::from_scene(scene).map_err(|e| text(&e))?;
     let rve = Rve::new(&spec).map_err(|e| text(&e))?;
     let problem = RveProblem::new(&rve, &spec, &Partition::serial(&rve)).map_err(|e| text(&e))?;
-    let mut solver = DenseNewton::new(
+    let factor = power_of_two_near_inverse(scene.force_scale());
+    let mut dense = DenseNewton::new(
         rve.n_dofs(),
-        spec.newton.absolute,
+        spec.newton.absolute * factor,
         spec.newton.relative,
         spec.newton.max_iterations,
     );
+    let mut solver = ScaledNewton::new(&mut dense, factor);
     let observers = Observers {
         progress: Progress::new(false, progress),
         snapshots: VtkSnapshots::new(None, 0),
     };
-    run_load_path(&spec, &rve, problem, &mut solver, observers, 1, start)
+    let control = RunControl::default();
+    let run = Run {
+        scene,
+        spec: &spec,
+        rve: &rve,
+        owned: 0..rve.n_dofs(),
+        rank: 0,
+        ranks: 1,
+        control: &control,
+    };
+    run.load_path(problem, &mut solver, observers, start)
 }
 
 /// The observers of a run.
@@ -195,91 +303,263 @@ struct Observers<'p, 'd> {
     snapshots: VtkSnapshots<'d>,
 }
 
-/// The load path of a resolved RVE with any Newton solver: first iterate, the schedule's stages
-/// with the stepper, steady-state detection, and the summary.
-fn run_load_path(
-    spec: &RveSpec,
-    rve: &Rve,
-    mut problem: RveProblem,
-    solver: &mut dyn NewtonSolver,
-    mut observers: Observers,
+/// What a run is about: the scene resolved, this rank's share, and the control of checkpoints
+/// and interruption.
+struct Run<'r> {
+    scene: &'r Scene,
+    spec: &'r RveSpec,
+    rve: &'r Rve,
+    /// This rank's owned unknowns.
+    owned: Range<usize>,
+    rank: usize,
     ranks: usize,
-    start: Instant,
-) -> Result<RunSummary, String> {
-    // First iterate: translate the RVE down until the nodes nearest the crests are in contact by
-    // the first-contact margin, so the first Jacobian is regular.
-    let depth = problem
-        .contact_translation(spec.first_contact_margin)
-        .map_err(|e| format!("initial contact: {e:?}"))?;
-    solver.set_owned(&problem.initial_guess(depth))?;
-    let history_values = problem.history_values();
-    let mut stepper = Stepper::new(spec, solver, problem);
+    control: &'r RunControl,
+}
 
-    let mut steps: Vec<StepRecord> = Vec::new();
-    let mut periods: Vec<PeriodStats> = Vec::new();
-    let mut steady = false;
-    let mut time = 0.0;
-    'stages: for stage in schedule(&spec.load) {
-        for period in stage.periods(time) {
-            let mut samples: Vec<Sample> = Vec::with_capacity(period.len());
-            for step in &period {
-                let rec = stepper.advance(step, steps.len() + 1)?;
-                time = step.time;
-                samples.push(Sample {
-                    normal_force: rec.normal_force,
-                    tangential_force: rec.tangential_force,
-                });
-                steps.push(rec);
-                let list: [&mut dyn Observer; 2] =
-                    [&mut observers.progress, &mut observers.snapshots];
-                for o in list {
-                    o.step(step, &rec, steps.len(), &mut *stepper.solver, rve)?;
-                }
-            }
-            if let Stage::Slide { .. } = stage {
-                let stats = period_stats(&samples).expect("a period has steps");
-                observers.progress.period(
-                    period[0].period.unwrap_or(0),
-                    &stats,
-                    stepper.totals.newton,
-                );
-                let done = periods
-                    .last()
-                    .is_some_and(|last| is_steady(last, &stats, spec.load.steady_tolerance));
-                periods.push(stats);
-                if done {
-                    steady = true;
-                    break 'stages;
-                }
-            }
-        }
-        if let Stage::Ramp { pressure, .. } = stage {
-            observers.progress.ramp_done(
-                pressure,
-                steps.last().map_or(0.0, |s| s.contact_fraction),
-                stepper.totals.newton,
-            );
+/// Fault injection for the checkpoint tests: with `RUBBERFRIC_FAULT=POINT:N` in the environment
+/// the process kills itself with SIGKILL at `POINT` of step `N` (`after-step`: after the step's
+/// observers, before its checkpoint; `before-publish`: after the checkpoint files of step `N`
+/// are written, before `checkpoint/latest` names them).
+fn fault(point: &str, step: usize) {
+    let Ok(spec) = std::env::var("RUBBERFRIC_FAULT") else {
+        return;
+    };
+    if spec.split_once(':') == Some((point, &step.to_string())) {
+        unsafe {
+            libc::raise(libc::SIGKILL);
         }
     }
-    let final_contact = stepper
-        .contact_summary()
-        .map_err(|e| format!("contact at the final state: {e}"))?;
-    // The plate's reaction on the rubber: minus the internal forces on the fixed DOFs.
-    let top_reaction = stepper
-        .solver
-        .sum_over_ranks(stepper.problem.fixed_force().map(|f| -f));
-    Ok(RunSummary {
-        steps,
-        periods,
-        steady,
-        dofs: rve.n_dofs(),
-        ranks,
-        newton_iterations: stepper.totals.newton,
-        cutbacks: stepper.totals.cutbacks,
-        uzawa_updates: stepper.totals.uzawa,
-        wall_s: start.elapsed().as_secs_f64(),
-        history_values,
-        final_contact,
-        top_reaction,
-    })
+}
+
+/// Whether any rank reports `local` (an all-reduce through the solver's communicator).
+fn any_rank(solver: &dyn NewtonSolver, local: bool) -> bool {
+    solver.sum_over_ranks([local as u8 as f64, 0.0, 0.0])[0] > 0.0
+}
+
+/// `result` on this rank, or an error on every rank when it failed on any.
+fn agreed<T>(
+    solver: &dyn NewtonSolver,
+    result: Result<T, String>,
+    what: &str,
+) -> Result<T, String> {
+    let failed = any_rank(solver, result.is_err());
+    match result {
+        Err(e) => Err(e),
+        Ok(_) if failed => Err(format!("{what} failed on another rank")),
+        Ok(v) => Ok(v),
+    }
+}
+
+impl Run<'_> {
+    /// The load path with any Newton solver: first iterate (or the state of the checkpoint
+    /// resumed), the schedule's stages with the stepper, steady-state detection, checkpoints,
+    /// interruption, and the summary.
+    fn load_path(
+        &self,
+        mut problem: RveProblem,
+        solver: &mut dyn NewtonSolver,
+        mut observers: Observers,
+        start: Instant,
+    ) -> Result<RunSummary, String> {
+        let (spec, rve) = (self.spec, self.rve);
+        // First iterate: translate the RVE down until the nodes nearest the crests are in
+        // contact by the first-contact margin, so the first Jacobian is regular.
+        let depth = problem
+            .contact_translation(spec.first_contact_margin)
+            .map_err(|e| format!("initial contact: {e:?}"))?;
+        solver.set_owned(&problem.initial_guess(depth))?;
+        let history_values = problem.history_values();
+        let unknowns = crate::assembly::NonlinearSystem::n_unknowns(&problem);
+        let resumed = match &self.control.resume {
+            Some(dir) => {
+                let state = checkpoint::read(dir, self.rank, self.ranks, unknowns);
+                Some(agreed(&*solver, state, "reading the checkpoint")?)
+            }
+            None => None,
+        };
+        let mut stepper = Stepper::new(spec, solver, problem);
+
+        let done_before = resumed.as_ref().map_or(0, |s| s.steps.len());
+        let mut wall_before = 0.0;
+        let (mut steps, mut periods, mut steady) = (Vec::new(), Vec::new(), false);
+        if let Some(state) = resumed {
+            let restored = self.restore(&mut stepper, &state);
+            agreed(&*stepper.solver, restored, "restoring the checkpoint")?;
+            observers.snapshots.resume(&state.steps, self.rank == 0);
+            (steps, periods, steady, wall_before) =
+                (state.steps, state.periods, state.steady, state.wall_s);
+            observers.progress.resumed(steps.len(), periods.len());
+        }
+
+        let mut interrupted = false;
+        let mut time = 0.0;
+        let mut index = 0usize;
+        'stages: for stage in schedule(&spec.load) {
+            if steady {
+                break;
+            }
+            for period in stage.periods(time) {
+                let mut samples: Vec<Sample> = Vec::with_capacity(period.len());
+                for (j, step) in period.iter().enumerate() {
+                    index += 1;
+                    time = step.time;
+                    let fresh = index > done_before;
+                    let rec = if fresh {
+                        let rec = stepper.advance(step, index)?;
+                        steps.push(rec);
+                        let list: [&mut dyn Observer; 2] =
+                            [&mut observers.progress, &mut observers.snapshots];
+                        for o in list {
+                            o.step(step, &rec, index, &mut *stepper.solver, rve)?;
+                        }
+                        rec
+                    } else {
+                        steps[index - 1]
+                    };
+                    samples.push(Sample {
+                        normal_force: rec.normal_force,
+                        tangential_force: rec.tangential_force,
+                    });
+                    if !fresh {
+                        continue;
+                    }
+                    if let (Stage::Slide { .. }, true) = (stage, j + 1 == period.len()) {
+                        let stats = period_stats(&samples).expect("a period has steps");
+                        observers.progress.period(
+                            period[0].period.unwrap_or(0),
+                            &stats,
+                            stepper.totals.newton,
+                        );
+                        steady = periods.last().is_some_and(|last| {
+                            is_steady(last, &stats, spec.load.steady_tolerance)
+                        });
+                        periods.push(stats);
+                    }
+                    fault("after-step", index);
+                    interrupted = self.control.interruptible
+                        && any_rank(&*stepper.solver, interrupt::requested());
+                    let every = self.control.checkpoint_every;
+                    let due = every > 0 && index % every == 0;
+                    if let (Some(out), true) = (&self.control.out, due || interrupted || steady) {
+                        let wall_s = wall_before + start.elapsed().as_secs_f64();
+                        self.checkpoint(out, &mut stepper, &steps, &periods, steady, wall_s)?;
+                    }
+                    if interrupted || steady {
+                        break 'stages;
+                    }
+                }
+            }
+            if let Stage::Ramp { pressure, .. } = stage {
+                if index > done_before {
+                    observers.progress.ramp_done(
+                        pressure,
+                        steps.last().map_or(0.0, |s| s.contact_fraction),
+                        stepper.totals.newton,
+                    );
+                }
+            }
+        }
+        let final_contact = stepper
+            .contact_summary()
+            .map_err(|e| format!("contact at the final state: {e}"))?;
+        // The plate's reaction on the rubber: minus the internal forces on the fixed DOFs.
+        let top_reaction = stepper
+            .solver
+            .sum_over_ranks(stepper.problem.fixed_force().map(|f| -f));
+        let status = if interrupted {
+            RunStatus::Interrupted
+        } else if steady || spec.load.sliding_time_step.is_none() {
+            RunStatus::Complete
+        } else {
+            RunStatus::NotSteady
+        };
+        Ok(RunSummary {
+            status,
+            resumed_steps: done_before,
+            steps,
+            periods,
+            steady,
+            dofs: rve.n_dofs(),
+            ranks: self.ranks,
+            newton_iterations: stepper.totals.newton,
+            cutbacks: stepper.totals.cutbacks,
+            uzawa_updates: stepper.totals.uzawa,
+            wall_s: wall_before + start.elapsed().as_secs_f64(),
+            history_values,
+            final_contact,
+            top_reaction,
+        })
+    }
+
+    /// Puts the stepper into the state of a checkpoint: solution, history, multipliers, plate
+    /// reaction, carried sub-step and totals; then the contact state at the converged solution,
+    /// as the step that wrote the checkpoint left it.
+    fn restore(&self, stepper: &mut Stepper, state: &RunState) -> Result<(), String> {
+        let owned = state
+            .solution
+            .get(self.owned.clone())
+            .ok_or("the checkpoint's solution is shorter than this rank's unknowns")?;
+        stepper.solver.set_owned(owned)?;
+        stepper
+            .problem
+            .restore_committed(&state.history, state.fixed_force)
+            .map_err(|e| format!("--resume: {e}"))?;
+        stepper
+            .problem
+            .restore_multipliers(&state.multipliers)
+            .map_err(|e| format!("--resume: contact multipliers: {e}"))?;
+        stepper.problem.state = state.problem_state;
+        stepper.restore_carried(state.fraction, state.converged, state.totals);
+        stepper
+            .contact_summary()
+            .map(|_| ())
+            .map_err(|e| format!("--resume: contact at the checkpoint's state: {e}"))
+    }
+
+    /// Writes a checkpoint after the last of `steps` (collective: every rank its share).
+    fn checkpoint(
+        &self,
+        out: &Path,
+        stepper: &mut Stepper,
+        steps: &[StepRecord],
+        periods: &[PeriodStats],
+        steady: bool,
+        wall_s: f64,
+    ) -> Result<(), String> {
+        let solution = stepper.solver.gather_on_root()?.unwrap_or_default();
+        let problem = &stepper.problem;
+        let root = self.rank == 0;
+        let state = RunState {
+            steps: if root { steps.to_vec() } else { Vec::new() },
+            periods: if root { periods.to_vec() } else { Vec::new() },
+            steady,
+            solution,
+            history: problem.history().to_vec(),
+            multipliers: problem.multipliers(),
+            fixed_force: problem.fixed_force(),
+            fraction: stepper.carried_fraction(),
+            converged: stepper.converged,
+            problem_state: problem.state,
+            totals: stepper.totals,
+            wall_s,
+        };
+        let unknowns = crate::assembly::NonlinearSystem::n_unknowns(problem);
+        let written = checkpoint::write_share(
+            out,
+            self.rank,
+            self.ranks,
+            self.scene,
+            unknowns,
+            steps.len(),
+            &state,
+        );
+        let dir = agreed(&*stepper.solver, written, "writing the checkpoint")?;
+        fault("before-publish", steps.len());
+        let published = if root {
+            checkpoint::publish(out, &dir)
+        } else {
+            Ok(())
+        };
+        agreed(&*stepper.solver, published, "writing the checkpoint")
+    }
 }

@@ -46,6 +46,13 @@ impl<'p> Progress<'p> {
         ));
     }
 
+    /// The run continues from a checkpoint after `steps` steps and `periods` periods.
+    pub fn resumed(&mut self, steps: usize, periods: usize) {
+        (self.lines)(&format!(
+            "  resumed from the checkpoint after step {steps} ({periods} sliding periods)"
+        ));
+    }
+
     /// A sliding period ended with `stats`.
     pub fn period(&mut self, period: usize, stats: &PeriodStats, newton: usize) {
         (self.lines)(&format!(
@@ -107,6 +114,49 @@ impl<'d> VtkSnapshots<'d> {
             written: Vec::new(),
         }
     }
+
+    /// Continues the snapshots of a run resumed after `steps`: the collection lists the frames
+    /// written up to there, and on the first rank (`remove`) the frames the interrupted run wrote
+    /// after its checkpoint are removed.
+    pub fn resume(&mut self, steps: &[StepRecord], remove: bool) {
+        let Some(dir) = self.dir else {
+            return;
+        };
+        self.written = (self.every..=steps.len())
+            .step_by(self.every)
+            .map(|n| (steps[n - 1].time, frame_name(n)))
+            .collect();
+        if remove {
+            remove_frames(dir, |n| n > steps.len());
+        }
+    }
+}
+
+/// The file name of the snapshot after step `number`.
+fn frame_name(number: usize) -> String {
+    format!("step_{number:05}.vts")
+}
+
+/// Removes the snapshots `step_N.vts` in `dir` whose step `N` satisfies `which`, and the
+/// collection `rve.pvd` when any are removed (other files stay).
+pub fn remove_frames(dir: &Path, which: impl Fn(usize) -> bool) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut removed = false;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let number = name
+            .strip_prefix("step_")
+            .and_then(|n| n.strip_suffix(".vts"))
+            .and_then(|n| n.parse::<usize>().ok());
+        if number.is_some_and(&which) && std::fs::remove_file(e.path()).is_ok() {
+            removed = true;
+        }
+    }
+    if removed {
+        let _ = std::fs::remove_file(dir.join("rve.pvd"));
+    }
 }
 
 impl Observer for VtkSnapshots<'_> {
@@ -125,7 +175,7 @@ impl Observer for VtkSnapshots<'_> {
             return Ok(());
         }
         if let Some(u) = solver.gather_on_root()? {
-            let name = format!("step_{number:05}.vts");
+            let name = frame_name(number);
             vtk::write_snapshot(&dir.join(&name), &rve.patch, &rve.space, &u)
                 .map_err(|e| format!("writing {}: {e}", dir.join(&name).display()))?;
             self.written.push((step.time, name));

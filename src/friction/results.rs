@@ -1,6 +1,7 @@
 //! Result files of a run: `result.json`, `timeseries.csv`, `mu.svg` (all written atomically).
 //!
-//! `result.json` carries the homogenized coefficient (`mu.mean/min/max/steady`, over the last whole
+//! `result.json` carries the run's `status` (`complete`, `not_steady`, `interrupted`) with a
+//! `status_detail` that says why any promised number is null, the homogenized coefficient (`mu.mean/min/max/steady`, over the last whole
 //! period), the dimensionless groups of the scene, the small-deformation predictions of
 //! docs/theory.md (`analytic.mu_linear`, null outside full contact or for non-sinusoidal surfaces;
 //! `analytic.full_contact_pressure`), the contact state, solver statistics and timing.
@@ -16,7 +17,7 @@ use crate::output::{write_atomic, Csv};
 use crate::scene::{self, Scene};
 
 use super::homogenize::steady_estimate;
-use super::{Phase, RunSummary};
+use super::{Phase, RunStatus, RunSummary};
 
 /// Small-deformation predictions for a single sinusoid: `(full-contact pressure, μ_linear)`.
 ///
@@ -62,7 +63,26 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
         .map(|(k, v)| (k.to_string(), json!(v)))
         .collect();
     let fraction = s.steps.last().map(|r| r.contact_fraction);
+    let detail = match s.status {
+        RunStatus::Interrupted => format!(
+            "stopped by SIGINT/SIGTERM after step {} of the load path; the numbers are those of the \
+             steps so far (mu: the last whole period, null before the first); the checkpoint in \
+             checkpoint/ resumes the run (rubberfric run --resume)",
+            s.steps.len()
+        ),
+        RunStatus::NotSteady => format!(
+            "loading.sliding_periods = {} ran out before two period averages of mu agreed within \
+             loading.steady_tolerance; mu is the last period's, mu.steady_estimate extrapolates",
+            scene.loading.sliding_periods
+        ),
+        RunStatus::Complete if s.periods.is_empty() => {
+            "no sliding phase (loading.velocity = 0): mu and the sliding quantities are null".into()
+        }
+        RunStatus::Complete => "the sliding reached its steady state".into(),
+    };
     json!({
+        "status": s.status.name(),
+        "status_detail": detail,
         "title": scene.title,
         "units": { "length": scene.units.length, "stress": scene.units.stress, "time": scene.units.time },
         "mu": {
@@ -102,6 +122,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
             "cutbacks": s.cutbacks,
             "uzawa_updates": s.uzawa_updates,
             "steps": s.steps.len(),
+            "resumed_after_step": s.resumed_steps,
             "history_values": s.history_values,
         },
         "timing": { "wall_s": s.wall_s },

@@ -71,6 +71,19 @@ impl<'a, 's> Stepper<'a, 's> {
         }
     }
 
+    /// The sub-step fraction carried to the next output step (for checkpoints).
+    pub fn carried_fraction(&self) -> f64 {
+        self.fraction
+    }
+
+    /// Restores what a checkpoint recorded of the stepper: the carried sub-step fraction, the
+    /// last converged state and the totals.
+    pub fn restore_carried(&mut self, fraction: f64, converged: StepState, totals: Totals) {
+        self.fraction = fraction;
+        self.converged = converged;
+        self.totals = totals;
+    }
+
     /// The values the problem reads, at the current solution.
     fn values(&mut self) -> Result<Vec<f64>, String> {
         self.solver.read_values(&self.problem)

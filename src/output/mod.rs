@@ -131,3 +131,118 @@ pub fn check_writable_dir(dir: &Path) -> Result<(), String> {
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }
+
+/// The lock file of an output folder.
+pub const LOCK_FILE: &str = ".rubberfric.lock";
+
+/// An output folder held by this process: the lock file `.rubberfric.lock` with an exclusive
+/// `flock` on it and this process's PID and host inside. The kernel releases the lock when the
+/// process ends, however it ends, so the lock file of a killed run is taken over by the next one;
+/// a folder locked by a live run is refused. The file is removed when the lock is dropped.
+pub struct OutputLock {
+    path: PathBuf,
+    file: fs::File,
+}
+
+impl OutputLock {
+    /// Locks `dir` (which must exist) for this process.
+    pub fn acquire(dir: &Path) -> Result<OutputLock, String> {
+        use std::os::unix::fs::MetadataExt;
+        use std::os::unix::io::AsRawFd;
+        let path = dir.join(LOCK_FILE);
+        let fail = |e: std::io::Error| {
+            format!(
+                "--out {}: cannot lock the output folder ({}): {e}",
+                dir.display(),
+                path.display()
+            )
+        };
+        for _ in 0..10 {
+            let mut file = fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(fail)?;
+            if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+                let holder = fs::read_to_string(&path).unwrap_or_default();
+                let field = |key: &str| {
+                    holder
+                        .lines()
+                        .find_map(|l| l.strip_prefix(key))
+                        .map(str::trim)
+                        .map(crate::scene::echo)
+                        .unwrap_or_else(|| "?".into())
+                };
+                return Err(format!(
+                    "--out {}: the output folder is in use by another run (process {} on {}, lock file {}); \
+                     wait for it to end or choose another --out",
+                    dir.display(),
+                    field("pid="),
+                    field("host="),
+                    path.display()
+                ));
+            }
+            // The previous holder may have removed the file between our open and our lock.
+            let same = match (file.metadata(), fs::metadata(&path)) {
+                (Ok(a), Ok(b)) => a.ino() == b.ino() && a.dev() == b.dev(),
+                _ => false,
+            };
+            if !same {
+                continue;
+            }
+            file.set_len(0).map_err(fail)?;
+            let host = fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+            write!(file, "pid={}\nhost={}\n", std::process::id(), host.trim()).map_err(fail)?;
+            file.sync_all().map_err(fail)?;
+            return Ok(OutputLock { path, file });
+        }
+        Err(format!(
+            "--out {}: cannot lock the output folder: its lock file {} keeps being replaced",
+            dir.display(),
+            path.display()
+        ))
+    }
+}
+
+impl Drop for OutputLock {
+    fn drop(&mut self) {
+        // Removed while still held, so that a run that opened the old file retries on a new one.
+        let _ = fs::remove_file(&self.path);
+        let _ = &self.file;
+    }
+}
+
+#[cfg(test)]
+mod lock_tests {
+    use super::*;
+
+    #[test]
+    fn a_locked_folder_is_refused_until_the_lock_is_dropped() {
+        let dir = std::env::temp_dir().join(format!("rubberfric-lock-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        // A lock file left by a dead run (no flock held) is taken over.
+        fs::write(dir.join(LOCK_FILE), "pid=999999999\nhost=elsewhere\n").unwrap();
+        let lock = OutputLock::acquire(&dir).unwrap();
+        let text = fs::read_to_string(dir.join(LOCK_FILE)).unwrap();
+        assert!(
+            text.starts_with(&format!("pid={}\n", std::process::id())),
+            "{text}"
+        );
+        // flock locks belong to the open file: a second open in this process is refused too.
+        let e = OutputLock::acquire(&dir)
+            .err()
+            .expect("a second lock is refused");
+        assert!(
+            e.contains("in use by another run")
+                && e.contains(&format!("process {}", std::process::id())),
+            "{e}"
+        );
+        drop(lock);
+        assert!(!dir.join(LOCK_FILE).exists());
+        let again = OutputLock::acquire(&dir).unwrap();
+        drop(again);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

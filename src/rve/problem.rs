@@ -212,6 +212,26 @@ impl<'a> RveProblem<'a> {
         self.history.copy_from_slice(&self.trial_history);
     }
 
+    /// Restores a checkpoint's committed history of this rank's quadrature points and the
+    /// fixed-DOF forces of its last residual evaluation.
+    pub fn restore_committed(
+        &mut self,
+        history: &[f64],
+        fixed_force: [f64; 3],
+    ) -> Result<(), SpecError> {
+        if history.len() != self.history.len() {
+            return Err(SpecError(format!(
+                "the checkpoint holds {} history values for this rank, the problem {}",
+                history.len(),
+                self.history.len()
+            )));
+        }
+        self.history.copy_from_slice(history);
+        self.trial_history.copy_from_slice(history);
+        self.fixed_force = fixed_force;
+        Ok(())
+    }
+
     /// Sum of the internal forces on this rank's fixed top DOFs at the last residual evaluation,
     /// per component: minus the plate's reaction on the rubber (this rank's share).
     pub fn fixed_force(&self) -> [f64; 3] {

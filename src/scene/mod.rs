@@ -452,11 +452,25 @@ impl Scene {
     /// Reads, parses and validates a scene file.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+        let bytes = std::fs::read(path).map_err(|e| SceneError {
             file: name.clone(),
             line: None,
             field: String::new(),
             message: format!("cannot read the scene file: {e}"),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.as_bytes();
+            let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+            SceneError {
+                file: name.clone(),
+                line: Some(line),
+                field: String::new(),
+                message: format!(
+                    "the scene file is not UTF-8 text: invalid byte 0x{:02x} at byte {at} (line {line})",
+                    bytes[at]
+                ),
+            }
         })?;
         Scene::from_str(&text, &name)
     }
@@ -1011,13 +1025,14 @@ fn parse_error(e: &toml::de::Error, text: &str, name: &str) -> SceneError {
     let line = e
         .span()
         .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-    let message = e
-        .message()
-        .trim()
-        .lines()
-        .map(str::trim)
-        .collect::<Vec<_>>()
-        .join("; ");
+    let message = shorten_quoted(
+        &e.message()
+            .trim()
+            .lines()
+            .map(str::trim)
+            .collect::<Vec<_>>()
+            .join("; "),
+    );
     // serde names the unknown or missing field in the message; the span points at its line.
     let field = e
         .span()
@@ -1028,6 +1043,45 @@ fn parse_error(e: &toml::de::Error, text: &str, name: &str) -> SceneError {
         line,
         field,
         message,
+    }
+}
+
+/// The longest echo of a value in a message, in characters.
+const ECHO_CHARS: usize = 80;
+
+/// `value` as a message echoes it: at most 80 characters, then `…`.
+pub fn echo(value: &str) -> String {
+    match value.char_indices().nth(ECHO_CHARS) {
+        Some((cut, _)) => format!("{}…", &value[..cut]),
+        None => value.to_string(),
+    }
+}
+
+/// `message` with every quoted echo (between `"…"` or `` `…` ``) longer than 80 characters
+/// shortened by [`echo`], and the whole message cut at 1000 characters.
+fn shorten_quoted(message: &str) -> String {
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(open) = rest.find(['"', '`']) {
+        let quote = rest[open..].chars().next().unwrap();
+        out.push_str(&rest[..=open]);
+        let after = &rest[open + 1..];
+        match after.find(quote) {
+            Some(close) => {
+                out.push_str(&echo(&after[..close]));
+                out.push(quote);
+                rest = &after[close + 1..];
+            }
+            None => {
+                out.push_str(&echo(after));
+                rest = "";
+            }
+        }
+    }
+    out.push_str(rest);
+    match out.char_indices().nth(1000) {
+        Some((cut, _)) => format!("{}…", &out[..cut]),
+        None => out,
     }
 }
 

@@ -1,0 +1,550 @@
+//! Checkpoints of a run: everything the load path carries from one step to the next, written
+//! atomically so that a run killed at any moment resumes from its last checkpoint and ends with
+//! the results of an uninterrupted run, bit for bit.
+//!
+//! Layout in the output folder:
+//!
+//! ```text
+//! checkpoint/latest               name of the newest complete checkpoint ("step-000240")
+//! checkpoint/step-000240/scene.toml   the scene as resolved by the run (rank 0)
+//! checkpoint/step-000240/state.json   what the checkpoint is: steps, ranks, unknowns, scene hash (rank 0)
+//! checkpoint/step-000240/rank-0000.bin  the numbers of each rank
+//! ```
+//!
+//! A rank file holds named arrays of little-endian `f64` (integers as exact `f64`) and ends with
+//! an FNV-1a checksum: every rank its committed viscoelastic history, the contact multipliers, the
+//! plate reaction and the stepper's carried state (sub-step fraction, last converged and last
+//! solved load state, totals); rank 0 also the whole solution (gathered), the step records and the
+//! period statistics. Every file is written to a temporary name and renamed; `latest` is replaced
+//! only after every rank has written its file, and older checkpoint folders are removed after
+//! that, so `latest` always names a complete checkpoint.
+
+use std::path::{Path, PathBuf};
+
+use crate::output::write_atomic;
+use crate::rve::StepState;
+use crate::scene::Scene;
+
+use super::homogenize::PeriodStats;
+use super::schedule::Phase;
+use super::stepper::{StepRecord, Totals};
+
+/// The checkpoint format this program writes and reads.
+const FORMAT: u32 = 1;
+const MAGIC: &[u8; 8] = b"RFCKPT\0\x01";
+
+/// The state of a run after `steps.len()` converged steps, as one rank holds it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunState {
+    pub steps: Vec<StepRecord>,
+    pub periods: Vec<PeriodStats>,
+    pub steady: bool,
+    /// All unknowns (read from rank 0's file on every rank; empty when written off rank 0).
+    pub solution: Vec<f64>,
+    /// This rank's committed history.
+    pub history: Vec<f64>,
+    pub multipliers: Vec<f64>,
+    /// This rank's internal force on the fixed DOFs at the last residual evaluation.
+    pub fixed_force: [f64; 3],
+    /// The stepper's sub-step fraction carried to the next step.
+    pub fraction: f64,
+    pub converged: StepState,
+    /// The load state of the last solve.
+    pub problem_state: StepState,
+    pub totals: Totals,
+    /// Wall time of the run so far.
+    pub wall_s: f64,
+}
+
+/// The checkpoint folder of an output folder.
+pub fn folder(out: &Path) -> PathBuf {
+    out.join("checkpoint")
+}
+
+/// The scene as a checkpoint stores it (TOML).
+pub fn scene_text(scene: &Scene) -> String {
+    toml::to_string(scene).expect("a scene serializes as TOML")
+}
+
+/// FNV-1a, 64 bits.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    })
+}
+
+/// The hash of a scene's physics (everything but `title` and `[output]`), as `state.json` names it.
+pub fn scene_hash(scene: &Scene) -> String {
+    format!(
+        "fnv1a64:{:016x}",
+        fnv1a(scene_text(&physics(scene)).as_bytes())
+    )
+}
+
+/// The scene without what does not enter the numbers.
+fn physics(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.title = String::new();
+    s.output = Default::default();
+    s
+}
+
+/// The dotted keys where two TOML values differ, with both values (shortened).
+fn differences(a: &toml::Value, b: &toml::Value, path: &str, out: &mut Vec<String>) {
+    match (a, b) {
+        (toml::Value::Table(x), toml::Value::Table(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => differences(u, v, &p, out),
+                    (u, v) => out.push(format!(
+                        "{p}: {} in the checkpoint, {} now",
+                        u.map_or("absent".into(), |u| crate::scene::echo(&u.to_string())),
+                        v.map_or("absent".into(), |v| crate::scene::echo(&v.to_string()))
+                    )),
+                }
+            }
+        }
+        _ if a != b => out.push(format!(
+            "{path}: {} in the checkpoint, {} now",
+            crate::scene::echo(&a.to_string()),
+            crate::scene::echo(&b.to_string())
+        )),
+        _ => {}
+    }
+}
+
+/// Named arrays of `f64`.
+#[derive(Default)]
+struct Sections(Vec<(String, Vec<f64>)>);
+
+impl Sections {
+    fn put(&mut self, name: &str, values: Vec<f64>) {
+        self.0.push((name.to_string(), values));
+    }
+
+    fn encode(&self) -> Vec<u8> {
+        let mut b = MAGIC.to_vec();
+        for (name, values) in &self.0 {
+            b.extend_from_slice(&(name.len() as u32).to_le_bytes());
+            b.extend_from_slice(name.as_bytes());
+            b.extend_from_slice(&(values.len() as u64).to_le_bytes());
+            for v in values {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        let sum = fnv1a(&b);
+        b.extend_from_slice(&sum.to_le_bytes());
+        b
+    }
+
+    fn decode(bytes: &[u8], file: &Path) -> Result<Sections, String> {
+        let bad = |why: &str| {
+            format!(
+                "{}: not a checkpoint file of this program: {why}",
+                file.display()
+            )
+        };
+        if bytes.len() < MAGIC.len() + 8 || &bytes[..8] != MAGIC {
+            return Err(bad("wrong header"));
+        }
+        let (body, sum) = bytes.split_at(bytes.len() - 8);
+        if fnv1a(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
+            return Err(bad("checksum mismatch (the file is damaged)"));
+        }
+        let mut at = MAGIC.len();
+        let take = |at: &mut usize, n: usize| -> Result<&[u8], String> {
+            let s = body.get(*at..*at + n).ok_or_else(|| bad("truncated"))?;
+            *at += n;
+            Ok(s)
+        };
+        let mut sections = Sections::default();
+        while at < body.len() {
+            let take = |n: usize, at: &mut usize| take(at, n);
+            let len = u32::from_le_bytes(take(4, &mut at)?.try_into().unwrap()) as usize;
+            let name =
+                String::from_utf8(take(len, &mut at)?.to_vec()).map_err(|_| bad("section name"))?;
+            let count = u64::from_le_bytes(take(8, &mut at)?.try_into().unwrap());
+            let bytes = count
+                .checked_mul(8)
+                .and_then(|n| usize::try_from(n).ok())
+                .ok_or_else(|| bad("section length"))?;
+            let data = take(bytes, &mut at)?;
+            let values = data
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect();
+            sections.put(&name, values);
+        }
+        Ok(sections)
+    }
+
+    fn get(&self, name: &str, file: &Path) -> Result<&[f64], String> {
+        self.0
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+            .ok_or_else(|| format!("{}: the checkpoint has no `{name}` section", file.display()))
+    }
+}
+
+fn state_values(s: &StepState) -> [f64; 3] {
+    [s.pressure, s.shift, s.dt]
+}
+
+fn state_from(v: &[f64]) -> StepState {
+    StepState {
+        pressure: v[0],
+        shift: v[1],
+        dt: v[2],
+    }
+}
+
+fn record_values(r: &StepRecord) -> [f64; 8] {
+    [
+        r.time,
+        r.phase.code() as f64,
+        r.mu,
+        r.normal_force,
+        r.tangential_force,
+        r.contact_fraction,
+        r.newton_iterations as f64,
+        r.cutbacks as f64,
+    ]
+}
+
+fn record_from(v: &[f64]) -> StepRecord {
+    StepRecord {
+        time: v[0],
+        phase: if v[1] == 0.0 {
+            Phase::Pressure
+        } else {
+            Phase::Sliding
+        },
+        mu: v[2],
+        normal_force: v[3],
+        tangential_force: v[4],
+        contact_fraction: v[5],
+        newton_iterations: v[6] as usize,
+        cutbacks: v[7] as usize,
+    }
+}
+
+fn rank_file(dir: &Path, rank: usize) -> PathBuf {
+    dir.join(format!("rank-{rank:04}.bin"))
+}
+
+/// Writes this rank's share of the checkpoint after `steps_done` steps into
+/// `out/checkpoint/step-NNNNNN/`; rank 0 also writes the scene and `state.json`. Call
+/// [`publish`] on rank 0 once every rank has written its share.
+pub fn write_share(
+    out: &Path,
+    rank: usize,
+    ranks: usize,
+    scene: &Scene,
+    unknowns: usize,
+    steps_done: usize,
+    state: &RunState,
+) -> Result<PathBuf, String> {
+    let n = steps_done;
+    let dir = folder(out).join(format!("step-{n:06}"));
+    let fail = |p: &Path, e: std::io::Error| format!("writing the checkpoint {}: {e}", p.display());
+    let mut s = Sections::default();
+    s.put(
+        "meta",
+        vec![
+            FORMAT as f64,
+            rank as f64,
+            ranks as f64,
+            n as f64,
+            state.steady as u8 as f64,
+            unknowns as f64,
+        ],
+    );
+    let mut stepper = vec![state.fraction];
+    stepper.extend(state_values(&state.converged));
+    stepper.extend(state_values(&state.problem_state));
+    stepper.extend([
+        state.totals.newton as f64,
+        state.totals.cutbacks as f64,
+        state.totals.uzawa as f64,
+        state.wall_s,
+    ]);
+    s.put("stepper", stepper);
+    s.put("fixed_force", state.fixed_force.to_vec());
+    s.put("history", state.history.clone());
+    s.put("multipliers", state.multipliers.clone());
+    if rank == 0 {
+        s.put("solution", state.solution.clone());
+        s.put(
+            "records",
+            state.steps.iter().flat_map(record_values).collect(),
+        );
+        s.put(
+            "periods",
+            state
+                .periods
+                .iter()
+                .flat_map(|p| {
+                    [
+                        p.mean,
+                        p.min,
+                        p.max,
+                        p.mean_tangential_force,
+                        p.mean_normal_force,
+                    ]
+                })
+                .collect(),
+        );
+        let p = dir.join("scene.toml");
+        write_atomic(&p, scene_text(scene).as_bytes()).map_err(|e| fail(&p, e))?;
+        let json = serde_json::json!({
+            "format": FORMAT,
+            "program": env!("CARGO_PKG_VERSION"),
+            "steps": n,
+            "ranks": ranks,
+            "unknowns": unknowns,
+            "scene_hash": scene_hash(scene),
+            "steady": state.steady,
+            "time": state.steps.last().map(|r| r.time),
+        });
+        let p = dir.join("state.json");
+        write_atomic(
+            &p,
+            serde_json::to_string_pretty(&json)
+                .expect("JSON")
+                .as_bytes(),
+        )
+        .map_err(|e| fail(&p, e))?;
+    }
+    let p = rank_file(&dir, rank);
+    write_atomic(&p, &s.encode()).map_err(|e| fail(&p, e))?;
+    Ok(dir)
+}
+
+/// Rank 0, after every rank wrote its share into `dir`: points `checkpoint/latest` at it and
+/// removes the older checkpoint folders.
+pub fn publish(out: &Path, dir: &Path) -> Result<(), String> {
+    let root = folder(out);
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let latest = root.join("latest");
+    write_atomic(&latest, format!("{name}\n").as_bytes())
+        .map_err(|e| format!("writing the checkpoint {}: {e}", latest.display()))?;
+    if let Ok(entries) = std::fs::read_dir(&root) {
+        for e in entries.flatten() {
+            let other = e.file_name().to_string_lossy().into_owned();
+            if other.starts_with("step-") && other != name {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Removes the checkpoint of an earlier run in `out` (a new run starts from scratch).
+pub fn clear(out: &Path) {
+    let _ = std::fs::remove_dir_all(folder(out));
+}
+
+/// The newest complete checkpoint folder in `out`.
+fn latest(out: &Path) -> Result<PathBuf, String> {
+    let root = folder(out);
+    let latest = root.join("latest");
+    let name = std::fs::read_to_string(&latest).map_err(|e| {
+        format!(
+            "--resume {}: no checkpoint to resume from ({}: {e})",
+            out.display(),
+            latest.display()
+        )
+    })?;
+    let name = name.trim();
+    if !(name.starts_with("step-") && !name.contains('/')) {
+        return Err(format!(
+            "--resume {}: {} does not name a checkpoint folder",
+            out.display(),
+            latest.display()
+        ));
+    }
+    Ok(root.join(name))
+}
+
+/// The scene stored with the newest checkpoint in `out`.
+pub fn stored_scene(out: &Path) -> Result<Scene, String> {
+    let p = latest(out)?.join("scene.toml");
+    let text =
+        std::fs::read_to_string(&p).map_err(|e| format!("--resume: {}: {e}", p.display()))?;
+    Scene::from_str(&text, &p.display().to_string()).map_err(|e| e.to_string())
+}
+
+/// Refuses to resume the checkpoint in `out` with a scene other than the one it was written for.
+pub fn check_scene(out: &Path, scene: &Scene) -> Result<(), String> {
+    let stored = stored_scene(out)?;
+    if physics(&stored) == physics(scene) {
+        return Ok(());
+    }
+    let a = toml::Value::try_from(physics(&stored)).expect("a scene is a TOML table");
+    let b = toml::Value::try_from(physics(scene)).expect("a scene is a TOML table");
+    let mut diff = Vec::new();
+    differences(&a, &b, "", &mut diff);
+    Err(format!(
+        "--resume {}: the checkpoint was written for a different scene ({} against {} now): {}; \
+         resume with the scene of the checkpoint (omit SCENE to use its stored copy) or start a new run",
+        out.display(),
+        scene_hash(&stored),
+        scene_hash(scene),
+        diff.join("; ")
+    ))
+}
+
+/// Reads this rank's state from the newest checkpoint in `out`, written by a run of `ranks` ranks
+/// with `unknowns` unknowns.
+pub fn read(out: &Path, rank: usize, ranks: usize, unknowns: usize) -> Result<RunState, String> {
+    let dir = latest(out)?;
+    let read = |rank: usize| -> Result<(Sections, PathBuf), String> {
+        let p = rank_file(&dir, rank);
+        let bytes = std::fs::read(&p).map_err(|e| format!("--resume: {}: {e}", p.display()))?;
+        Ok((Sections::decode(&bytes, &p)?, p))
+    };
+    let (own, own_path) = read(rank)?;
+    let meta = own.get("meta", &own_path)?;
+    if meta.len() != 6 || meta[0] != FORMAT as f64 {
+        return Err(format!(
+            "{}: a checkpoint of another format",
+            own_path.display()
+        ));
+    }
+    if meta[2] != ranks as f64 {
+        return Err(format!(
+            "--resume {}: the checkpoint was written by {} MPI ranks, this run has {ranks}; resume \
+             with `mpirun -n {}`",
+            out.display(),
+            meta[2],
+            meta[2]
+        ));
+    }
+    if meta[5] != unknowns as f64 {
+        return Err(format!(
+            "--resume {}: the checkpoint holds {} unknowns, this discretization {unknowns}",
+            out.display(),
+            meta[5]
+        ));
+    }
+    let (root, root_path) = if rank == 0 {
+        (None, own_path.clone())
+    } else {
+        let (s, p) = read(0)?;
+        (Some(s), p)
+    };
+    let root = root.as_ref().unwrap_or(&own);
+    let root_meta = root.get("meta", &root_path)?;
+    if root_meta.get(3) != meta.get(3) {
+        return Err(format!(
+            "--resume {}: the rank files of {} belong to different steps",
+            out.display(),
+            dir.display()
+        ));
+    }
+    let stepper = own.get("stepper", &own_path)?;
+    let fixed = own.get("fixed_force", &own_path)?;
+    let records = root.get("records", &root_path)?;
+    let periods = root.get("periods", &root_path)?;
+    let solution = root.get("solution", &root_path)?;
+    if stepper.len() != 11
+        || fixed.len() != 3
+        || records.len() % 8 != 0
+        || records.len() / 8 != meta[3] as usize
+        || periods.len() % 5 != 0
+        || solution.len() != unknowns
+    {
+        return Err(format!(
+            "--resume: {}: inconsistent section lengths",
+            dir.display()
+        ));
+    }
+    Ok(RunState {
+        steps: records.chunks_exact(8).map(record_from).collect(),
+        periods: periods
+            .chunks_exact(5)
+            .map(|p| PeriodStats {
+                mean: p[0],
+                min: p[1],
+                max: p[2],
+                mean_tangential_force: p[3],
+                mean_normal_force: p[4],
+            })
+            .collect(),
+        steady: meta[4] != 0.0,
+        solution: solution.to_vec(),
+        history: own.get("history", &own_path)?.to_vec(),
+        multipliers: own.get("multipliers", &own_path)?.to_vec(),
+        fixed_force: [fixed[0], fixed[1], fixed[2]],
+        fraction: stepper[0],
+        converged: state_from(&stepper[1..4]),
+        problem_state: state_from(&stepper[4..7]),
+        totals: Totals {
+            newton: stepper[7] as usize,
+            cutbacks: stepper[8] as usize,
+            uzawa: stepper[9] as usize,
+        },
+        wall_s: stepper[10],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sections_round_trip_bit_for_bit_and_detect_damage() {
+        let mut s = Sections::default();
+        s.put("a", vec![0.1, f64::NAN, -0.0, f64::MIN_POSITIVE / 4.0]);
+        s.put("empty", vec![]);
+        let bytes = s.encode();
+        let p = Path::new("x.bin");
+        let back = Sections::decode(&bytes, p).unwrap();
+        let a = back.get("a", p).unwrap();
+        assert_eq!(
+            a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            [0.1, f64::NAN, -0.0, f64::MIN_POSITIVE / 4.0]
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        );
+        assert!(back.get("empty", p).unwrap().is_empty());
+        let mut damaged = bytes.clone();
+        damaged[12] ^= 1;
+        assert!(Sections::decode(&damaged, p)
+            .unwrap_err()
+            .contains("checksum"));
+        assert!(Sections::decode(&bytes[..bytes.len() - 3], p).is_err());
+    }
+
+    #[test]
+    fn the_default_scene_round_trips_through_its_stored_copy() {
+        let scene = Scene::default_scene();
+        let back = Scene::from_str(&scene_text(&scene), "scene.toml").unwrap();
+        assert_eq!(back, scene);
+        let mut other = scene.clone();
+        other.loading.velocity *= 2.0;
+        let a = toml::Value::try_from(physics(&scene)).unwrap();
+        let b = toml::Value::try_from(physics(&other)).unwrap();
+        let mut diff = Vec::new();
+        differences(&a, &b, "", &mut diff);
+        assert_eq!(diff.len(), 1);
+        assert!(diff[0].starts_with("loading.velocity: 15.9"), "{diff:?}");
+        other = scene.clone();
+        other.title = "renamed".into();
+        other.output.vtk_every = 3;
+        assert_eq!(scene_hash(&other), scene_hash(&scene));
+    }
+}

@@ -317,16 +317,21 @@ struct Run<'r> {
 }
 
 /// Fault injection for the checkpoint tests: with `RUBBERFRIC_FAULT=POINT:N` in the environment
-/// the process kills itself with SIGKILL at `POINT` of step `N` (`after-step`: after the step's
-/// observers, before its checkpoint; `before-publish`: after the checkpoint files of step `N`
-/// are written, before `checkpoint/latest` names them).
+/// the process acts at `POINT` of step `N`: `kill-after-step` kills itself with SIGKILL after the
+/// step's observers (before its checkpoint); `kill-before-publish` after the step's checkpoint
+/// files are written, before `checkpoint/latest` names them; `interrupt-after-step` sends itself
+/// SIGINT after the step's observers.
 fn fault(point: &str, step: usize) {
     let Ok(spec) = std::env::var("RUBBERFRIC_FAULT") else {
         return;
     };
+    let signal = match point {
+        "interrupt-after-step" => libc::SIGINT,
+        _ => libc::SIGKILL,
+    };
     if spec.split_once(':') == Some((point, &step.to_string())) {
         unsafe {
-            libc::raise(libc::SIGKILL);
+            libc::raise(signal);
         }
     }
 }
@@ -435,7 +440,8 @@ impl Run<'_> {
                         });
                         periods.push(stats);
                     }
-                    fault("after-step", index);
+                    fault("kill-after-step", index);
+                    fault("interrupt-after-step", index);
                     interrupted = self.control.interruptible
                         && any_rank(&*stepper.solver, interrupt::requested());
                     let every = self.control.checkpoint_every;
@@ -554,7 +560,7 @@ impl Run<'_> {
             &state,
         );
         let dir = agreed(&*stepper.solver, written, "writing the checkpoint")?;
-        fault("before-publish", steps.len());
+        fault("kill-before-publish", steps.len());
         let published = if root {
             checkpoint::publish(out, &dir)
         } else {

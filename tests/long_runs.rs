@@ -1,0 +1,348 @@
+//! Long runs that survive: a run killed (SIGKILL) at any point resumes from its last checkpoint to
+//! the results of an uninterrupted run, bit for bit, serially and on two MPI ranks; SIGINT stops
+//! a run after the current step with a checkpoint and partial results; an output folder in use by
+//! a live run is refused; a checkpoint is refused for another scene or another number of ranks.
+//!
+//! The kill points are set by `RUBBERFRIC_FAULT` (the run kills or interrupts itself at a given
+//! step, see `friction::fault`), so each case is deterministic. Scene: the 12 × 6 element, p = 2
+//! case of `tests/scenes/stability` (3 pressure steps, 2 sliding periods of 16 steps) with a VTK
+//! snapshot every 5 steps.
+
+mod support;
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+use support::*;
+
+fn base_scene(sets: &[(&str, Set)]) -> String {
+    let text = std::fs::read_to_string(scene_path("stability/degree_2.toml")).unwrap();
+    let mut all = vec![("output.vtk_every", Set::I(5))];
+    all.extend_from_slice(sets);
+    with_sets(&text, &all, "degree_2.toml")
+}
+
+/// `rubberfric ARGS` on `ranks` ranks with `RUBBERFRIC_FAULT=fault` (if given).
+fn run_faulty(ranks: usize, fault: Option<&str>, args: &[&str]) -> Output {
+    let mut c = if ranks == 1 {
+        Command::new(binary())
+    } else {
+        let mut c = Command::new("mpirun");
+        c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .args(["-n", &ranks.to_string(), "--oversubscribe"])
+            .arg(binary());
+        c
+    };
+    if let Some(f) = fault {
+        c.env("RUBBERFRIC_FAULT", f);
+    }
+    c.args(args).output().expect("rubberfric runs")
+}
+
+/// `result.json` without what differs between an interrupted-and-resumed run and a straight one
+/// (wall time, the step resumed from).
+fn comparable(r: &Value) -> Value {
+    let mut r = r.clone();
+    r.as_object_mut().unwrap().remove("timing");
+    r["solver"]
+        .as_object_mut()
+        .unwrap()
+        .remove("resumed_after_step");
+    r
+}
+
+/// Asserts that the outputs in `b` are those in `a`: `timeseries.csv` and every VTK file byte for
+/// byte, `result.json` but for the wall time.
+fn assert_same_outputs(a: &Path, b: &Path, what: &str) {
+    let read =
+        |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{what}: {}: {e}", p.display()));
+    assert!(
+        read(&a.join("timeseries.csv")) == read(&b.join("timeseries.csv")),
+        "{what}: timeseries.csv differs"
+    );
+    let (ra, rb) = (
+        read_json(&a.join("result.json")),
+        read_json(&b.join("result.json")),
+    );
+    assert_eq!(
+        comparable(&ra),
+        comparable(&rb),
+        "{what}: result.json differs"
+    );
+    let frames = |d: &Path| {
+        let mut names: Vec<String> = std::fs::read_dir(d.join("vtk"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let names = frames(a);
+    assert_eq!(names, frames(b), "{what}: the VTK frames differ");
+    assert!(names.len() > 5, "{names:?}");
+    for n in &names {
+        assert!(
+            read(&a.join("vtk").join(n)) == read(&b.join("vtk").join(n)),
+            "{what}: vtk/{n} differs"
+        );
+    }
+}
+
+/// Runs the scene uninterrupted, then for each fault a run killed by it and its resumption, and
+/// compares the outputs.
+fn kill_and_resume(ranks: usize, faults: &[(&str, usize)], tag: &str) {
+    let dir = scratch(&format!("long-runs-{tag}"));
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base_scene(&[])).unwrap();
+    let scene = scene.to_str().unwrap();
+    let reference = dir.join("reference");
+    let r = reference.to_str().unwrap();
+    let o = run_faulty(
+        ranks,
+        None,
+        &["run", scene, "--out", r, "--checkpoint-every", "2"],
+    );
+    assert_success(&o, "the uninterrupted run");
+    let straight = read_json(&reference.join("result.json"));
+    assert_eq!(straight["status"], "not_steady", "{straight}");
+    for &(fault, resumed_after) in faults {
+        let out = dir.join(fault.replace(':', "-"));
+        let d = out.to_str().unwrap();
+        let o = run_faulty(
+            ranks,
+            Some(fault),
+            &["run", scene, "--out", d, "--checkpoint-every", "2"],
+        );
+        assert!(
+            !o.status.success(),
+            "{fault}: the run was not killed:\n{}",
+            text(&o)
+        );
+        assert!(
+            !out.join("result.json").exists(),
+            "{fault}: a killed run wrote results"
+        );
+        // The killed run's lock file stays behind; the resumed run takes it over.
+        assert!(out.join(".rubberfric.lock").exists());
+        let o = run_faulty(ranks, None, &["run", "--resume", d]);
+        assert_success(&o, &format!("resuming after {fault}"));
+        assert!(
+            text(&o).contains(&format!(
+                "resumed from the checkpoint after step {resumed_after}"
+            )),
+            "{fault}:\n{}",
+            text(&o)
+        );
+        assert_same_outputs(&reference, &out, fault);
+        let resumed = read_json(&out.join("result.json"));
+        assert_eq!(
+            num(&resumed, "solver.resumed_after_step"),
+            resumed_after as f64
+        );
+        assert!(!out.join(".rubberfric.lock").exists());
+    }
+}
+
+/// Killed in the pressure ramp, while a checkpoint is being written (its files complete, `latest`
+/// not yet pointing at them: the previous checkpoint is used), and in the middle of the second
+/// sliding period: each resumption ends with the uninterrupted run's outputs, bit for bit.
+#[test]
+fn a_run_killed_at_three_points_resumes_to_identical_results() {
+    kill_and_resume(
+        1,
+        &[
+            ("kill-after-step:3", 2),
+            ("kill-before-publish:12", 10),
+            ("kill-after-step:30", 28),
+        ],
+        "serial",
+    );
+}
+
+#[test]
+fn a_run_killed_on_two_ranks_resumes_to_identical_results() {
+    kill_and_resume(2, &[("kill-after-step:27", 26)], "two-ranks");
+}
+
+/// SIGINT (here sent by the run to itself after step 10) finishes the step, writes a checkpoint
+/// and a partial `result.json` with status "interrupted", and exits 130; the checkpoint resumes
+/// to the uninterrupted results.
+#[test]
+fn sigint_leaves_partial_results_and_a_checkpoint_that_resumes() {
+    let dir = scratch("long-runs-sigint");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base_scene(&[])).unwrap();
+    let scene = scene.to_str().unwrap();
+    let (a, b) = (dir.join("straight"), dir.join("interrupted"));
+    let o = run_faulty(1, None, &["run", scene, "--out", a.to_str().unwrap()]);
+    assert_success(&o, "the uninterrupted run");
+    let o = run_faulty(
+        1,
+        Some("interrupt-after-step:10"),
+        &["run", scene, "--out", b.to_str().unwrap()],
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(130), "{t}");
+    assert!(t.contains("interrupted after step 10"), "{t}");
+    let partial = read_json(&b.join("result.json"));
+    assert_eq!(partial["status"], "interrupted");
+    assert!(partial["status_detail"]
+        .as_str()
+        .unwrap()
+        .contains("after step 10"));
+    assert_eq!(num(&partial, "solver.steps"), 10.0);
+    // Step 10 is in the first sliding period: no whole period yet, and the status says why.
+    assert!(partial["mu"]["mean"].is_null());
+    let latest = std::fs::read_to_string(b.join("checkpoint/latest")).unwrap();
+    assert_eq!(latest.trim(), "step-000010");
+    let o = run_faulty(1, None, &["run", "--resume", b.to_str().unwrap()]);
+    assert_success(&o, "resuming the interrupted run");
+    assert_same_outputs(&a, &b, "resumed after SIGINT");
+}
+
+/// A checkpoint resumes only the scene it was written for, on as many ranks as wrote it.
+#[test]
+fn a_checkpoint_refuses_another_scene_and_another_rank_count() {
+    let dir = scratch("long-runs-refusals");
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base_scene(&[])).unwrap();
+    let other = dir.join("other.toml");
+    std::fs::write(&other, base_scene(&[("loading.velocity", Set::F(0.3))])).unwrap();
+    let out = dir.join("out");
+    let d = out.to_str().unwrap();
+    let o = run_faulty(
+        1,
+        Some("kill-after-step:9"),
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            d,
+            "--checkpoint-every",
+            "4",
+        ],
+    );
+    assert!(!o.status.success());
+    let o = run(&["run", other.to_str().unwrap(), "--resume", d]);
+    let t = text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(
+        t.contains("the checkpoint was written for a different scene")
+            && t.contains("loading.velocity: 0.159")
+            && t.contains("0.3 now"),
+        "{t}"
+    );
+    assert!(!out.join("result.json").exists());
+    let o = mpirun(2, &["run", "--resume", d]);
+    let t = text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(t.contains("written by 1 MPI ranks, this run has 2"), "{t}");
+    let o = run(&["run", "--resume", dir.join("nothing").to_str().unwrap()]);
+    assert!(
+        text(&o).contains("no checkpoint to resume from"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// A second run into an output folder that a live run holds is refused with the holder's PID;
+/// SIGINT from outside stops the holder with a checkpoint, exit 130 and the lock released.
+#[test]
+fn a_locked_output_folder_is_refused_and_sigint_stops_the_holder() {
+    let dir = scratch("long-runs-lock");
+    let scene = dir.join("scene.toml");
+    // Never steady, a thousand periods: the run is still going when it is stopped.
+    std::fs::write(
+        &scene,
+        base_scene(&[
+            ("loading.sliding_periods", Set::I(1000)),
+            ("loading.steady_tolerance", Set::F(1e-300)),
+        ]),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let mut holder = Command::new(binary())
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--checkpoint-every", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !out.join("checkpoint/latest").exists() {
+        assert!(
+            holder.try_wait().unwrap().is_none(),
+            "the long run ended early"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no checkpoint after 2 minutes"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(
+        t.contains("the output folder is in use by another run")
+            && t.contains(&format!("process {}", holder.id())),
+        "{t}"
+    );
+    unsafe {
+        libc::kill(holder.id() as libc::pid_t, libc::SIGINT);
+    }
+    let status = holder.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let partial = read_json(&out.join("result.json"));
+    assert_eq!(partial["status"], "interrupted");
+    assert!(!out.join(".rubberfric.lock").exists());
+}
+
+/// A new run into a folder clears the VTK frames and the checkpoint of the run before it.
+#[test]
+fn a_new_run_clears_the_frames_and_checkpoint_of_an_earlier_run() {
+    let dir = scratch("long-runs-fresh");
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("vtk")).unwrap();
+    std::fs::create_dir_all(out.join("checkpoint/step-000999")).unwrap();
+    std::fs::write(out.join("checkpoint/latest"), "step-000999\n").unwrap();
+    std::fs::write(out.join("vtk/step_00999.vts"), "an earlier run").unwrap();
+    std::fs::write(out.join("vtk/notes.txt"), "not a frame").unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        base_scene(&[("loading.sliding_periods", Set::I(1))]),
+    )
+    .unwrap();
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_success(&o, "the run");
+    assert!(!out.join("vtk/step_00999.vts").exists());
+    assert!(out.join("vtk/notes.txt").exists());
+    assert!(out.join("vtk/step_00005.vts").exists());
+    assert!(!out.join("checkpoint/step-000999").exists());
+    // The default checkpoint interval is one sliding period (16 steps): the last one after 16.
+    assert_eq!(
+        std::fs::read_to_string(out.join("checkpoint/latest"))
+            .unwrap()
+            .trim(),
+        "step-000016"
+    );
+}

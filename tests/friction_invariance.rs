@@ -135,3 +135,44 @@ fn ridges_in_3d_reproduce_plane_strain_and_the_serial_run() {
         "without F-bar: 3D μ = {n3:e} vs plane strain {n2:e}"
     );
 }
+
+/// The same dimensionless scene with every stress scaled by 1e-30, 1 and 1e30 runs identically
+/// with the default solver (LU): the system reaches the solver scaled by a power of two near the
+/// inverse force scale, so LU's absolute zero-pivot threshold means the same in any units (at
+/// G∞ = 1e-30 every unscaled pivot is below it). μ agrees to 1e-10, the Newton iterations exactly.
+#[test]
+fn stresses_scaled_by_1e30_either_way_give_the_same_friction() {
+    let base = std::fs::read_to_string(scene_path("stability/degree_2.toml")).unwrap();
+    let run_at = |s: f64| {
+        let branches: &'static [(f64, f64)] = Box::leak(Box::new([(9.0 * s, 1.0)]));
+        let text = with_sets(
+            &base,
+            &[
+                ("material.shear_modulus", Set::F(s)),
+                ("material.bulk_modulus", Set::F(100.0 * s)),
+                ("material.branches", Set::Branches(branches)),
+                ("loading.pressure", Set::F(0.5 * s)),
+            ],
+            "degree_2.toml",
+        );
+        run_scene(&format!("friction-stress-scale-{s:e}"), &text, 1)
+    };
+    let reference = run_at(1.0);
+    let m = mu(&reference);
+    assert!(m > 0.05, "μ = {m}");
+    for s in [1e-30, 1e30] {
+        let r = run_at(s);
+        println!("stresses × {s:e}: μ = {:.15e} (× 1: {m:.15e})", mu(&r));
+        assert!(
+            (mu(&r) - m).abs() <= 1e-10 * m,
+            "stresses × {s:e}: μ = {} vs {m}",
+            mu(&r)
+        );
+        assert_eq!(
+            num(&r, "solver.newton_iterations"),
+            num(&reference, "solver.newton_iterations"),
+            "stresses × {s:e}"
+        );
+        assert_eq!(r["status"], reference["status"]);
+    }
+}

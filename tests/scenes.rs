@@ -1,5 +1,7 @@
 //! The scene corpora: every file in `tests/scenes/good` validates; every file in
-//! `tests/scenes/bad` is rejected with a non-zero exit and the message its `# expect:` lines name.
+//! `tests/scenes/bad` is rejected with a non-zero exit and the message its `# expect:` lines name;
+//! every file in `tests/scenes/extreme` (sizes, counts and tolerances at their limits, small
+//! enough to finish) is accepted, and `run` ends with a named error or a finite result.
 
 mod support;
 
@@ -40,7 +42,8 @@ fn bad_scenes_fail_with_their_expected_messages() {
     let files = corpus("bad");
     assert!(files.len() >= 10);
     for f in files {
-        let body = std::fs::read_to_string(&f).unwrap();
+        // Lossy: one bad scene is not UTF-8 on purpose.
+        let body = String::from_utf8_lossy(&std::fs::read(&f).unwrap()).into_owned();
         let expected: Vec<&str> = body
             .lines()
             .filter_map(|l| l.strip_prefix("# expect: "))
@@ -148,5 +151,93 @@ fn run_checks_the_output_directory_before_the_first_step() {
     assert!(
         !t.contains("pressure phase"),
         "the run started before failing:\n{t}"
+    );
+}
+
+#[test]
+fn a_megabyte_value_is_echoed_in_80_characters() {
+    let dir = scratch("megabyte-value");
+    let good = std::fs::read_to_string(scene_path("good/elastic_flat_2d.toml")).unwrap();
+    for (key, value) in [
+        ("dim = 2", format!("dim = \"{}\"", "y".repeat(1 << 20))),
+        (
+            "type = \"flat\"",
+            format!("type = \"{}\"", "z".repeat(1 << 20)),
+        ),
+    ] {
+        let path = dir.join("long.toml");
+        std::fs::write(&path, good.replace(key, &value)).unwrap();
+        let o = run(&["validate", path.to_str().unwrap()]);
+        let t = text(&o);
+        assert!(!o.status.success());
+        assert!(t.len() < 600, "{} bytes of message", t.len());
+        assert!(
+            t.contains(&format!("{}…", &value[value.len() - 81..value.len() - 1])),
+            "{t}"
+        );
+        assert!(t.contains("long.toml:"), "{t}");
+    }
+}
+
+#[test]
+fn accepted_extreme_scenes_end_with_a_named_error_or_a_finite_result() {
+    let files = corpus("extreme");
+    assert!(files.len() >= 10);
+    let (mut finished, mut stopped) = (0, 0);
+    for f in files {
+        let name = f.file_stem().unwrap().to_str().unwrap().to_string();
+        let o = run(&["validate", f.to_str().unwrap()]);
+        assert_success(&o, &format!("validate {name}"));
+        let dir = scratch(&format!("extreme-{name}"));
+        let (code, log) = run_with_timeout(
+            &["run", f.to_str().unwrap(), "--out", dir.to_str().unwrap()],
+            std::time::Duration::from_secs(120),
+            &name,
+        );
+        assert!(!log.contains("panicked"), "{name}: panic:\n{log}");
+        if code == Some(0) {
+            finished += 1;
+            let r = read_json(&dir.join("result.json"));
+            assert!(
+                r["status"] == "complete" || r["status"] == "not_steady",
+                "{name}: {}",
+                r["status"]
+            );
+            for key in [
+                "mu.mean",
+                "mu.min",
+                "mu.max",
+                "forces.normal",
+                "forces.tangential_mean",
+            ] {
+                assert!(num(&r, key).is_finite(), "{name}: {key} in {r}");
+            }
+            let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+            assert!(
+                !series.to_lowercase().contains("nan") && !series.contains("inf"),
+                "{name}: non-finite rows in timeseries.csv"
+            );
+        } else {
+            stopped += 1;
+            assert_eq!(code, Some(1), "{name}: exit {code:?}\n{log}");
+            let error = log
+                .lines()
+                .find(|l| l.starts_with("rubberfric: error: "))
+                .unwrap_or_else(|| panic!("{name}: no error line in\n{log}"));
+            // Named: the step and time where it stopped, or the setting to change.
+            assert!(
+                error.contains("step ") && error.contains("t = "),
+                "{name}: {error}"
+            );
+            assert!(
+                !dir.join("result.json").exists(),
+                "{name}: results of a failed run"
+            );
+        }
+    }
+    println!("{finished} finished with finite results, {stopped} stopped with a named error");
+    assert!(
+        finished >= 5 && stopped >= 3,
+        "{finished} finished, {stopped} stopped"
     );
 }

@@ -855,6 +855,13 @@ impl Scene {
             "the absolute Newton tolerance atol·G∞·λ^(dim−1)",
             s.atol * self.force_scale(),
         )?;
+        if l.velocity > 0.0 {
+            normal(
+                "loading.velocity",
+                "the sliding time step λ/(v·steps_per_period)",
+                g.wavelength / (l.velocity * l.steps_per_period as f64),
+            )?;
+        }
         let top_area = self.top_area();
         normal("geometry.wavelength", "the top area of the RVE", top_area)?;
         let load = l.pressure * top_area;

@@ -122,7 +122,7 @@ fn differences(a: &toml::Value, b: &toml::Value, path: &str, out: &mut Vec<Strin
 }
 
 /// Named arrays of `f64`.
-#[derive(Default)]
+#[derive(Debug, Default)]
 struct Sections(Vec<(String, Vec<f64>)>);
 
 impl Sections {

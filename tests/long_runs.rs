@@ -1,5 +1,6 @@
 //! Long runs that survive: a run killed (SIGKILL) at any point resumes from its last checkpoint to
-//! the results of an uninterrupted run, bit for bit, serially and on two MPI ranks; SIGINT stops
+//! the results of an uninterrupted run, bit for bit serially and to 1e-12 on two MPI ranks (where
+//! two uninterrupted runs agree only that far); SIGINT stops
 //! a run after the current step with a checkpoint and partial results; an output folder in use by
 //! a live run is refused; a checkpoint is refused for another scene or another number of ranks.
 //!
@@ -54,24 +55,110 @@ fn comparable(r: &Value) -> Value {
     r
 }
 
-/// Asserts that the outputs in `b` are those in `a`: `timeseries.csv` and every VTK file byte for
-/// byte, `result.json` but for the wall time.
-fn assert_same_outputs(a: &Path, b: &Path, what: &str) {
+/// How closely two runs' outputs must agree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Agreement {
+    /// Byte for byte (serial runs).
+    Exact,
+    /// Every number to 1e-12 relative to the largest of its column or file (on two ranks the
+    /// parallel direct solver's dynamic scheduling may reorder sums between any two runs).
+    Within1e12,
+}
+
+/// The numbers of a text (tokens that parse as `f64`).
+fn numbers(text: &str) -> Vec<f64> {
+    text.split(|c: char| c.is_whitespace() || c == ',' || c == '"' || c == '<' || c == '>')
+        .filter_map(|t| t.parse::<f64>().ok())
+        .collect()
+}
+
+/// `a` and `b` agree to 1e-12 of their largest magnitude, number by number.
+fn assert_close(a: &[f64], b: &[f64], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: different counts of numbers");
+    let scale = a.iter().chain(b).fold(0.0f64, |m, x| m.max(x.abs()));
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-12 * scale,
+            "{what}: number {i}: {x:e} vs {y:e}"
+        );
+    }
+}
+
+/// JSON values equal, numbers to 1e-12 relative (1e-15 absolute near zero).
+fn assert_json_close(a: &Value, b: &Value, path: &str) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut kx: Vec<_> = x.keys().collect();
+            let mut ky: Vec<_> = y.keys().collect();
+            kx.sort();
+            ky.sort();
+            assert_eq!(kx, ky, "{path}: keys differ");
+            for k in kx {
+                assert_json_close(&x[k], &y[k], &format!("{path}.{k}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{path}: lengths differ");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_json_close(u, v, &format!("{path}[{i}]"));
+            }
+        }
+        (Value::Number(_), Value::Number(_)) => {
+            let (u, v) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            assert!(
+                (u - v).abs() <= 1e-12 * u.abs().max(v.abs()) + 1e-15,
+                "{path}: {u:e} vs {v:e}"
+            );
+        }
+        _ => assert_eq!(a, b, "{path}"),
+    }
+}
+
+/// Asserts that the outputs in `b` are those in `a`: `timeseries.csv`, `result.json` but for the
+/// wall time, and every VTK file.
+fn assert_same_outputs(a: &Path, b: &Path, agreement: Agreement, what: &str) {
     let read =
         |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{what}: {}: {e}", p.display()));
-    assert!(
-        read(&a.join("timeseries.csv")) == read(&b.join("timeseries.csv")),
-        "{what}: timeseries.csv differs"
+    let same = |x: &Path, y: &Path, file: &str| match agreement {
+        Agreement::Exact => assert!(read(x) == read(y), "{what}: {file} differs"),
+        Agreement::Within1e12 => {
+            let (tx, ty) = (
+                String::from_utf8(read(x)).unwrap(),
+                String::from_utf8(read(y)).unwrap(),
+            );
+            if file.ends_with(".csv") {
+                // Column by column.
+                let rows = |t: &str| -> Vec<Vec<f64>> { t.lines().skip(1).map(numbers).collect() };
+                let (rx, ry) = (rows(&tx), rows(&ty));
+                assert_eq!(rx.len(), ry.len(), "{what}: {file}: rows");
+                for c in 0..rx[0].len() {
+                    let col = |r: &[Vec<f64>]| r.iter().map(|row| row[c]).collect::<Vec<_>>();
+                    assert_close(&col(&rx), &col(&ry), &format!("{what}: {file} column {c}"));
+                }
+            } else {
+                assert_close(&numbers(&tx), &numbers(&ty), &format!("{what}: {file}"));
+            }
+        }
+    };
+    same(
+        &a.join("timeseries.csv"),
+        &b.join("timeseries.csv"),
+        "timeseries.csv",
     );
     let (ra, rb) = (
         read_json(&a.join("result.json")),
         read_json(&b.join("result.json")),
     );
-    assert_eq!(
-        comparable(&ra),
-        comparable(&rb),
-        "{what}: result.json differs"
-    );
+    match agreement {
+        Agreement::Exact => {
+            assert_eq!(
+                comparable(&ra),
+                comparable(&rb),
+                "{what}: result.json differs"
+            )
+        }
+        Agreement::Within1e12 => assert_json_close(&comparable(&ra), &comparable(&rb), "result"),
+    }
     let frames = |d: &Path| {
         let mut names: Vec<String> = std::fs::read_dir(d.join("vtk"))
             .unwrap()
@@ -84,9 +171,10 @@ fn assert_same_outputs(a: &Path, b: &Path, what: &str) {
     assert_eq!(names, frames(b), "{what}: the VTK frames differ");
     assert!(names.len() > 5, "{names:?}");
     for n in &names {
-        assert!(
-            read(&a.join("vtk").join(n)) == read(&b.join("vtk").join(n)),
-            "{what}: vtk/{n} differs"
+        same(
+            &a.join("vtk").join(n),
+            &b.join("vtk").join(n),
+            &format!("vtk/{n}"),
         );
     }
 }
@@ -136,7 +224,12 @@ fn kill_and_resume(ranks: usize, faults: &[(&str, usize)], tag: &str) {
             "{fault}:\n{}",
             text(&o)
         );
-        assert_same_outputs(&reference, &out, fault);
+        let agreement = if ranks == 1 {
+            Agreement::Exact
+        } else {
+            Agreement::Within1e12
+        };
+        assert_same_outputs(&reference, &out, agreement, fault);
         let resumed = read_json(&out.join("result.json"));
         assert_eq!(
             num(&resumed, "solver.resumed_after_step"),
@@ -200,7 +293,7 @@ fn sigint_leaves_partial_results_and_a_checkpoint_that_resumes() {
     assert_eq!(latest.trim(), "step-000010");
     let o = run_faulty(1, None, &["run", "--resume", b.to_str().unwrap()]);
     assert_success(&o, "resuming the interrupted run");
-    assert_same_outputs(&a, &b, "resumed after SIGINT");
+    assert_same_outputs(&a, &b, Agreement::Exact, "resumed after SIGINT");
 }
 
 /// A checkpoint resumes only the scene it was written for, on as many ranks as wrote it.

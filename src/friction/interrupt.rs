@@ -1,4 +1,7 @@
-//! Graceful interruption: SIGINT and SIGTERM ask the run to stop after the current step.
+//! Graceful interruption: SIGINT, SIGTERM and SIGUSR1 ask the run to stop after the current
+//! step. (`mpirun` forwards SIGUSR1 to every rank and leaves them running; on SIGINT or SIGTERM it
+//! sends SIGTERM to the ranks and SIGKILL after `odls_base_sigkill_timeout` seconds, one by
+//! default, which cuts a long step short: the last periodic checkpoint then stands.)
 //!
 //! [`install`] sets handlers that only store into an atomic flag (async-signal-safe); the load
 //! path reads it once per step ([`requested`]) and, under MPI, agrees on it with the other ranks
@@ -19,9 +22,9 @@ extern "C" fn on_signal(signal: libc::c_int) {
     }
 }
 
-/// Installs the handlers of SIGINT and SIGTERM.
+/// Installs the handlers of SIGINT, SIGTERM and SIGUSR1.
 pub fn install() -> Result<(), String> {
-    for signal in [libc::SIGINT, libc::SIGTERM] {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGUSR1] {
         unsafe {
             let mut action: libc::sigaction = std::mem::zeroed();
             action.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
@@ -38,7 +41,7 @@ pub fn install() -> Result<(), String> {
     Ok(())
 }
 
-/// Whether this process received SIGINT or SIGTERM since [`install`].
+/// Whether this process received SIGINT, SIGTERM or SIGUSR1 since [`install`].
 pub fn requested() -> bool {
     REQUESTED.load(Ordering::SeqCst)
 }

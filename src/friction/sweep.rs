@@ -18,7 +18,10 @@ use super::results;
 /// Parses a list of values: `"0.1,1,10"` or a log-spaced range `"1e-2:1e2:9"` (start:end:count).
 pub fn parse_values(spec: &str, what: &str) -> Result<Vec<f64>, String> {
     let bad = |s: &str| {
-        format!("--{what}: cannot read `{s}` as a number (expected e.g. 0.1,1,10 or 1e-2:1e2:9)")
+        format!(
+            "--{what}: cannot read `{}` as a number (expected e.g. 0.1,1,10 or 1e-2:1e2:9)",
+            crate::scene::echo(s)
+        )
     };
     let parts: Vec<&str> = spec.split(':').collect();
     let values = match parts.as_slice() {
@@ -29,7 +32,7 @@ pub fn parse_values(spec: &str, what: &str) -> Result<Vec<f64>, String> {
             );
             let n: usize = n.trim().parse().map_err(|_| bad(n))?;
             if !(a > 0.0 && b > 0.0) || n < 2 {
-                return Err(format!("--{what}: a log-spaced range needs positive ends and at least 2 values, found `{spec}`"));
+                return Err(format!("--{what}: a log-spaced range needs positive ends and at least 2 values, found `{}`", crate::scene::echo(spec)));
             }
             (0..n)
                 .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
@@ -41,7 +44,8 @@ pub fn parse_values(spec: &str, what: &str) -> Result<Vec<f64>, String> {
             .collect::<Result<Vec<_>, _>>()?,
         _ => {
             return Err(format!(
-                "--{what}: expected a list `a,b,c` or a range `start:end:count`, found `{spec}`"
+                "--{what}: expected a list `a,b,c` or a range `start:end:count`, found `{}`",
+                crate::scene::echo(spec)
             ))
         }
     };
@@ -255,6 +259,13 @@ fn write_outputs(
 #[cfg(test)]
 mod tests {
     use super::parse_values;
+
+    #[test]
+    fn a_long_value_is_echoed_shortened() {
+        let long = "9".repeat(100_000) + "x";
+        let e = parse_values(&long, "velocity").unwrap_err();
+        assert!(e.len() < 300 && e.contains(&format!("`{}…`", "9".repeat(80))), "{e}");
+    }
 
     #[test]
     fn value_lists_and_log_ranges() {

@@ -439,3 +439,43 @@ fn a_new_run_clears_the_frames_and_checkpoint_of_an_earlier_run() {
         "step-000016"
     );
 }
+
+/// A run that reached its steady state leaves a checkpoint of its last step; resuming it writes
+/// the same results again without another step.
+#[test]
+fn resuming_a_finished_run_repeats_its_results() {
+    let dir = scratch("long-runs-finished");
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        base_scene(&[("loading.steady_tolerance", Set::F(0.5))]),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_success(&o, "the run");
+    let first = read_json(&out.join("result.json"));
+    assert_eq!(first["status"], "complete");
+    let steps = num(&first, "solver.steps") as usize;
+    assert_eq!(
+        std::fs::read_to_string(out.join("checkpoint/latest"))
+            .unwrap()
+            .trim(),
+        format!("step-{steps:06}")
+    );
+    let o = run(&["run", "--resume", out.to_str().unwrap()]);
+    assert_success(&o, "resuming the finished run");
+    let t = text(&o);
+    assert!(
+        t.contains(&format!("resumed from the checkpoint after step {steps}")),
+        "{t}"
+    );
+    assert!(!t.contains("period  3"), "{t}");
+    let again = read_json(&out.join("result.json"));
+    assert_eq!(comparable(&first), comparable(&again));
+}

@@ -264,7 +264,10 @@ mod tests {
     fn a_long_value_is_echoed_shortened() {
         let long = "9".repeat(100_000) + "x";
         let e = parse_values(&long, "velocity").unwrap_err();
-        assert!(e.len() < 300 && e.contains(&format!("`{}…`", "9".repeat(80))), "{e}");
+        assert!(
+            e.len() < 300 && e.contains(&format!("`{}…`", "9".repeat(80))),
+            "{e}"
+        );
     }
 
     #[test]

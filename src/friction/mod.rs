@@ -253,7 +253,8 @@ pub fn simulate_with(
         scene,
         spec: &spec,
         rve: &rve,
-        owned: partition.owned.clone(),
+        // The unknowns the solver owns on this rank: its rows of the Jacobian.
+        owned: partition.owned.start..partition.owned.start + pattern.len(),
         rank,
         ranks: size,
         control,
@@ -289,7 +290,7 @@ pub fn simulate_in_process(
         scene,
         spec: &spec,
         rve: &rve,
-        owned: 0..rve.n_dofs(),
+        owned: 0..crate::assembly::NonlinearSystem::n_unknowns(&problem),
         rank: 0,
         ranks: 1,
         control: &control,
@@ -390,6 +391,11 @@ impl Run<'_> {
         if let Some(state) = resumed {
             let restored = self.restore(&mut stepper, &state);
             agreed(&*stepper.solver, restored, "restoring the checkpoint")?;
+            // The contact state at the converged solution, as the step that wrote the checkpoint
+            // left it (collective).
+            stepper
+                .contact_summary()
+                .map_err(|e| format!("--resume: contact at the checkpoint's state: {e}"))?;
             observers.snapshots.resume(&state.steps, self.rank == 0);
             (steps, periods, steady, wall_before) =
                 (state.steps, state.periods, state.steady, state.wall_s);
@@ -498,8 +504,7 @@ impl Run<'_> {
     }
 
     /// Puts the stepper into the state of a checkpoint: solution, history, multipliers, plate
-    /// reaction, carried sub-step and totals; then the contact state at the converged solution,
-    /// as the step that wrote the checkpoint left it.
+    /// reaction, carried sub-step and totals (local to this rank, no communication).
     fn restore(&self, stepper: &mut Stepper, state: &RunState) -> Result<(), String> {
         let owned = state
             .solution
@@ -516,10 +521,7 @@ impl Run<'_> {
             .map_err(|e| format!("--resume: contact multipliers: {e}"))?;
         stepper.problem.state = state.problem_state;
         stepper.restore_carried(state.fraction, state.converged, state.totals);
-        stepper
-            .contact_summary()
-            .map(|_| ())
-            .map_err(|e| format!("--resume: contact at the checkpoint's state: {e}"))
+        Ok(())
     }
 
     /// Writes a checkpoint after the last of `steps` (collective: every rank its share).

@@ -368,7 +368,7 @@ fn latest(out: &Path) -> Result<PathBuf, String> {
         )
     })?;
     let name = name.trim();
-    if !(name.starts_with("step-") && !name.contains('/')) {
+    if !name.starts_with("step-") || name.contains('/') {
         return Err(format!(
             "--resume {}: {} does not name a checkpoint folder",
             out.display(),

@@ -197,7 +197,7 @@ fn kill_and_resume(ranks: usize, faults: &[(&str, usize)], tag: &str) {
     let straight = read_json(&reference.join("result.json"));
     assert_eq!(straight["status"], "not_steady", "{straight}");
     for &(fault, resumed_after) in faults {
-        let out = dir.join(fault.replace(':', "-"));
+        let out = dir.join(fault.replace([':', '@'], "-"));
         let d = out.to_str().unwrap();
         let o = run_faulty(
             ranks,
@@ -206,15 +206,27 @@ fn kill_and_resume(ranks: usize, faults: &[(&str, usize)], tag: &str) {
         );
         assert!(
             !o.status.success(),
-            "{fault}: the run was not killed:\n{}",
+            "{fault}: the run was not stopped:\n{}",
             text(&o)
         );
-        assert!(
-            !out.join("result.json").exists(),
-            "{fault}: a killed run wrote results"
-        );
-        // The killed run's lock file stays behind; the resumed run takes it over.
-        assert!(out.join(".rubberfric.lock").exists());
+        if fault.starts_with("interrupt") {
+            // Every rank stops after the same step, with partial results and the lock released.
+            let partial = read_json(&out.join("result.json"));
+            assert_eq!(partial["status"], "interrupted", "{fault}");
+            assert_eq!(
+                num(&partial, "solver.steps"),
+                resumed_after as f64,
+                "{fault}"
+            );
+            assert!(!out.join(".rubberfric.lock").exists());
+        } else {
+            assert!(
+                !out.join("result.json").exists(),
+                "{fault}: a killed run wrote results"
+            );
+            // The killed run's lock file stays behind; the resumed run takes it over.
+            assert!(out.join(".rubberfric.lock").exists());
+        }
         let o = run_faulty(ranks, None, &["run", "--resume", d]);
         assert_success(&o, &format!("resuming after {fault}"));
         assert!(
@@ -255,9 +267,19 @@ fn a_run_killed_at_three_points_resumes_to_identical_results() {
     );
 }
 
+/// On two ranks: killed in sliding, and interrupted by SIGINT on the second rank alone (the ranks
+/// agree on the interruption once per step and stop after the same step).
 #[test]
 fn a_run_killed_on_two_ranks_resumes_to_identical_results() {
-    kill_and_resume(2, &[("kill-after-step:27", 26)], "two-ranks");
+    // SIGINT on the second rank only: the ranks agree to stop after the step.
+    kill_and_resume(
+        2,
+        &[
+            ("kill-after-step:27", 26),
+            ("interrupt-after-step:11@1", 11),
+        ],
+        "two-ranks",
+    );
 }
 
 /// SIGINT (here sent by the run to itself after step 10) finishes the step, writes a checkpoint

@@ -317,20 +317,28 @@ struct Run<'r> {
     control: &'r RunControl,
 }
 
-/// Fault injection for the checkpoint tests: with `RUBBERFRIC_FAULT=POINT:N` in the environment
-/// the process acts at `POINT` of step `N`: `kill-after-step` kills itself with SIGKILL after the
-/// step's observers (before its checkpoint); `kill-before-publish` after the step's checkpoint
-/// files are written, before `checkpoint/latest` names them; `interrupt-after-step` sends itself
-/// SIGINT after the step's observers.
-fn fault(point: &str, step: usize) {
+/// Fault injection for the checkpoint tests: with `RUBBERFRIC_FAULT=POINT:N` (or `POINT:N@R`, on
+/// rank `R` only) in the environment the process acts at `POINT` of step `N`: `kill-after-step`
+/// kills itself with SIGKILL after the step's observers (before its checkpoint);
+/// `kill-before-publish` after the step's checkpoint files are written, before
+/// `checkpoint/latest` names them; `interrupt-after-step` sends itself SIGINT after the step's
+/// observers.
+fn fault(point: &str, step: usize, rank: usize) {
     let Ok(spec) = std::env::var("RUBBERFRIC_FAULT") else {
         return;
     };
+    let (at, only) = match spec.split_once('@') {
+        Some((at, r)) => (at, r.parse::<usize>().ok()),
+        None => (spec.as_str(), None),
+    };
+    if only.is_some_and(|r| r != rank) {
+        return;
+    }
     let signal = match point {
         "interrupt-after-step" => libc::SIGINT,
         _ => libc::SIGKILL,
     };
-    if spec.split_once(':') == Some((point, &step.to_string())) {
+    if at.split_once(':') == Some((point, &step.to_string())) {
         unsafe {
             libc::raise(signal);
         }
@@ -446,8 +454,8 @@ impl Run<'_> {
                         });
                         periods.push(stats);
                     }
-                    fault("kill-after-step", index);
-                    fault("interrupt-after-step", index);
+                    fault("kill-after-step", index, self.rank);
+                    fault("interrupt-after-step", index, self.rank);
                     interrupted = self.control.interruptible
                         && any_rank(&*stepper.solver, interrupt::requested());
                     let every = self.control.checkpoint_every;
@@ -562,7 +570,7 @@ impl Run<'_> {
             &state,
         );
         let dir = agreed(&*stepper.solver, written, "writing the checkpoint")?;
-        fault("kill-before-publish", steps.len());
+        fault("kill-before-publish", steps.len(), self.rank);
         let published = if root {
             checkpoint::publish(out, &dir)
         } else {

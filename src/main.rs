@@ -172,7 +172,7 @@ fn check_memory(scene: &Scene) -> Result<(), String> {
     }
 }
 
-/// The exit code of a run stopped by SIGINT/SIGTERM (128 + SIGINT, as shells report it).
+/// The exit code of a run stopped by a signal (128 + SIGINT, as shells report it).
 const EXIT_INTERRUPTED: u8 = 130;
 
 /// Locks the output folder on the first rank; every rank fails when that fails.

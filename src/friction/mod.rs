@@ -5,7 +5,7 @@
 //! | [`schedule`] | the load path as data: pressure ramp, then sliding in whole periods ([`Phase`]) |
 //! | [`stepper`] | one output step: SNES solve, adaptive cutback, Uzawa updates, history commit |
 //! | [`checkpoint`] | the state carried between steps, written atomically and read back to resume |
-//! | [`interrupt`] | SIGINT/SIGTERM: stop after the current step with a checkpoint |
+//! | [`interrupt`] | SIGINT, SIGTERM, SIGUSR1: stop after the current step with a checkpoint |
 //! | [`observe`] | observers of the converged steps: terminal progress, VTK snapshots |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
 //! | [`results`] | `result.json`, `timeseries.csv`, `mu.svg` |
@@ -56,7 +56,7 @@ pub enum RunStatus {
     Complete,
     /// All `loading.sliding_periods` ran without the period average of μ becoming steady.
     NotSteady,
-    /// Stopped by SIGINT/SIGTERM after a step; a checkpoint resumes it.
+    /// Stopped by SIGINT, SIGTERM or SIGUSR1 after a step; a checkpoint resumes it.
     Interrupted,
 }
 
@@ -80,7 +80,7 @@ pub struct RunControl {
     pub out: Option<PathBuf>,
     /// Resume from the newest checkpoint in this output folder.
     pub resume: Option<PathBuf>,
-    /// Stop after the step during which SIGINT/SIGTERM arrived ([`interrupt`]).
+    /// Stop after the step during which SIGINT, SIGTERM or SIGUSR1 arrived ([`interrupt`]).
     pub interruptible: bool,
 }
 

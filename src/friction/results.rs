@@ -65,7 +65,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
     let fraction = s.steps.last().map(|r| r.contact_fraction);
     let detail = match s.status {
         RunStatus::Interrupted => format!(
-            "stopped by SIGINT/SIGTERM after step {} of the load path; the numbers are those of the \
+            "stopped by a signal (SIGINT, SIGTERM or SIGUSR1) after step {} of the load path; the numbers are those of the \
              steps so far (mu: the last whole period, null before the first); the checkpoint in \
              checkpoint/ resumes the run (rubberfric run --resume)",
             s.steps.len()

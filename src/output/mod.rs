@@ -141,7 +141,8 @@ pub const LOCK_FILE: &str = ".rubberfric.lock";
 /// a folder locked by a live run is refused. The file is removed when the lock is dropped.
 pub struct OutputLock {
     path: PathBuf,
-    file: fs::File,
+    /// The open lock file, which holds the `flock` until it is closed.
+    _file: fs::File,
 }
 
 impl OutputLock {
@@ -196,7 +197,7 @@ impl OutputLock {
             let host = fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
             write!(file, "pid={}\nhost={}\n", std::process::id(), host.trim()).map_err(fail)?;
             file.sync_all().map_err(fail)?;
-            return Ok(OutputLock { path, file });
+            return Ok(OutputLock { path, _file: file });
         }
         Err(format!(
             "--out {}: cannot lock the output folder: its lock file {} keeps being replaced",
@@ -210,7 +211,6 @@ impl Drop for OutputLock {
     fn drop(&mut self) {
         // Removed while still held, so that a run that opened the old file retries on a new one.
         let _ = fs::remove_file(&self.path);
-        let _ = &self.file;
     }
 }
 

@@ -123,6 +123,31 @@ impl<'a, 's> Stepper<'a, 's> {
         self.solver.set_owned(&owned)
     }
 
+    /// The sub-step fraction carried to the next output step (for checkpoints).
+    pub fn carried_fraction(&self) -> f64 {
+        self.fraction
+    }
+
+    /// The secant predictor's last solution increment and its shift increment (for checkpoints).
+    pub fn carried_increment(&self) -> Option<(Vec<f64>, f64)> {
+        self.last_increment.clone()
+    }
+
+    /// Restores what a checkpoint recorded of the stepper: the carried sub-step fraction, the
+    /// last converged state, the totals and the predictor's last increment.
+    pub fn restore_carried(
+        &mut self,
+        fraction: f64,
+        converged: StepState,
+        totals: Totals,
+        increment: Option<(Vec<f64>, f64)>,
+    ) {
+        self.fraction = fraction;
+        self.converged = converged;
+        self.totals = totals;
+        self.last_increment = increment;
+    }
+
     /// The values the problem reads, at the current solution.
     fn values(&mut self) -> Result<Vec<f64>, String> {
         self.solver.read_values(&self.problem)

@@ -74,6 +74,8 @@ pub struct ContactFace<'p> {
     supports: Vec<Vec<usize>>,
     /// Lagrange multipliers: the global unknown of each node's multiplier `λ_A`.
     multiplier_dofs: Option<Vec<Dof>>,
+    /// Lagrange multipliers: the pressure scale `p_s` of the unknowns, `λ_A = p_s·λ̂_A`.
+    multiplier_scale: f64,
 }
 
 fn mortar_failure(e: impl std::fmt::Debug) -> EvalError {
@@ -147,6 +149,7 @@ impl<'p> ContactFace<'p> {
             pair_blocks: Vec::new(),
             supports,
             multiplier_dofs: None,
+            multiplier_scale: 1.0,
         })
     }
 
@@ -155,9 +158,17 @@ impl<'p> ContactFace<'p> {
         self.control_points.len()
     }
 
-    /// Lagrange multipliers: the multiplier of node `A` is the global unknown `first + A`.
-    pub fn use_multiplier_unknowns(&mut self, first: usize) {
+    /// Lagrange multipliers: the multiplier of node `A` is the global unknown `first + A`, in units
+    /// of the pressure `scale` (`λ_A = scale·λ̂_A`), so that the unknowns of a scene and of its
+    /// unit-rescaled twin are the same numbers.
+    pub fn use_multiplier_unknowns(&mut self, first: usize, scale: f64) {
         self.multiplier_dofs = Some((0..self.n_nodes()).map(|a| Dof::Free(first + a)).collect());
+        self.multiplier_scale = scale;
+    }
+
+    /// Lagrange multipliers: the pressure scale of the unknowns.
+    pub fn multiplier_scale(&self) -> f64 {
+        self.multiplier_scale
     }
 
     /// Lagrange multipliers: the complementarity function of the multiplier rows.
@@ -165,10 +176,12 @@ impl<'p> ContactFace<'p> {
         self.mortar.set_ncp(ncp);
     }
 
-    /// Lagrange multipliers: the multiplier values `λ_A` of the iterate to evaluate next.
+    /// Lagrange multipliers: the unknowns `λ̂_A` of the iterate to evaluate next.
     pub fn set_multiplier_values(&mut self, values: &[f64]) -> Result<(), EvalError> {
+        let scale = self.multiplier_scale;
+        let lambda: Vec<f64> = values.iter().map(|v| scale * v).collect();
         self.mortar
-            .set_multiplier_unknowns(values)
+            .set_multiplier_unknowns(&lambda)
             .map_err(mortar_failure)
     }
 
@@ -402,6 +415,7 @@ impl<'p> ContactFace<'p> {
             }
         }
         if let Some(jac) = tangent {
+            let scale = self.multiplier_scale;
             let mut column = [0.0; 3];
             let mut row = [0.0; 3];
             for (a, dof) in lm.iter().enumerate() {
@@ -413,7 +427,7 @@ impl<'p> ContactFace<'p> {
                         .find(|(node, _)| *node == b)
                         .map_or(nalgebra::Vector3::zeros(), |(_, g)| *g);
                     for k in 0..dim {
-                        column[k] = -g[k];
+                        column[k] = -g[k] * scale;
                         row[k] = dc_dg * g[k];
                     }
                     let node = &self.node_dofs[b * dim..(b + 1) * dim];
@@ -423,7 +437,7 @@ impl<'p> ContactFace<'p> {
                 jac.add_matrix_block(
                     std::slice::from_ref(dof),
                     std::slice::from_ref(dof),
-                    &[dc_dlambda],
+                    &[dc_dlambda * scale],
                 )?;
             }
         }

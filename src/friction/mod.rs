@@ -7,6 +7,7 @@
 //! | [`checkpoint`] | the state carried between steps, written atomically and read back to resume |
 //! | [`interrupt`] | SIGINT, SIGTERM, SIGUSR1: stop after the current step with a checkpoint |
 //! | [`observe`] | observers of the converged steps: terminal progress, VTK snapshots |
+//! | [`error_budget`] | the terms of μ's error a single run can estimate (time integration, transient, contact) |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
 //! | [`results`] | `result.json`, `timeseries.csv`, `mu.svg` |
 //! | [`sweep`] | a scene over a grid of pressures and velocities |
@@ -20,6 +21,7 @@
 //! which keeps its absolute thresholds meaningful in any units without changing a result.
 
 pub mod checkpoint;
+pub mod error_budget;
 pub mod homogenize;
 pub mod interrupt;
 pub mod observe;
@@ -195,6 +197,23 @@ pub fn run_scene(
                     e.ratio, e.mu
                 );
             }
+        }
+        if !summary.periods.is_empty() {
+            let budget = error_budget::error_budget(scene, &summary);
+            let show = |t: &error_budget::Term| {
+                t.relative
+                    .map_or("–".to_string(), |r| format!("{:+.2} %", 100.0 * r))
+            };
+            println!(
+                "  error budget: time integration {} (linear prediction), transient {}, contact {}{}",
+                show(&budget.time_integration),
+                show(&budget.transient),
+                show(&budget.contact),
+                budget
+                    .dominant()
+                    .map(|(name, _)| format!("; dominant: {}", name.replace('_', " ")))
+                    .unwrap_or_default()
+            );
         }
         println!("results: {}", written.join(", "));
     }

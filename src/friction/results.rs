@@ -11,7 +11,6 @@ use std::path::Path;
 use serde_json::{json, Value};
 
 use crate::material::prony;
-use crate::material::ViscoelasticParams;
 use crate::output::plot::Plot;
 use crate::output::{write_atomic, Csv};
 use crate::scene::{self, Scene};
@@ -27,22 +26,7 @@ pub fn analytic(scene: &Scene) -> (Option<f64>, Option<f64>) {
     let scene::Surface::Sinusoid { amplitude, .. } = scene.surface else {
         return (None, None);
     };
-    let params = ViscoelasticParams {
-        long_term_shear_modulus: scene.material.shear_modulus(),
-        bulk_modulus: scene.material.bulk_modulus(),
-        prony_moduli: scene
-            .material
-            .branches()
-            .iter()
-            .map(|b| b.modulus)
-            .collect(),
-        relaxation_times: scene
-            .material
-            .branches()
-            .iter()
-            .map(|b| b.relaxation_time)
-            .collect(),
-    };
+    let params = super::error_budget::linear_params(scene);
     let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
     let v = scene.loading.velocity;
     let p_full = prony::linear_full_contact_pressure(&params, k, amplitude, v);
@@ -96,6 +80,7 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
         },
         "dimensionless": groups,
         "analytic": { "mu_linear": mu_linear, "full_contact_pressure": p_full },
+        "error_budget": super::error_budget::error_budget(scene, s).to_json(),
         "contact": {
             "fraction": fraction,
             "fraction_interpolated": s.final_contact.fraction_interpolated,

@@ -107,6 +107,23 @@ impl<'a> PronySeries<'a> {
     }
 }
 
+impl PronySeries<'_> {
+    /// The complex modulus that Simo's recursive update with time step `dt` realizes for a
+    /// harmonic strain at `ω` (docs/theory.md §8), `z = e^{iωΔt}`:
+    /// `G*_Δt(ω) = G∞ + Σ_i G_i e^{−Δt/(2τ_i)} (1 − z⁻¹)/(1 − e^{−Δt/τ_i} z⁻¹)`;
+    /// [`PronySeries::complex_modulus`] as `Δt → 0`.
+    pub fn discrete_complex_modulus(&self, omega: f64, dt: f64) -> Complex<f64> {
+        let z_inv = Complex::from_polar(1.0, -omega * dt);
+        let one = Complex::new(1.0, 0.0);
+        let mut g = Complex::new(self.long_term_modulus, 0.0);
+        for (gi, tau) in self.branches() {
+            let decay = (-dt / tau).exp();
+            g += (one - z_inv) * (gi * (-0.5 * dt / tau).exp()) / (one - z_inv * decay);
+        }
+        g
+    }
+}
+
 /// Plane-strain half-plane modulus `E* = 4G(3K + G)/(3K + 4G)` for a complex shear modulus `G`
 /// and an elastic bulk modulus `K`.
 pub fn plane_strain_modulus(shear: Complex<f64>, bulk_modulus: f64) -> Complex<f64> {

@@ -11,7 +11,8 @@
 //! translation that puts the crests into contact ([`RveProblem::contact_translation`]).
 //!
 //! **Contact multipliers.** With Lagrange multipliers the unknowns are the free DOFs followed by
-//! one multiplier `λ_A` per slave node (global index `n_dofs + A`), and the residual gains the
+//! one multiplier `λ_A/G∞` per slave node (global index `n_dofs + A`; in units of the long-term
+//! shear modulus, so that a unit-rescaled scene has the same unknowns), and the residual gains the
 //! complementarity rows `C_A` of [`crate::contact::mortar`]; the rank whose DOF range ends at
 //! `n_dofs` also owns all multipliers (the face is small against the volume).
 //!
@@ -138,7 +139,7 @@ impl<'a> RveProblem<'a> {
             ContactFace::new(&rve.patch, &rve.space, Side::Bottom, spec.contact, surface)
                 .map_err(SpecError)?;
         let n_multipliers = if spec.contact.enforcement.is_lagrange_multiplier() {
-            face.use_multiplier_unknowns(rve.n_dofs());
+            face.use_multiplier_unknowns(rve.n_dofs(), spec.pressure_scale);
             face.n_nodes()
         } else {
             0
@@ -569,13 +570,16 @@ impl<'a> RveProblem<'a> {
         let start = first - self.owned.start;
         let lambda = &mut owned[start..start + self.n_multipliers];
         // Released nodes carry no pressure: convect the bracketed multipliers.
-        let positive: Vec<f64> = lambda.iter().map(|&l| l.max(0.0)).collect();
+        let scale = self.face.multiplier_scale();
+        let positive: Vec<f64> = lambda.iter().map(|&l| scale * l.max(0.0)).collect();
         let mortar = self.face.mortar_mut();
         mortar
             .set_multipliers(&positive)
             .map_err(|e| EvalError::Failure(format!("{e:?}")))?;
         self.face.convect_multipliers(shift, self.length)?;
-        lambda.copy_from_slice(self.face.mortar().multipliers());
+        for (l, &carried) in lambda.iter_mut().zip(self.face.mortar().multipliers()) {
+            *l = carried / scale;
+        }
         Ok(())
     }
 }

@@ -95,6 +95,8 @@ pub struct RveSpec {
     pub newton: NewtonTolerances,
     /// First iterate of a sliding step.
     pub predictor: scene::Predictor,
+    /// The pressure scale `G∞` (units of the contact multiplier unknowns).
+    pub pressure_scale: f64,
     pub load: LoadPath,
     /// First iterate: the rigid translation that puts the most penetrated node this far into
     /// contact, `2·p0/(n_p·ε) + 10⁻³·s_max` (twice the penalty penetration of the first load step;
@@ -290,6 +292,7 @@ impl RveSpec {
                 max_iterations: scene.solver.max_newton as usize,
             },
             predictor: scene.solver.predictor,
+            pressure_scale: scene.material.shear_modulus(),
             load,
             first_contact_margin: if contact.enforcement.is_lagrange_multiplier() {
                 // Any penetration activates a node; c only scales the prediction.

@@ -1,0 +1,251 @@
+//! The error budget of a run's μ: the terms that can be estimated from the run itself, each with
+//! the way it was obtained (docs/theory.md §8 and §14).
+//!
+//! - **Time integration** (`time_integration`): the relative bias of μ that Simo's recursive
+//!   update at the run's sliding time step `Δt = λ/(v·N)` causes, predicted in the linear
+//!   full-contact regime from the integrator's discrete complex modulus (§8):
+//!   `Σ_j (k_j h_j)² Im E*[G*_Δt](k_j v) / Σ_j (k_j h_j)² Im E*[G*](k_j v) − 1` over the surface's
+//!   harmonics `h_j cos(k_j x)` (surfaces invariant in z: sinusoid, sum, ridges). A prediction, not
+//!   a measurement: at `Δt/τ ≳ 0.5` it overestimates the measured bias about fourfold (§8).
+//! - **Transient** (`transient`): the distance of the last period mean from the Aitken
+//!   extrapolation of the last three period means (§14), relative; null when the means do not
+//!   approach the periodic state geometrically.
+//! - **Contact** (`contact`): 0 for Lagrange multipliers (exact constraint); for the penalty and
+//!   the augmented Lagrangian it needs a companion run at another penalty or tolerance, which a
+//!   single run does not make (null, with that reason).
+//!
+//! The spatial error needs a companion run one level coarser and is not part of a single run.
+
+use serde_json::{json, Value};
+
+use crate::material::prony::plane_strain_modulus;
+use crate::material::ViscoelasticParams;
+use crate::scene::{self, Scene};
+
+use super::homogenize::steady_estimate;
+use super::RunSummary;
+
+/// One term: its relative size (of μ), or why it is not given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Term {
+    pub relative: Option<f64>,
+    pub how: String,
+}
+
+/// The terms of [`error_budget`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ErrorBudget {
+    pub time_integration: Term,
+    pub transient: Term,
+    pub contact: Term,
+}
+
+impl ErrorBudget {
+    /// The term of largest relative size, by name.
+    pub fn dominant(&self) -> Option<(&'static str, f64)> {
+        [
+            ("time_integration", &self.time_integration),
+            ("transient", &self.transient),
+            ("contact", &self.contact),
+        ]
+        .into_iter()
+        .filter_map(|(name, t)| t.relative.map(|r| (name, r)))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    }
+
+    pub fn to_json(&self) -> Value {
+        let term = |t: &Term| json!({ "relative": t.relative, "how": t.how });
+        json!({
+            "time_integration": term(&self.time_integration),
+            "transient": term(&self.transient),
+            "contact": term(&self.contact),
+            "dominant": self.dominant().map(|(name, _)| name),
+            "spatial": { "relative": null, "how": "needs a companion run one level coarser (not computed)" },
+        })
+    }
+}
+
+/// The small-strain parameters of the scene's rubber.
+pub fn linear_params(scene: &Scene) -> ViscoelasticParams {
+    let branches = scene.material.branches();
+    ViscoelasticParams {
+        long_term_shear_modulus: scene.material.shear_modulus(),
+        bulk_modulus: scene.material.bulk_modulus(),
+        prony_moduli: branches.iter().map(|b| b.modulus).collect(),
+        relaxation_times: branches.iter().map(|b| b.relaxation_time).collect(),
+    }
+}
+
+/// The harmonics `(k_j, h_j)` of a surface invariant in z (`None` otherwise).
+fn harmonics(scene: &Scene) -> Option<Vec<(f64, f64)>> {
+    let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
+    match &scene.surface {
+        scene::Surface::Sinusoid { amplitude, .. } | scene::Surface::Ridges { amplitude } => {
+            Some(vec![(k, *amplitude)])
+        }
+        scene::Surface::Sum { components } => Some(
+            components
+                .iter()
+                .map(|c| (k * c.harmonic as f64, c.amplitude))
+                .collect(),
+        ),
+        scene::Surface::Flat | scene::Surface::EggBox { .. } => None,
+    }
+}
+
+/// The predicted relative time-integration bias of μ at sliding time step `dt` (linear
+/// full-contact regime), or why there is none.
+pub fn time_integration_bias(scene: &Scene, dt: f64) -> Result<f64, String> {
+    let params = linear_params(scene);
+    if params.prony_moduli.is_empty() {
+        return Err("elastic rubber: no history to integrate".into());
+    }
+    let Some(harmonics) = harmonics(scene) else {
+        return Err(format!(
+            "no linear prediction for a {} surface",
+            match scene.surface {
+                scene::Surface::Flat => "flat",
+                _ => "egg-box",
+            }
+        ));
+    };
+    let prony = params.prony();
+    let v = scene.loading.velocity;
+    let (mut exact, mut discrete) = (0.0, 0.0);
+    for (k, h) in harmonics {
+        let w = (k * h) * (k * h);
+        let omega = k * v;
+        exact += w * plane_strain_modulus(prony.complex_modulus(omega), params.bulk_modulus).im;
+        discrete += w * plane_strain_modulus(
+            prony.discrete_complex_modulus(omega, dt),
+            params.bulk_modulus,
+        )
+        .im;
+    }
+    if !(exact.abs() > 0.0 && discrete.is_finite()) {
+        return Err("the linear loss modulus vanishes at this velocity".into());
+    }
+    Ok(discrete / exact - 1.0)
+}
+
+/// The error budget of a finished run.
+pub fn error_budget(scene: &Scene, s: &RunSummary) -> ErrorBudget {
+    let l = &scene.loading;
+    let time_integration = if l.velocity > 0.0 {
+        let dt = scene.geometry.wavelength / (l.velocity * l.steps_per_period as f64);
+        match time_integration_bias(scene, dt) {
+            Ok(r) => Term {
+                relative: Some(r),
+                how: format!(
+                    "predicted for the linear full-contact regime from the discrete complex modulus of \
+                     the recursive update at Δt = {dt:.4e} (docs/theory.md §8)"
+                ),
+            },
+            Err(why) => Term {
+                relative: None,
+                how: why,
+            },
+        }
+    } else {
+        Term {
+            relative: None,
+            how: "no sliding phase".into(),
+        }
+    };
+    let transient = match (steady_estimate(&s.periods), s.periods.last()) {
+        (Some(e), Some(last)) if last.mean != 0.0 => Term {
+            relative: Some((e.mu - last.mean) / last.mean),
+            how: format!(
+                "Aitken extrapolation of the last three period means (ratio {:.3} per period)",
+                e.ratio
+            ),
+        },
+        _ => Term {
+            relative: None,
+            how: "the period means do not approach the periodic state geometrically (or fewer \
+                  than three periods)"
+                .into(),
+        },
+    };
+    let contact = match scene.contact.enforcement {
+        scene::Enforcement::LagrangeMultiplier => Term {
+            relative: Some(0.0),
+            how: "Lagrange multipliers: the constraint holds to the solver tolerance".into(),
+        },
+        scene::Enforcement::AugmentedLagrangian => Term {
+            relative: None,
+            how: format!(
+                "augmented Lagrangian at contact.tolerance = {:e}: needs a companion run at another \
+                 tolerance (about 0.3 % at 1e-3, 0.02 % at 1e-4 on the finite-strain benchmark)",
+                scene.contact.tolerance
+            ),
+        },
+        scene::Enforcement::Penalty => Term {
+            relative: None,
+            how: "penalty: biased by the penetration; needs a companion run at another penalty \
+                  (docs/penalty-study.md)"
+                .into(),
+        },
+    };
+    ErrorBudget {
+        time_integration,
+        transient,
+        contact,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(steps_per_period: u32, velocity: f64) -> Scene {
+        let text = format!(
+            "version = 1\n[geometry]\ndim = 2\nwavelength = 1.0\nheight = 1.0\n\
+             [surface]\ntype = \"sinusoid\"\namplitude = 0.01\n\
+             [discretization]\ndegree = 2\nelements_per_wavelength = 8\nelements_height = 4\n\
+             [material]\ntype = \"viscoelastic\"\nshear_modulus = 1.0\nbulk_modulus = 1000.0\n\
+             branches = [{{ modulus = 9.0, relaxation_time = 1.0 }}]\n\
+             [contact]\npenalty = 1000.0\n\
+             [loading]\npressure = 0.5\nvelocity = {velocity:e}\nsteps_per_period = {steps_per_period}\n"
+        );
+        Scene::from_str(&text, "budget").expect("scene")
+    }
+
+    #[test]
+    fn time_integration_bias_reproduces_the_tabulated_predictions() {
+        // docs/theory.md §8: G0/G∞ = 10, K/G∞ = 1000, vτ/λ = 1: −5.2 %, −1.2 %, −0.24 % at
+        // N = 8, 16, 32 steps per period.
+        for (n, expected) in [(8, -0.052), (16, -0.012), (32, -0.0024)] {
+            let s = scene(n, 1.0);
+            let dt = 1.0 / n as f64;
+            let r = time_integration_bias(&s, dt).unwrap();
+            assert!(
+                (r - expected).abs() < 0.06 * expected.abs(),
+                "N = {n}: {r} vs {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_bias_vanishes_with_the_time_step_at_second_order() {
+        let s = scene(16, 0.3);
+        let r1 = time_integration_bias(&s, 1e-2).unwrap();
+        let r2 = time_integration_bias(&s, 5e-3).unwrap();
+        let order = (r1 / r2).abs().log2();
+        assert!((order - 2.0).abs() < 0.1, "order {order} ({r1:e}, {r2:e})");
+        assert!(time_integration_bias(&s, 1e-9).unwrap().abs() < 1e-12);
+    }
+
+    #[test]
+    fn elastic_and_egg_box_scenes_have_no_prediction() {
+        let mut s = scene(16, 1.0);
+        s.surface = scene::Surface::EggBox { amplitude: 0.01 };
+        assert!(time_integration_bias(&s, 0.1).is_err());
+        let mut e = scene(16, 1.0);
+        e.material = scene::Material::NeoHookean {
+            shear_modulus: 1.0,
+            bulk_modulus: 10.0,
+        };
+        assert!(time_integration_bias(&e, 0.1).is_err());
+    }
+}

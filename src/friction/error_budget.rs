@@ -213,15 +213,21 @@ mod tests {
 
     #[test]
     fn time_integration_bias_reproduces_the_tabulated_predictions() {
-        // docs/theory.md §8: G0/G∞ = 10, K/G∞ = 1000, vτ/λ = 1: −5.2 %, −1.2 %, −0.24 % at
-        // N = 8, 16, 32 steps per period.
-        for (n, expected) in [(8, -0.052), (16, -0.012), (32, -0.0024)] {
-            let s = scene(n, 1.0);
-            let dt = 1.0 / n as f64;
+        // docs/theory.md §8: G0/G∞ = 10, K/G∞ = 1000; (vτ/λ, N) → predicted bias of μ.
+        let table = [
+            (1.0, 8, -0.0526),
+            (1.0, 16, -0.0130),
+            (1.0, 32, -0.0033),
+            (0.03, 32, -0.0471),
+            (0.03, 64, -0.0120),
+        ];
+        for (v, n, expected) in table {
+            let s = scene(n, v);
+            let dt = 1.0 / (v * n as f64);
             let r = time_integration_bias(&s, dt).unwrap();
             assert!(
-                (r - expected).abs() < 0.06 * expected.abs(),
-                "N = {n}: {r} vs {expected}"
+                (r - expected).abs() < 0.02 * expected.abs(),
+                "vτ/λ = {v}, N = {n}: {r} vs {expected}"
             );
         }
     }

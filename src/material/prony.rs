@@ -113,12 +113,19 @@ impl PronySeries<'_> {
     /// `G*_Δt(ω) = G∞ + Σ_i G_i e^{−Δt/(2τ_i)} (1 − z⁻¹)/(1 − e^{−Δt/τ_i} z⁻¹)`;
     /// [`PronySeries::complex_modulus`] as `Δt → 0`.
     pub fn discrete_complex_modulus(&self, omega: f64, dt: f64) -> Complex<f64> {
-        let z_inv = Complex::from_polar(1.0, -omega * dt);
-        let one = Complex::new(1.0, 0.0);
+        // 1 − z⁻¹ = 2 sin²(θ/2) + i sin θ and 1 − d z⁻¹ = (1 − d) + 2d sin²(θ/2) + i d sin θ with
+        // θ = ωΔt, d = e^{−Δt/τ}: no cancellation as Δt → 0.
+        let theta = omega * dt;
+        let half = (0.5 * theta).sin();
+        let numerator = Complex::new(2.0 * half * half, theta.sin());
         let mut g = Complex::new(self.long_term_modulus, 0.0);
         for (gi, tau) in self.branches() {
-            let decay = (-dt / tau).exp();
-            g += (one - z_inv) * (gi * (-0.5 * dt / tau).exp()) / (one - z_inv * decay);
+            let d = (-dt / tau).exp();
+            let denominator = Complex::new(
+                -(-dt / tau).exp_m1() + 2.0 * d * half * half,
+                d * theta.sin(),
+            );
+            g += numerator * (gi * (-0.5 * dt / tau).exp()) / denominator;
         }
         g
     }

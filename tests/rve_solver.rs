@@ -87,13 +87,15 @@ fn elastic_scene_allocates_no_history() {
     );
 }
 
-/// Without a terminal, a run prints a summary per phase and period, not a line per step.
+/// Without a terminal, a run prints a summary per phase and period, not a line per step: the
+/// header (title, groups, BLAS, two warnings), one line for the pressure phase and one for the
+/// period, and the result (μ, the error budget, the files) — 10 lines for 15 steps.
 #[test]
 fn progress_is_quiet_without_a_terminal() {
     let (o, _) = try_run_scene("quiet", BASE, 1, &[]);
     assert_success(&o, "coarse RVE");
     let lines = String::from_utf8_lossy(&o.stdout).lines().count();
-    assert!(lines <= 8, "{lines} lines of progress:\n{}", text(&o));
+    assert!(lines <= 10, "{lines} lines of progress:\n{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("period  1: mu ="));
 }
 

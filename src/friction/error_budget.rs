@@ -18,8 +18,7 @@
 
 use serde_json::{json, Value};
 
-use crate::material::prony::plane_strain_modulus;
-use crate::material::ViscoelasticParams;
+pub use crate::rve::{linear_params, time_integration_bias};
 use crate::scene::{self, Scene};
 
 use super::homogenize::steady_estimate;
@@ -63,69 +62,6 @@ impl ErrorBudget {
             "spatial": { "relative": null, "how": "needs a companion run one level coarser (not computed)" },
         })
     }
-}
-
-/// The small-strain parameters of the scene's rubber.
-pub fn linear_params(scene: &Scene) -> ViscoelasticParams {
-    let branches = scene.material.branches();
-    ViscoelasticParams {
-        long_term_shear_modulus: scene.material.shear_modulus(),
-        bulk_modulus: scene.material.bulk_modulus(),
-        prony_moduli: branches.iter().map(|b| b.modulus).collect(),
-        relaxation_times: branches.iter().map(|b| b.relaxation_time).collect(),
-    }
-}
-
-/// The harmonics `(k_j, h_j)` of a surface invariant in z (`None` otherwise).
-fn harmonics(scene: &Scene) -> Option<Vec<(f64, f64)>> {
-    let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
-    match &scene.surface {
-        scene::Surface::Sinusoid { amplitude, .. } | scene::Surface::Ridges { amplitude } => {
-            Some(vec![(k, *amplitude)])
-        }
-        scene::Surface::Sum { components } => Some(
-            components
-                .iter()
-                .map(|c| (k * c.harmonic as f64, c.amplitude))
-                .collect(),
-        ),
-        scene::Surface::Flat | scene::Surface::EggBox { .. } => None,
-    }
-}
-
-/// The predicted relative time-integration bias of μ at sliding time step `dt` (linear
-/// full-contact regime), or why there is none.
-pub fn time_integration_bias(scene: &Scene, dt: f64) -> Result<f64, String> {
-    let params = linear_params(scene);
-    if params.prony_moduli.is_empty() {
-        return Err("elastic rubber: no history to integrate".into());
-    }
-    let Some(harmonics) = harmonics(scene) else {
-        return Err(format!(
-            "no linear prediction for a {} surface",
-            match scene.surface {
-                scene::Surface::Flat => "flat",
-                _ => "egg-box",
-            }
-        ));
-    };
-    let prony = params.prony();
-    let v = scene.loading.velocity;
-    let (mut exact, mut discrete) = (0.0, 0.0);
-    for (k, h) in harmonics {
-        let w = (k * h) * (k * h);
-        let omega = k * v;
-        exact += w * plane_strain_modulus(prony.complex_modulus(omega), params.bulk_modulus).im;
-        discrete += w * plane_strain_modulus(
-            prony.discrete_complex_modulus(omega, dt),
-            params.bulk_modulus,
-        )
-        .im;
-    }
-    if !(exact.abs() > 0.0 && discrete.is_finite()) {
-        return Err("the linear loss modulus vanishes at this velocity".into());
-    }
-    Ok(discrete / exact - 1.0)
 }
 
 /// The error budget of a finished run.

@@ -17,4 +17,7 @@ pub use discretization::Rve;
 pub use problem::{
     interpolated_contact_fraction, ContactSummary, Partition, RveProblem, StepState,
 };
-pub use spec::{curvature_warning, resolved_scene_json, LoadPath, RveSpec, SpecError};
+pub use spec::{
+    curvature_warning, linear_params, resolved_scene_json, surface_harmonics,
+    time_integration_bias, LoadPath, RveSpec, SpecError,
+};

@@ -19,6 +19,7 @@ use serde::Serialize;
 
 use crate::contact::{ContactParams, EggBox, Flat, Ridges, Sinusoid, SinusoidSum, SurfaceShape};
 use crate::iga::Grading;
+use crate::material::prony::plane_strain_modulus;
 use crate::material::{
     MaterialLaw, NeoHookean, NeoHookeanParams, Viscoelastic, ViscoelasticParams,
 };
@@ -261,6 +262,27 @@ impl RveSpec {
         let curvature = curvature_warning(scene);
         let mut warnings: Vec<String> = curvature.iter().cloned().collect();
         let elements_per_wavelength = d.elements_per_wavelength;
+        if l.velocity > 0.0 {
+            let dt = lambda / (l.velocity * l.steps_per_period as f64);
+            if let Ok(bias) = time_integration_bias(scene, dt) {
+                if bias.abs() > 0.01 {
+                    // The bias falls as Δt²: N·√(|bias|/0.5 %) steps keep it below 0.5 %.
+                    let needed = (l.steps_per_period as f64 * (bias.abs() / 0.005).sqrt()).ceil();
+                    warnings.push(format!(
+                        "loading.steps_per_period = {}: the recursive update of the viscous history at \
+                         Δt = {dt:.3e} biases μ by about {:+.1} % (linear full-contact prediction, \
+                         docs/theory.md §8{}); about {needed} steps per period keep it below 0.5 %",
+                        l.steps_per_period,
+                        100.0 * bias,
+                        if dt > 0.5 * tau_min {
+                            ", pessimistic where Δt exceeds half the shortest relaxation time"
+                        } else {
+                            ""
+                        }
+                    ));
+                }
+            }
+        }
         if l.velocity > 0.0 && l.steps_per_period < 2 * elements_per_wavelength {
             warnings.push(format!(
                 "loading.steps_per_period = {} < 2 × elements_per_wavelength = {}: the contact force \
@@ -361,4 +383,68 @@ pub fn resolved_scene_json(scene: &Scene, file: &str) -> Result<serde_json::Valu
         },
         "warnings": spec.warnings,
     }))
+}
+
+/// The small-strain parameters of the scene's rubber.
+pub fn linear_params(scene: &Scene) -> ViscoelasticParams {
+    let branches = scene.material.branches();
+    ViscoelasticParams {
+        long_term_shear_modulus: scene.material.shear_modulus(),
+        bulk_modulus: scene.material.bulk_modulus(),
+        prony_moduli: branches.iter().map(|b| b.modulus).collect(),
+        relaxation_times: branches.iter().map(|b| b.relaxation_time).collect(),
+    }
+}
+
+/// The harmonics `(k_j, h_j)` of a surface invariant in z (`None` otherwise).
+pub fn surface_harmonics(scene: &Scene) -> Option<Vec<(f64, f64)>> {
+    let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
+    match &scene.surface {
+        scene::Surface::Sinusoid { amplitude, .. } | scene::Surface::Ridges { amplitude } => {
+            Some(vec![(k, *amplitude)])
+        }
+        scene::Surface::Sum { components } => Some(
+            components
+                .iter()
+                .map(|c| (k * c.harmonic as f64, c.amplitude))
+                .collect(),
+        ),
+        scene::Surface::Flat | scene::Surface::EggBox { .. } => None,
+    }
+}
+
+/// The predicted relative time-integration bias of μ at sliding time step `dt` (linear
+/// full-contact regime, docs/theory.md §8):
+/// `Σ_j (k_j h_j)² Im E*[G*_Δt](k_j v) / Σ_j (k_j h_j)² Im E*[G*](k_j v) − 1`, or why there is none.
+pub fn time_integration_bias(scene: &Scene, dt: f64) -> Result<f64, String> {
+    let params = linear_params(scene);
+    if params.prony_moduli.is_empty() {
+        return Err("elastic rubber: no history to integrate".into());
+    }
+    let Some(harmonics) = surface_harmonics(scene) else {
+        return Err(format!(
+            "no linear prediction for a {} surface",
+            match scene.surface {
+                scene::Surface::Flat => "flat",
+                _ => "egg-box",
+            }
+        ));
+    };
+    let prony = params.prony();
+    let v = scene.loading.velocity;
+    let (mut exact, mut discrete) = (0.0, 0.0);
+    for (k, h) in harmonics {
+        let w = (k * h) * (k * h);
+        let omega = k * v;
+        exact += w * plane_strain_modulus(prony.complex_modulus(omega), params.bulk_modulus).im;
+        discrete += w * plane_strain_modulus(
+            prony.discrete_complex_modulus(omega, dt),
+            params.bulk_modulus,
+        )
+        .im;
+    }
+    if !(exact.abs() > 0.0 && discrete.is_finite()) {
+        return Err("the linear loss modulus vanishes at this velocity".into());
+    }
+    Ok(discrete / exact - 1.0)
 }

@@ -41,7 +41,9 @@ BLAS: {blas}",
 #[command(
     name = "rubberfric",
     version = version(),
-    about = "Homogenized hysteretic rubber friction on rigid rough surfaces (NURBS IGA + mortar contact + PETSc)"
+    about = "Homogenized hysteretic rubber friction on rigid rough surfaces (NURBS IGA + mortar contact + PETSc)",
+    after_help = "PETSc options go after `--` (rubberfric run scene.toml --out D -- -snes_monitor -ksp_type gmres), \
+                  or from the first single-dash option on; options that no PETSc object reads are reported at the end."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -112,21 +114,67 @@ enum Command {
     },
 }
 
-/// Splits the arguments into rubberfric's and PETSc's (from the first single-dash option on).
+/// Long options of rubberfric that take no value.
+const FLAGS: [&str; 4] = ["--allow-large", "--default", "--help", "--version"];
+
+/// Splits the arguments into rubberfric's and PETSc's. Everything after `--` goes to PETSc;
+/// without `--`, PETSc's options start at the first single-dash option (`-snes_monitor`), and a
+/// long option of rubberfric among them (`--out DIR`, with its value unless it is a flag or
+/// written `--out=DIR`) still goes to rubberfric.
 fn split_petsc_options(args: Vec<String>) -> (Vec<String>, Vec<String>) {
+    if let Some(i) = args.iter().position(|a| a == "--") {
+        let mut ours = args;
+        let petsc = ours.split_off(i + 1);
+        ours.pop();
+        return (ours, petsc);
+    }
     let is_petsc = |a: &str| {
         a.len() > 2
             && a.starts_with('-')
             && !a.starts_with("--")
             && a.as_bytes()[1].is_ascii_alphabetic()
     };
-    match args.iter().skip(1).position(|a| is_petsc(a)) {
-        Some(i) => {
-            let mut ours = args;
-            let petsc = ours.split_off(i + 1);
-            (ours, petsc)
+    let Some(i) = args.iter().skip(1).position(|a| is_petsc(a)) else {
+        return (args, Vec::new());
+    };
+    let mut ours = args;
+    let rest = ours.split_off(i + 1);
+    let mut petsc = Vec::new();
+    let mut it = rest.into_iter().peekable();
+    while let Some(a) = it.next() {
+        if a.starts_with("--") && a.len() > 2 {
+            let takes_value = !a.contains('=') && !FLAGS.contains(&a.as_str());
+            ours.push(a);
+            if takes_value {
+                if let Some(v) = it.next_if(|v| !is_petsc(v)) {
+                    ours.push(v);
+                }
+            }
+        } else {
+            petsc.push(a);
         }
-        None => (args, Vec::new()),
+    }
+    (ours, petsc)
+}
+
+/// Warns about the PETSc options given on the command line or in the scene that no PETSc object
+/// read during the run (a misspelt option, or one for a solver that was not used).
+fn warn_unused_options(petsc: &Petsc, command_line: &[String], scene_options: &str) {
+    if petsc.rank() != 0 {
+        return;
+    }
+    let Ok(unused) = petsc.unused_options() else {
+        return;
+    };
+    let given = |name: &str| {
+        command_line.iter().any(|a| a == name)
+            || scene_options.split_whitespace().any(|a| a == name)
+    };
+    for name in unused.iter().filter(|n| given(n)) {
+        eprintln!(
+            "rubberfric: warning: the PETSc option {name} was given but never used (misspelt, or \
+             meant for a solver this run does not use)"
+        );
     }
 }
 
@@ -290,6 +338,7 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 interruptible: true,
             };
             let status = rubberfric::friction::run_scene(&petsc, &scene, &out, &control)?;
+            warn_unused_options(&petsc, &petsc_options, &scene.solver.petsc_options);
             if status == rubberfric::friction::RunStatus::Interrupted {
                 if petsc.rank() == 0 {
                     eprintln!(
@@ -328,6 +377,7 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 .map_err(|e| e.to_string())?;
             let _lock = lock_output(&universe, &out)?;
             rubberfric::friction::sweep::run_sweep(&petsc, &scene, &pressures, &velocities, &out)?;
+            warn_unused_options(&petsc, &petsc_options, &scene.solver.petsc_options);
             if petsc.rank() == 0 {
                 println!("sweep: {}", out.join("sweep.csv").display());
             }
@@ -376,5 +426,45 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             }
             Ok(0)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split_petsc_options;
+
+    fn split(line: &str) -> (Vec<String>, Vec<String>) {
+        split_petsc_options(line.split_whitespace().map(String::from).collect())
+    }
+
+    #[test]
+    fn petsc_options_after_a_double_dash() {
+        let (ours, petsc) = split("rubberfric run s.toml --out d -- -snes_monitor -ksp_type gmres");
+        assert_eq!(ours, ["rubberfric", "run", "s.toml", "--out", "d"]);
+        assert_eq!(petsc, ["-snes_monitor", "-ksp_type", "gmres"]);
+    }
+
+    #[test]
+    fn long_options_after_petsc_options_stay_with_rubberfric() {
+        let (ours, petsc) =
+            split("rubberfric run s.toml -snes_max_it 30 --out d --allow-large -snes_monitor");
+        assert_eq!(
+            ours,
+            ["rubberfric", "run", "s.toml", "--out", "d", "--allow-large"]
+        );
+        assert_eq!(petsc, ["-snes_max_it", "30", "-snes_monitor"]);
+        let (ours, petsc) = split("rubberfric run -ksp_type gmres --out=d --checkpoint-every 5");
+        assert_eq!(
+            ours,
+            ["rubberfric", "run", "--out=d", "--checkpoint-every", "5"]
+        );
+        assert_eq!(petsc, ["-ksp_type", "gmres"]);
+    }
+
+    #[test]
+    fn without_petsc_options_everything_is_ours() {
+        let (ours, petsc) = split("rubberfric validate a.toml b.toml");
+        assert_eq!(ours.len(), 4);
+        assert!(petsc.is_empty());
     }
 }

@@ -165,6 +165,39 @@ impl<'u> Petsc<'u> {
         }
         Ok(())
     }
+
+    /// The options of the database that no PETSc object has read so far (`PetscOptionsLeftGet`),
+    /// with their leading dash.
+    pub fn unused_options(&self) -> Result<Vec<String>> {
+        let mut n: Int = 0;
+        let mut names: *mut *mut std::os::raw::c_char = std::ptr::null_mut();
+        let mut values: *mut *mut std::os::raw::c_char = std::ptr::null_mut();
+        unsafe {
+            check(sys::PetscOptionsLeftGet(
+                std::ptr::null_mut(),
+                &mut n,
+                &mut names,
+                &mut values,
+            ))?;
+        }
+        let mut out = Vec::with_capacity(n.max(0) as usize);
+        for i in 0..n.max(0) as usize {
+            // SAFETY: PETSc returned `n` valid C strings in `names`.
+            let name = unsafe { CStr::from_ptr(*names.add(i)) }
+                .to_string_lossy()
+                .into_owned();
+            out.push(format!("-{}", name.trim_start_matches('-')));
+        }
+        unsafe {
+            check(sys::PetscOptionsLeftRestore(
+                std::ptr::null_mut(),
+                &mut n,
+                &mut names,
+                &mut values,
+            ))?;
+        }
+        Ok(out)
+    }
 }
 
 impl Drop for Petsc<'_> {

@@ -266,3 +266,50 @@ fn partitioned_assembly_sums_to_the_serial_one() {
         k_serial.amax()
     );
 }
+
+#[test]
+fn fields_split_the_owned_rows_into_displacements_and_the_plate() {
+    // Serial and on two ranks: "displacement" and "plate" are disjoint and cover each rank's
+    // owned rows; the plate field is the plate DOF on its owner only; the displacement field is
+    // in runs of the three components of one control point.
+    let s = scene(3, "type = \"egg_box\"\namplitude = 0.02", "penalty", "fbar");
+    let spec = RveSpec::from_scene(&s).unwrap();
+    for ranks in [1, 2] {
+        let rve = Rve::new(&spec).unwrap();
+        let mut plate_owners = 0;
+        for (rank, owned) in rve.ownership_ranges(ranks).unwrap().into_iter().enumerate() {
+            let part = Partition {
+                rank,
+                ranks,
+                owned: owned.clone(),
+            };
+            let p = RveProblem::new(&rve, &spec, &part).unwrap();
+            let fields = p.fields();
+            let names: Vec<&str> = fields.iter().map(|f| f.name).collect();
+            assert_eq!(names, ["displacement", "plate"]);
+            rubberfric::petsc::check_fields(&fields, owned.clone()).unwrap();
+            let plate = &fields[1].indices;
+            if owned.contains(&rve.plate_dof) {
+                assert_eq!(plate, &vec![rve.plate_dof]);
+                plate_owners += 1;
+            } else {
+                assert!(plate.is_empty());
+            }
+            let u = &fields[0];
+            assert!(u.near_null_space && !fields[1].near_null_space);
+            if u.block_size == 3 {
+                for run in u.indices.chunks(3) {
+                    let members: Vec<(usize, usize)> =
+                        run.iter().flat_map(|&g| rve.space.members(g)).collect();
+                    assert_eq!(members.len(), 3);
+                    assert!(members.iter().all(|m| m.0 == members[0].0));
+                    assert_eq!(members.iter().map(|m| m.1).collect::<Vec<_>>(), [0, 1, 2]);
+                }
+            }
+            if ranks == 1 {
+                assert_eq!(u.block_size, 3, "the serial numbering is blocked");
+            }
+        }
+        assert_eq!(plate_owners, 1);
+    }
+}

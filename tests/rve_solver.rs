@@ -215,3 +215,51 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
         "penetration {p1} vs {p2}"
     );
 }
+
+/// The scalable linear solver (the default above the DOF threshold, forced here with
+/// `-iterative_above 0`: Krylov with the plate/displacement field split and GAMG) converges to
+/// the state the direct solver finds, on one and two ranks (where the plate field is empty on
+/// the second rank).
+#[test]
+fn the_scalable_solver_reaches_the_direct_solution() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("surface.type", Set::S("egg_box")),
+            ("contact.enforcement", Set::S("penalty")),
+            ("loading.sliding_periods", Set::I(1)),
+            ("loading.steps_per_period", Set::I(8)),
+            ("solver.petsc_options", Set::S("")),
+        ],
+        "ridges_3d.toml",
+    );
+    let (direct, _) = run_scene_with(
+        "scalable-direct",
+        &scene,
+        1,
+        &["-ksp_type", "preonly", "-pc_type", "lu"],
+    );
+    for ranks in [1, 2] {
+        let (r, log) = run_scene_with(
+            &format!("scalable-{ranks}"),
+            &scene,
+            ranks,
+            &["-iterative_above", "0", "-ksp_converged_reason"],
+        );
+        let its: Vec<usize> = log
+            .lines()
+            .filter_map(|l| l.split("iterations ").nth(1))
+            .filter_map(|n| n.trim().parse().ok())
+            .collect();
+        assert!(
+            !its.is_empty() && its.iter().all(|&k| k > 1),
+            "{ranks} rank(s): the Krylov path reports its iterations: {its:?}"
+        );
+        let (m1, m2) = (mu(&direct), mu(&r));
+        assert!(
+            (m1 - m2).abs() <= 1e-6 * m1.abs(),
+            "{ranks} rank(s): mu {m2} against the direct solver's {m1}"
+        );
+    }
+}

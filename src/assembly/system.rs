@@ -52,6 +52,28 @@ pub trait NonlinearSystem {
     fn near_null_space(&self) -> Vec<Vec<f64>> {
         Vec::new()
     }
+    /// The named fields of the unknowns for block preconditioners (e.g. PETSc's `PCFIELDSPLIT`):
+    /// each lists the global indices of its unknowns owned by this rank. The fields are disjoint
+    /// and together cover the owned unknowns; none by default (one undivided system).
+    fn fields(&self) -> Vec<Field> {
+        Vec::new()
+    }
+}
+
+/// A named group of unknowns (a displacement field, a plate, contact multipliers, ...) as a block
+/// preconditioner sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    /// The name (PETSc's field-split options read `-fieldsplit_<name>_...`).
+    pub name: &'static str,
+    /// The owned global indices, ascending.
+    pub indices: Vec<usize>,
+    /// Unknowns per node, stored consecutively (3 for a 3D displacement): runs of this many
+    /// consecutive indices, which algebraic multigrid treats as one node.
+    pub block_size: usize,
+    /// Whether the system's near-null space (restricted to this field) describes the field's
+    /// operator (for a displacement field: its rigid-body modes).
+    pub near_null_space: bool,
 }
 
 /// Outcome of one Newton solve.

@@ -102,38 +102,14 @@ impl Matrix {
         }
     }
 
-    /// Attaches the near-null space spanned by `modes` (orthonormalized here by modified
-    /// Gram–Schmidt; linearly dependent modes are dropped) for algebraic multigrid
-    /// (`MatSetNearNullSpace`; GAMG builds its coarse spaces from it). Returns the number kept.
-    pub fn set_near_null_space(&mut self, comm: Comm, mut modes: Vec<Vector>) -> Result<usize> {
-        let mut kept: Vec<Vector> = Vec::new();
-        for mut v in modes.drain(..) {
-            for q in &kept {
-                let d = v.dot(q)?;
-                v.axpy(-d, q)?;
-            }
-            let n = v.norm2()?;
-            if n > 1e-10 {
-                v.scale(1.0 / n)?;
-                kept.push(v);
-            }
-        }
-        let raws: Vec<sys::Vec> = kept.iter().map(|v| v.raw()).collect();
-        let mut nsp: sys::MatNullSpace = std::ptr::null_mut();
-        unsafe {
-            check(sys::MatNullSpaceCreate(
-                comm.raw(),
-                sys::PetscBool_PETSC_FALSE,
-                raws.len() as Int,
-                raws.as_ptr(),
-                &mut nsp,
-            ))?;
-            let set = check(sys::MatSetNearNullSpace(self.raw, nsp));
-            // The matrix holds its own reference.
-            check(sys::MatNullSpaceDestroy(&mut nsp))?;
-            set?;
-        }
-        Ok(kept.len())
+    /// Attaches the near-null space spanned by `modes` (see [`NullSpace::orthonormal`]) for
+    /// algebraic multigrid (`MatSetNearNullSpace`; GAMG builds its coarse spaces from it). Returns
+    /// the number of modes kept.
+    pub fn set_near_null_space(&mut self, comm: Comm, modes: Vec<Vector>) -> Result<usize> {
+        let nsp = NullSpace::orthonormal(comm, modes)?;
+        // The matrix holds its own reference.
+        unsafe { check(sys::MatSetNearNullSpace(self.raw, nsp.raw))? };
+        Ok(nsp.len)
     }
 
     /// Declares the coordinate (COO) insertion sequence `(rows[k], cols[k])` (negative indices are
@@ -238,6 +214,55 @@ impl Drop for Matrix {
             unsafe {
                 sys::MatDestroy(&mut self.raw);
             }
+        }
+    }
+}
+
+/// An owned `MatNullSpace` (a set of orthonormal vectors, not containing the constant).
+pub struct NullSpace {
+    pub(crate) raw: sys::MatNullSpace,
+    /// Number of vectors.
+    pub len: usize,
+}
+
+impl NullSpace {
+    /// The space spanned by `modes`, orthonormalized by modified Gram–Schmidt; linearly dependent
+    /// modes (norm below 1e-10 after the projection) are dropped.
+    pub fn orthonormal(comm: Comm, mut modes: Vec<Vector>) -> Result<NullSpace> {
+        let mut kept: Vec<Vector> = Vec::new();
+        for mut v in modes.drain(..) {
+            for q in &kept {
+                let d = v.dot(q)?;
+                v.axpy(-d, q)?;
+            }
+            let n = v.norm2()?;
+            if n > 1e-10 {
+                v.scale(1.0 / n)?;
+                kept.push(v);
+            }
+        }
+        let raws: Vec<sys::Vec> = kept.iter().map(|v| v.raw()).collect();
+        let mut raw: sys::MatNullSpace = std::ptr::null_mut();
+        unsafe {
+            check(sys::MatNullSpaceCreate(
+                comm.raw(),
+                sys::PetscBool_PETSC_FALSE,
+                raws.len() as Int,
+                raws.as_ptr(),
+                &mut raw,
+            ))?;
+        }
+        Ok(NullSpace {
+            raw,
+            len: kept.len(),
+        })
+    }
+}
+
+impl Drop for NullSpace {
+    fn drop(&mut self) {
+        unsafe {
+            sys::MatNullSpaceDestroy(&mut self.raw);
         }
     }
 }

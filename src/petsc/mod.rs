@@ -19,13 +19,15 @@ pub mod sys;
 mod error;
 mod mat;
 mod snes;
+mod split;
 mod system;
 mod vector;
 
 pub use error::{PetscError, Result};
 pub use mat::{Ksp, Matrix};
 pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
-pub use system::{CooPattern, CooValues, SnesNewton};
+pub use split::check_fields;
+pub use system::{scalable_solver_options, CooPattern, CooValues, SnesNewton, ITERATIVE_ABOVE};
 pub use vector::{GhostScatter, Vector};
 
 use std::ffi::{CStr, CString};
@@ -143,18 +145,7 @@ impl<'u> Petsc<'u> {
 
     /// Sets `name value` in the options database unless the command line already set `name`.
     pub fn set_default_option(&self, name: &str, value: Option<&str>) -> Result<()> {
-        if has_option(name)? {
-            return Ok(());
-        }
-        let n = cstring(name)?;
-        let v = value.map(cstring).transpose()?;
-        unsafe {
-            check(sys::PetscOptionsSetValue(
-                std::ptr::null_mut(),
-                n.as_ptr(),
-                v.as_ref().map_or(std::ptr::null(), |v| v.as_ptr()),
-            ))
-        }
+        set_default_option(name, value)
     }
 
     /// Inserts an option string such as `"-snes_rtol 1e-10 -ksp_type preonly"`; each option is
@@ -174,6 +165,38 @@ impl Drop for Petsc<'_> {
         }
         INITIALISED.store(false, Ordering::SeqCst);
     }
+}
+
+fn set_default_option(name: &str, value: Option<&str>) -> Result<()> {
+    if has_option(name)? {
+        return Ok(());
+    }
+    let n = cstring(name)?;
+    let v = value.map(cstring).transpose()?;
+    unsafe {
+        check(sys::PetscOptionsSetValue(
+            std::ptr::null_mut(),
+            n.as_ptr(),
+            v.as_ref().map_or(std::ptr::null(), |v| v.as_ptr()),
+        ))
+    }
+}
+
+/// The integer value of option `name`, if set.
+fn int_option(name: &str) -> Result<Option<i64>> {
+    let n = cstring(name)?;
+    let mut value: Int = 0;
+    let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
+    unsafe {
+        check(sys::PetscOptionsGetInt(
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            n.as_ptr(),
+            &mut value,
+            &mut set,
+        ))?;
+    }
+    Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value as i64))
 }
 
 fn has_option(name: &str) -> Result<bool> {

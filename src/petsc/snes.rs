@@ -230,6 +230,17 @@ impl Snes {
         &self.jacobian
     }
 
+    /// The preconditioner of the SNES's linear solver.
+    pub(crate) fn pc(&self) -> Result<sys::PC> {
+        let mut ksp: sys::KSP = std::ptr::null_mut();
+        let mut pc: sys::PC = std::ptr::null_mut();
+        unsafe {
+            check(sys::SNESGetKSP(self.raw, &mut ksp))?;
+            check(sys::KSPGetPC(ksp, &mut pc))?;
+        }
+        Ok(pc)
+    }
+
     /// The Jacobian matrix, to attach information for the preconditioner.
     pub fn jacobian_mut(&mut self) -> &mut Matrix {
         &mut self.jacobian

@@ -174,6 +174,67 @@ impl NonlinearProblem for Callbacks<'_> {
     }
 }
 
+/// Prints (on the first rank) the storage of the assembled Jacobian (`-matrix_memory`): PETSc's AIJ
+/// format keeps a value and a column index per non-zero (8 + 4 bytes) and about five integers per
+/// row (row offsets, lengths, diagonal positions).
+fn report_matrix_memory(jacobian: &Matrix, n: usize) -> Result<()> {
+    let nz = jacobian.nonzeros()?;
+    let bytes = 12.0 * nz as f64 + 20.0 * n as f64;
+    if mpi::topology::SimpleCommunicator::world().rank() == 0 {
+        println!(
+            "Jacobian memory: {bytes:.0} bytes, {:.1} bytes per DOF ({nz} non-zeros, {:.1} per row)",
+            bytes / n.max(1) as f64,
+            nz as f64 / n.max(1) as f64
+        );
+    }
+    Ok(())
+}
+
+/// Unknowns above which the linear solver is, by default, the scalable one
+/// ([`scalable_solver_options`]); the option `-iterative_above N` moves the threshold. Below it a
+/// sparse direct factorization is faster on one or two cores (3D p = 2: at 2·10⁴ unknowns MUMPS
+/// still takes less CPU time than the multigrid path), and its memory still fits.
+pub const ITERATIVE_ABOVE: usize = 30_000;
+
+/// The scalable linear solver: flexible GMRES (to 1e-8) preconditioned by a multiplicative field
+/// split. Its displacement block (node block size, rigid-body near-null space) is one V-cycle of
+/// smoothed-aggregation multigrid (GAMG) on the unsquared graph with two Chebyshev-accelerated
+/// SOR sweeps per level (SOR, unlike Jacobi smoothing, keeps the iteration count near 45 at
+/// K/G∞ = 1000; the tiny diagonal shift keeps SOR defined on coarse nodes whose aggregate cannot
+/// carry rotations); the plate DOF, coupled to every control point near the top, is its own field
+/// (point Jacobi), so that it neither enters the aggregation graph nor breaks the node blocks.
+/// Without fields: GAMG on the whole operator.
+pub fn scalable_solver_options(with_fields: bool) -> &'static str {
+    if with_fields {
+        "-ksp_type fgmres -ksp_gmres_restart 100 -ksp_rtol 1e-8 \
+         -pc_type fieldsplit -pc_fieldsplit_type multiplicative \
+         -fieldsplit_displacement_ksp_type preonly -fieldsplit_displacement_pc_type gamg \
+         -fieldsplit_displacement_pc_gamg_square_graph 0 \
+         -fieldsplit_displacement_mg_levels_pc_type sor \
+         -fieldsplit_displacement_mg_levels_pc_sor_diagonal_shift 1e-12 \
+         -fieldsplit_plate_ksp_type preonly -fieldsplit_plate_pc_type jacobi"
+    } else {
+        "-ksp_type fgmres -ksp_gmres_restart 100 -ksp_rtol 1e-8 -pc_type gamg"
+    }
+}
+
+/// Sets the scalable solver's options as defaults when the system has more than
+/// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
+/// chose a solver; below it, or with a chosen solver, PETSc's options stay as they are.
+fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
+    if super::has_option("-ksp_type")? || super::has_option("-pc_type")? {
+        return Ok(false);
+    }
+    let above = super::int_option("-iterative_above")?.map_or(ITERATIVE_ABOVE as i64, |v| v.max(0));
+    if n as i64 <= above {
+        return Ok(false);
+    }
+    for (name, value) in super::parse_options(scalable_solver_options(with_fields)) {
+        super::set_default_option(&name, value.as_deref())?;
+    }
+    Ok(true)
+}
+
 /// PETSc SNES as the [`NewtonSolver`] of one [`NonlinearSystem`]: it owns the distributed solution
 /// `x`, a saved copy, and the scatter of the values the system reads.
 ///
@@ -205,6 +266,10 @@ impl SnesNewton {
         tolerances: (f64, f64, usize),
     ) -> Result<SnesNewton> {
         let n = system.n_unknowns();
+        let fields = system.fields();
+        super::split::check_fields(&fields, owned_start..owned_start + pattern.len())
+            .map_err(|e| PetscError::new(-1, &e))?;
+        scalable_defaults(n, !fields.is_empty())?;
         let x = Vector::mpi(comm, Some(pattern.len()), Some(n))?;
         let pattern: Vec<Vec<Int>> = pattern
             .iter()
@@ -216,17 +281,23 @@ impl SnesNewton {
         snes.set_tolerances(atol, rtol, max_it)?;
         let coo = Self::declare_coo(&mut snes, system, owned_start, &pattern)?;
         // The near-null space for algebraic multigrid (unused by direct solvers).
-        let modes = system
-            .near_null_space()
-            .into_iter()
+        let null_space = system.near_null_space();
+        let modes = null_space
+            .iter()
             .map(|m| {
                 let mut v = x.duplicate()?;
-                v.write()?.copy_from_slice(&m);
+                v.write()?.copy_from_slice(m);
                 Ok(v)
             })
             .collect::<Result<Vec<Vector>>>()?;
         if !modes.is_empty() {
             snes.jacobian_mut().set_near_null_space(comm, modes)?;
+        }
+        if !fields.is_empty() {
+            super::split::define_fields(snes.pc()?, comm, &fields, &null_space, owned_start)?;
+        }
+        if super::has_option("-matrix_memory")? {
+            report_matrix_memory(snes.jacobian(), n)?;
         }
         let indices: Vec<Int> = system.read_indices().iter().map(|&g| g as Int).collect();
         let scatter = GhostScatter::new(&x, &indices)?;

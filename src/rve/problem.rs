@@ -23,7 +23,8 @@
 use std::ops::Range;
 
 use crate::assembly::{
-    assemble_with, EvalError, MatrixInsert, NonlinearSystem, OwnedRows, ReactionSink, VectorInsert,
+    assemble_with, EvalError, Field, MatrixInsert, NonlinearSystem, OwnedRows, ReactionSink,
+    VectorInsert,
 };
 use crate::contact::{ContactFace, ContactParams, ContactResultants, Enforcement, Translated};
 use crate::iga::{Dof, Domain, ElementEvaluator, Side};
@@ -522,6 +523,42 @@ impl NonlinearSystem for RveProblem<'_> {
                     .collect()
             })
             .collect()
+    }
+
+    /// Two fields: "displacement" (the owned control-point displacements, in runs of `dim`
+    /// components of one control point) and "plate" (the tied vertical DOF of the top plate,
+    /// coupled to every control point near the top; on the rank that owns it).
+    fn fields(&self) -> Vec<Field> {
+        let space = &self.rve.space;
+        let plate = self.rve.plate_dof;
+        let displacement: Vec<usize> = self.owned.clone().filter(|&g| g != plate).collect();
+        // Runs of `dim` consecutive indices that are the components 0..dim of one control point.
+        let dim = self.rve.dim;
+        let blocked = displacement.len() % dim == 0
+            && displacement.chunks(dim).all(|run| {
+                run.iter().enumerate().all(|(c, &g)| {
+                    let mut m = space.members(g);
+                    matches!((m.next(), m.next()), (Some((cp, comp)), None)
+                        if comp == c && (c == 0 || g == run[0] + c) && space.dof(cp, 0) == Dof::Free(run[0]))
+                })
+            });
+        let mut fields = vec![Field {
+            name: "displacement",
+            indices: displacement,
+            block_size: if blocked { dim } else { 1 },
+            near_null_space: true,
+        }];
+        fields.push(Field {
+            name: "plate",
+            indices: if self.owned.contains(&plate) {
+                vec![plate]
+            } else {
+                Vec::new()
+            },
+            block_size: 1,
+            near_null_space: false,
+        });
+        fields
     }
 
     fn read_indices(&self) -> &[usize] {

@@ -1,0 +1,177 @@
+//! Block preconditioning by fields: the named fields of a [`crate::assembly::NonlinearSystem`]
+//! as PETSc index sets for `PCFIELDSPLIT`.
+//!
+//! Each field becomes an `IS` of its owned global indices (with its block size, so that the
+//! extracted diagonal block keeps the node structure algebraic multigrid aggregates), handed to
+//! the preconditioner with `PCFieldSplitSetIS` under the field's name; PETSc then reads the
+//! options `-fieldsplit_<name>_ksp_type`, `-fieldsplit_<name>_pc_type`, ... for that block. A
+//! field that carries the near-null space gets the system's modes restricted to its indices,
+//! composed on its `IS` as `"nearnullspace"`, which `PCFIELDSPLIT` attaches to the extracted block.
+//! The calls are ignored by PETSc when the preconditioner is not a field split.
+
+use super::error::{check, Result};
+use super::mat::NullSpace;
+use super::{cstring, sys, Comm, Int, PetscError, Vector};
+use crate::assembly::Field;
+
+/// An owned PETSc index set.
+struct IndexSet {
+    raw: sys::IS,
+}
+
+impl IndexSet {
+    /// The global `indices` owned by this rank, in runs of `block_size` consecutive indices.
+    fn general(comm: Comm, indices: &[Int], block_size: usize) -> Result<IndexSet> {
+        let mut raw: sys::IS = std::ptr::null_mut();
+        unsafe {
+            check(sys::ISCreateGeneral(
+                comm.raw(),
+                indices.len() as Int,
+                indices.as_ptr(),
+                sys::PetscCopyMode_PETSC_COPY_VALUES,
+                &mut raw,
+            ))?;
+        }
+        let is = IndexSet { raw };
+        if block_size > 1 {
+            unsafe { check(sys::ISSetBlockSize(is.raw, block_size as Int))? };
+        }
+        Ok(is)
+    }
+}
+
+impl Drop for IndexSet {
+    fn drop(&mut self) {
+        unsafe {
+            sys::ISDestroy(&mut self.raw);
+        }
+    }
+}
+
+/// Checks that `fields` are disjoint, ascending, owned (in `owned`) and cover `owned`, with
+/// lengths divisible by their block sizes; the error names the first violation.
+pub fn check_fields(
+    fields: &[Field],
+    owned: std::ops::Range<usize>,
+) -> std::result::Result<(), String> {
+    let mut seen = vec![false; owned.len()];
+    for f in fields {
+        if f.block_size == 0 || f.indices.len() % f.block_size != 0 {
+            return Err(format!(
+                "field {:?}: {} indices are not a multiple of its block size {}",
+                f.name,
+                f.indices.len(),
+                f.block_size
+            ));
+        }
+        for (k, &g) in f.indices.iter().enumerate() {
+            if !owned.contains(&g) {
+                return Err(format!(
+                    "field {:?}: index {g} is not owned ({owned:?})",
+                    f.name
+                ));
+            }
+            if k > 0 && f.indices[k - 1] >= g {
+                return Err(format!("field {:?}: indices not ascending at {g}", f.name));
+            }
+            if std::mem::replace(&mut seen[g - owned.start], true) {
+                return Err(format!(
+                    "field {:?}: index {g} belongs to two fields",
+                    f.name
+                ));
+            }
+        }
+    }
+    match seen.iter().position(|s| !s) {
+        Some(i) if !fields.is_empty() => Err(format!(
+            "owned index {} belongs to no field",
+            owned.start + i
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Hands `fields` to the preconditioner `pc` (see the module documentation). `modes` are the
+/// owned entries of the system's near-null space (rows `owned_start..`).
+pub(crate) fn define_fields(
+    pc: sys::PC,
+    comm: Comm,
+    fields: &[Field],
+    modes: &[Vec<f64>],
+    owned_start: usize,
+) -> Result<()> {
+    for field in fields {
+        let indices: Vec<Int> = field.indices.iter().map(|&g| g as Int).collect();
+        let is = IndexSet::general(comm, &indices, field.block_size)?;
+        if field.near_null_space && !modes.is_empty() {
+            let vectors = modes
+                .iter()
+                .map(|m| {
+                    let mut v = Vector::mpi(comm, Some(indices.len()), None)?;
+                    {
+                        let mut w = v.write()?;
+                        for (k, &g) in field.indices.iter().enumerate() {
+                            w[k] = m[g - owned_start];
+                        }
+                    }
+                    Ok(v)
+                })
+                .collect::<Result<Vec<Vector>>>()?;
+            let nsp = NullSpace::orthonormal(comm, vectors)?;
+            let key = cstring("nearnullspace")?;
+            // The index set holds its own reference.
+            unsafe {
+                check(sys::PetscObjectCompose(
+                    is.raw as sys::PetscObject,
+                    key.as_ptr(),
+                    nsp.raw as sys::PetscObject,
+                ))?
+            };
+        }
+        let name = cstring(field.name)
+            .map_err(|_| PetscError::new(-1, "a field name contains a NUL byte"))?;
+        unsafe { check(sys::PCFieldSplitSetIS(pc, name.as_ptr(), is.raw))? };
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::check_fields;
+    use crate::assembly::Field;
+
+    fn field(name: &'static str, indices: Vec<usize>, block_size: usize) -> Field {
+        Field {
+            name,
+            indices,
+            block_size,
+            near_null_space: false,
+        }
+    }
+
+    #[test]
+    fn fields_must_partition_the_owned_rows() {
+        let ok = [
+            field("u", vec![10, 11, 12, 14, 15, 16], 3),
+            field("p", vec![13], 1),
+        ];
+        assert_eq!(check_fields(&ok, 10..17), Ok(()));
+        assert_eq!(check_fields(&[], 10..17), Ok(()));
+        let gap = [field("u", vec![10, 11, 12], 3), field("p", vec![13], 1)];
+        assert!(check_fields(&gap, 10..17)
+            .unwrap_err()
+            .contains("14 belongs to no field"));
+        let twice = [field("u", vec![10, 11, 12], 3), field("p", vec![12], 1)];
+        assert!(check_fields(&twice, 10..13)
+            .unwrap_err()
+            .contains("two fields"));
+        let foreign = [field("p", vec![9], 1)];
+        assert!(check_fields(&foreign, 10..13)
+            .unwrap_err()
+            .contains("not owned"));
+        let ragged = [field("u", vec![10, 11], 3)];
+        assert!(check_fields(&ragged, 10..12)
+            .unwrap_err()
+            .contains("block size"));
+    }
+}

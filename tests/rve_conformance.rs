@@ -269,13 +269,13 @@ fn partitioned_assembly_sums_to_the_serial_one() {
 
 #[test]
 fn fields_split_the_owned_rows_into_displacements_and_the_plate() {
-    // Serial and on two ranks: "displacement" and "plate" are disjoint and cover each rank's
+    // On one, two and four ranks: "displacement" and "plate" are disjoint and cover each rank's
     // owned rows; the plate field is the plate DOF on its owner only; the displacement field is
     // in runs of the three components of one control point.
     let s = scene(3, "type = \"egg_box\"\namplitude = 0.02", "penalty", "fbar");
     let spec = RveSpec::from_scene(&s).unwrap();
-    for ranks in [1, 2] {
-        let rve = Rve::new(&spec).unwrap();
+    for ranks in [1, 2, 4] {
+        let rve = Rve::partitioned(&spec, ranks).unwrap();
         let mut plate_owners = 0;
         for (rank, owned) in rve.ownership_ranges(ranks).unwrap().into_iter().enumerate() {
             let part = Partition {
@@ -306,10 +306,123 @@ fn fields_split_the_owned_rows_into_displacements_and_the_plate() {
                     assert_eq!(members.iter().map(|m| m.1).collect::<Vec<_>>(), [0, 1, 2]);
                 }
             }
-            if ranks == 1 {
-                assert_eq!(u.block_size, 3, "the serial numbering is blocked");
-            }
+            assert_eq!(u.block_size, 3, "{ranks} rank(s): the numbering is blocked");
         }
         assert_eq!(plate_owners, 1);
     }
+}
+
+/// Sets the step state, commits the history of `earlier` (and one Uzawa update there), then the
+/// state of the next step, as [`sliding_state`] does, for a given earlier state.
+fn settle(problem: &mut RveProblem, spec: &RveSpec, earlier: &[f64]) {
+    problem.state = StepState {
+        pressure: spec.load.pressure,
+        shift: 0.05,
+        dt: 0.02,
+    };
+    let mut r = vec![0.0; earlier.len()];
+    residual_of(problem, earlier, &mut r).expect("residual at the earlier state");
+    problem.commit_history();
+    if problem.is_augmented_lagrangian() {
+        let u = problem.read_values(earlier);
+        problem.uzawa_step(&u).expect("Uzawa update");
+    }
+    problem.state = StepState {
+        pressure: spec.load.pressure,
+        shift: 0.13,
+        dt: 0.02,
+    };
+}
+
+#[test]
+fn x_z_partitioned_assembly_sums_to_the_serial_one() {
+    // 3D on four ranks: a 2 × 2 grid of parts in x and z, each numbering its DOFs in one
+    // contiguous range. Every element is assembled by exactly one part; the parts' residuals and
+    // Jacobians, mapped back to the serial numbering through the (control point, component)
+    // pairs, add up to the serial ones to round-off.
+    let s = scene(
+        3,
+        "type = \"egg_box\"\namplitude = 0.02",
+        "augmented_lagrangian",
+        "fbar",
+    );
+    let spec = RveSpec::from_scene(&s).unwrap();
+    let serial_rve = Rve::new(&spec).unwrap();
+    let rve = Rve::partitioned(&spec, 4).unwrap();
+    assert_eq!(rve.grid.parts, [2, 1, 2]);
+    let n = serial_rve.n_dofs();
+    assert_eq!(rve.n_dofs(), n);
+    // perm[serial index] = partitioned index.
+    let mut perm = vec![usize::MAX; n];
+    for (k, d) in serial_rve.space.dof_map().iter().enumerate() {
+        if let Some(g) = d.free() {
+            let h = rve.space.dof_map()[k]
+                .free()
+                .expect("the same pairs are free");
+            assert!(perm[g] == usize::MAX || perm[g] == h);
+            perm[g] = h;
+        }
+    }
+    let mut hit = vec![false; n];
+    perm.iter().for_each(|&h| hit[h] = true);
+    assert!(hit.iter().all(|&h| h), "the renumbering is a permutation");
+    let elements = rve.element_partition(4).unwrap();
+    let mut count = vec![0; rve.patch.n_elements()];
+    elements.iter().flatten().for_each(|&e| count[e] += 1);
+    assert!(
+        count.iter().all(|&c| c == 1),
+        "every element on exactly one part"
+    );
+
+    let mut serial = RveProblem::new(&serial_rve, &spec, &Partition::serial(&serial_rve)).unwrap();
+    let base = first_iterate(&mut serial, &spec);
+    let mut rng = SeededRng::new(11);
+    let amplitude = 0.02 * spec.surface_drop.max(0.01);
+    let earlier: Vec<f64> = base.iter().map(|b| b + rng.symmetric(amplitude)).collect();
+    let u: Vec<f64> = base.iter().map(|b| b + rng.symmetric(amplitude)).collect();
+    settle(&mut serial, &spec, &earlier);
+    let mut r_serial = vec![0.0; n];
+    residual_of(&mut serial, &u, &mut r_serial).unwrap();
+    let k_serial = jacobian_of(&mut serial, &u);
+
+    let permute = |v: &[f64]| {
+        let mut out = vec![0.0; n];
+        for g in 0..n {
+            out[perm[g]] = v[g];
+        }
+        out
+    };
+    let (earlier_p, u_p) = (permute(&earlier), permute(&u));
+    let (mut r_sum, mut k_sum) = (vec![0.0; n], DMatrix::zeros(n, n));
+    let ranges = rve.ownership_ranges(4).unwrap();
+    assert_eq!(ranges.last().unwrap().end, n);
+    for (rank, owned) in ranges.into_iter().enumerate() {
+        let part = Partition {
+            rank,
+            ranks: 4,
+            owned,
+        };
+        let mut p = RveProblem::new(&rve, &spec, &part).unwrap();
+        settle(&mut p, &spec, &earlier_p);
+        let mut r = vec![0.0; n];
+        residual_of(&mut p, &u_p, &mut r).unwrap();
+        for i in 0..n {
+            r_sum[i] += r[i];
+        }
+        k_sum += jacobian_of(&mut p, &u_p);
+    }
+    let scale = r_serial.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let dr = (0..n).fold(0.0f64, |m, g| m.max((r_serial[g] - r_sum[perm[g]]).abs()));
+    assert!(dr <= 1e-12 * scale, "residual: {dr:e} of {scale:e}");
+    let mut dk = 0.0f64;
+    for i in 0..n {
+        for j in 0..n {
+            dk = dk.max((k_serial[(i, j)] - k_sum[(perm[i], perm[j])]).abs());
+        }
+    }
+    assert!(
+        dk <= 1e-12 * k_serial.amax(),
+        "jacobian: {dk:e} of {:e}",
+        k_serial.amax()
+    );
 }

@@ -32,7 +32,6 @@ pub use system::{EvalError, Field, NewtonSolver, NonlinearSystem, SolveReport};
 
 use crate::iga::{Dof, ElementEvaluator, ElementValues, QuadPoint, Space};
 use std::fmt;
-use std::ops::Range;
 
 /// An insertion that could not be performed (e.g. an entry outside a fixed sparsity pattern).
 #[derive(Debug, Clone, PartialEq)]
@@ -146,7 +145,7 @@ pub fn add_element_system<M: MatrixInsert + ?Sized, V: VectorInsert + ?Sized>(
 pub fn assemble_with<E, K>(
     evaluator: &mut ElementEvaluator<'_>,
     space: &Space,
-    items: Range<usize>,
+    items: impl IntoIterator<Item = usize>,
     dirichlet: Option<&[f64]>,
     mut matrix: Option<&mut dyn MatrixInsert>,
     mut rhs: Option<&mut dyn VectorInsert>,
@@ -162,7 +161,7 @@ where
     let mut fe = vec![0.0; n];
     let mut dofs = Vec::with_capacity(n);
     let mut ud = vec![0.0; n];
-    for (k, item) in items.enumerate() {
+    for (k, item) in items.into_iter().enumerate() {
         ke.iter_mut().for_each(|v| *v = 0.0);
         fe.iter_mut().for_each(|v| *v = 0.0);
         let values = evaluator.evaluate(item);
@@ -191,7 +190,7 @@ where
 pub fn assemble<M, V, K>(
     evaluator: &mut ElementEvaluator<'_>,
     space: &Space,
-    items: Range<usize>,
+    items: impl IntoIterator<Item = usize>,
     dirichlet: Option<&[f64]>,
     matrix: &mut M,
     rhs: &mut V,
@@ -224,7 +223,7 @@ where
 pub fn assemble_elements<M, V, K>(
     evaluator: &mut ElementEvaluator<'_>,
     space: &Space,
-    items: Range<usize>,
+    items: impl IntoIterator<Item = usize>,
     dirichlet: Option<&[f64]>,
     matrix: &mut M,
     rhs: &mut V,

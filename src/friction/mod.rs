@@ -136,7 +136,7 @@ pub fn simulate(
     let text = |e: &dyn std::fmt::Display| e.to_string();
     let (rank, size) = (petsc.rank(), petsc.size());
     let spec = RveSpec::from_scene(scene).map_err(|e| text(&e))?;
-    let rve = Rve::new(&spec).map_err(|e| text(&e))?;
+    let rve = Rve::partitioned(&spec, size).map_err(|e| text(&e))?;
     let ranges = rve.ownership_ranges(size).map_err(|e| text(&e))?;
     let partition = Partition {
         rank,

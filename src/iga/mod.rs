@@ -21,6 +21,6 @@ pub use element::{Domain, ElementEvaluator, ElementValues, QuadPoint};
 pub use knots::{Grading, KnotError, KnotSpan, KnotVector};
 pub use linear_elasticity::LinearElasticity;
 pub use norms::{error_norms, ErrorNorms};
-pub use patch::{Patch, PatchError, Side};
+pub use patch::{Patch, PatchError, ProcessGrid, Side};
 pub use quadrature::{GaussLegendre, TensorRule};
 pub use space::{Dof, Space, SpaceBuilder, SpaceError, SparsityPattern};

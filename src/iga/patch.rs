@@ -144,6 +144,62 @@ pub(crate) fn multi_index(mut a: usize, n: [usize; 3]) -> [usize; 3] {
     [a / n[1], i1, i2]
 }
 
+/// A grid of parts over the patch's index space for distributed assembly, as in a structured
+/// (DMDA-like) layout: `parts[0]` along x, `parts[2]` along z, none along y (`parts[1] = 1`).
+/// Part `i_0·parts[2] + i_2` holds the index ranges `⌊i_d·n_d/P_d⌋ .. ⌊(i_d+1)·n_d/P_d⌋` of the
+/// elements (and of the unique control points) along x and z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProcessGrid {
+    pub parts: [usize; 3],
+}
+
+impl ProcessGrid {
+    /// One part.
+    pub fn single() -> ProcessGrid {
+        ProcessGrid { parts: [1, 1, 1] }
+    }
+
+    /// The grid of `nranks` parts with the smallest interface between them: over the
+    /// factorizations `P_0·P_2 = nranks` with at most one part per element layer (`P_2 = 1` in 2D),
+    /// the least cut area `[P_0 > 1]·P_0·n_z + [P_2 > 1]·P_2·n_x` (in element faces per layer of
+    /// y; x and z are periodic, so `P` parts cut `P` times); ties go to more parts along x.
+    /// Without such a factorization, x-slabs.
+    pub fn for_patch(patch: &Patch, nranks: usize) -> Result<ProcessGrid, PatchError> {
+        if nranks == 0 {
+            return Err(PatchError::OutOfRange(
+                "number of ranks must be at least 1".into(),
+            ));
+        }
+        let ne = patch.n_elements_per_direction();
+        let cost = |p0: usize, p2: usize| {
+            (if p0 > 1 { p0 * ne[2] } else { 0 }) + (if p2 > 1 { p2 * ne[0] } else { 0 })
+        };
+        let best = (1..=nranks)
+            .rev()
+            .filter(|p0| nranks % p0 == 0)
+            .map(|p0| (p0, nranks / p0))
+            .filter(|&(p0, p2)| p0 <= ne[0] && p2 <= ne[2] && (patch.dim() == 3 || p2 == 1))
+            .min_by_key(|&(p0, p2)| cost(p0, p2));
+        let (p0, p2) = best.unwrap_or((nranks, 1));
+        Ok(ProcessGrid { parts: [p0, 1, p2] })
+    }
+
+    /// Number of parts.
+    pub fn n_parts(&self) -> usize {
+        self.parts[0] * self.parts[1] * self.parts[2]
+    }
+
+    /// The index ranges along x and z of part `part` for `n` indices per direction.
+    fn ranges(&self, part: usize, n: [usize; 3]) -> [Range<usize>; 2] {
+        let (i0, i2) = (part / self.parts[2], part % self.parts[2]);
+        let range = |i: usize, n: usize, p: usize| i * n / p..(i + 1) * n / p;
+        [
+            range(i0, n[0], self.parts[0]),
+            range(i2, n[2], self.parts[2]),
+        ]
+    }
+}
+
 impl Patch {
     /// A patch from knot vectors (2 or 3), control points and weights in the extended numbering.
     /// `periods[d]` is the geometric period of periodic direction `d` (the shift between copies).
@@ -457,6 +513,36 @@ impl Patch {
             .collect())
     }
 
+    /// The elements of part `part` of `grid`: the elements whose index along each direction `d`
+    /// lies in the part's range `⌊i·n_d/P_d⌋ .. ⌊(i+1)·n_d/P_d⌋` (part `i_0·P_2 + i_2`, `P_1 = 1`),
+    /// ascending. The parts of a grid hold every element exactly once.
+    pub fn grid_elements(&self, grid: &ProcessGrid, part: usize) -> Vec<usize> {
+        let ne = self.n_elements_per_direction();
+        let [r0, r2] = grid.ranges(part, ne);
+        let mut out = Vec::with_capacity(r0.len() * ne[1] * r2.len());
+        for e0 in r0 {
+            for e1 in 0..ne[1] {
+                for e2 in r2.clone() {
+                    out.push(linear_index([e0, e1, e2], ne));
+                }
+            }
+        }
+        out
+    }
+
+    /// The part of `grid` that owns unique control point `cp`: the part whose ranges (over the
+    /// unique control-point indices, split like the elements) hold its indices along x and z.
+    pub fn grid_part_of_control_point(&self, grid: &ProcessGrid, cp: usize) -> usize {
+        let nu = self.n_unique();
+        let i = multi_index(cp, nu);
+        let part = |index: usize, n: usize, parts: usize| {
+            (0..parts)
+                .find(|&k| index < (k + 1) * n / parts)
+                .unwrap_or(parts - 1)
+        };
+        part(i[0], nu[0], grid.parts[0]) * grid.parts[2] + part(i[2], nu[2], grid.parts[2])
+    }
+
     /// Physical point and Jacobian `J_{ik} = ∂x_i/∂ξ_k` at the parametric point `xi`
     /// (zero-padded to 3; unused rows/columns of `J` are zero).
     pub fn map(&self, xi: [f64; 3]) -> Result<([f64; 3], [[f64; 3]; 3]), PatchError> {
@@ -701,5 +787,23 @@ mod tests {
         assert!(p.side_control_points(Side::Front).is_err());
         assert_eq!(p.side_control_points(Side::Bottom).unwrap().len(), 3);
         assert!(p.element_partition(0).is_err());
+    }
+
+    #[test]
+    fn grid_parts_hold_every_element_once() {
+        let patch = Patch::cuboid([1.0, 1.0, 1.0], 2, [5, 2, 7], &Grading::Uniform, true).unwrap();
+        for ranks in [1, 2, 3, 4, 6, 12] {
+            let grid = ProcessGrid::for_patch(&patch, ranks).unwrap();
+            assert_eq!(grid.n_parts(), ranks, "{ranks} ranks: {grid:?}");
+            let mut count = vec![0; patch.n_elements()];
+            for part in 0..ranks {
+                for e in patch.grid_elements(&grid, part) {
+                    count[e] += 1;
+                }
+            }
+            assert!(count.iter().all(|&c| c == 1), "{ranks} ranks: {grid:?}");
+        }
+        let plane = Patch::rectangle(1.0, 1.0, 2, [6, 3], &Grading::Uniform, true).unwrap();
+        assert_eq!(ProcessGrid::for_patch(&plane, 4).unwrap().parts, [4, 1, 1]);
     }
 }

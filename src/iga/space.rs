@@ -169,6 +169,22 @@ impl<'p> SpaceBuilder<'p> {
 
     /// Numbers the DOFs (see the module documentation).
     pub fn build(&self) -> Result<Space, SpaceError> {
+        self.build_in_parts(&|_| 0, 1)
+    }
+
+    /// Numbers the DOFs part by part: `part_of(cp) < n_parts` assigns each control point to a
+    /// part (an MPI rank), and the DOFs of part 0 come first, then those of part 1, ...; within a
+    /// part, in the order of [`SpaceBuilder::build`] (a tied group at its first member in this
+    /// order, in that member's part). Each part then owns one contiguous range of global indices
+    /// ([`Space::ownership_ranges`] with `n_parts` ranks). One part gives `build`'s numbering.
+    pub fn build_in_parts(
+        &self,
+        part_of: &dyn Fn(usize) -> usize,
+        n_parts: usize,
+    ) -> Result<Space, SpaceError> {
+        if n_parts == 0 {
+            return Err(SpaceError::Ranks);
+        }
         let nc = self.components;
         let total = self.fixed.len();
         let mut parent = self.parent.clone();
@@ -180,20 +196,47 @@ impl<'p> SpaceBuilder<'p> {
                 });
             }
         }
+        let n_cp = total / nc;
+        let mut order: Vec<usize> = (0..n_cp).collect();
+        if n_parts > 1 {
+            let parts: Vec<usize> = (0..n_cp).map(part_of).collect();
+            if let Some(&bad) = parts.iter().find(|&&p| p >= n_parts) {
+                return Err(SpaceError::OutOfRange {
+                    control_point: parts.iter().position(|&p| p == bad).unwrap_or(0),
+                    component: 0,
+                });
+            }
+            order.sort_by_key(|&cp| parts[cp]);
+        }
         let mut number = vec![usize::MAX; total];
-        let mut map = Vec::with_capacity(total);
+        let mut map = vec![Dof::Fixed; total];
         let mut n_free = 0;
-        for k in 0..total {
-            if self.fixed[k] {
-                map.push(Dof::Fixed);
-                continue;
+        let mut part_ranges = vec![0..0; n_parts];
+        let mut current = 0;
+        for &cp in &order {
+            let part = if n_parts > 1 { part_of(cp) } else { 0 };
+            if part != current {
+                part_ranges[current].end = n_free;
+                for r in &mut part_ranges[current + 1..=part] {
+                    *r = n_free..n_free;
+                }
+                current = part;
             }
-            let r = find(&mut parent, k);
-            if number[r] == usize::MAX {
-                number[r] = n_free;
-                n_free += 1;
+            for k in cp * nc..(cp + 1) * nc {
+                if self.fixed[k] {
+                    continue;
+                }
+                let r = find(&mut parent, k);
+                if number[r] == usize::MAX {
+                    number[r] = n_free;
+                    n_free += 1;
+                }
+                map[k] = Dof::Free(number[r]);
             }
-            map.push(Dof::Free(number[r]));
+        }
+        part_ranges[current].end = n_free;
+        for r in &mut part_ranges[current + 1..] {
+            *r = n_free..n_free;
         }
         // Members of each DOF (CSR).
         let mut offsets = vec![0usize; n_free + 1];
@@ -241,6 +284,7 @@ impl<'p> SpaceBuilder<'p> {
             member_offsets: offsets,
             members,
             neighbours,
+            part_ranges,
         })
     }
 }
@@ -255,6 +299,8 @@ pub struct Space {
     member_offsets: Vec<usize>,
     members: Vec<usize>,
     neighbours: Vec<Vec<Vec<usize>>>,
+    /// The contiguous index ranges of the parts the space was numbered in.
+    part_ranges: Vec<Range<usize>>,
 }
 
 /// Rows of a sparsity pattern in compressed form.
@@ -341,11 +387,16 @@ impl Space {
         }
     }
 
-    /// Balanced contiguous ownership ranges of the free DOFs for `nranks` ranks
-    /// (`n/N` rows each, the first `n mod N` ranks one more), slabs along `x` by construction.
+    /// Contiguous ownership ranges of the free DOFs for `nranks` ranks: the parts' ranges for a
+    /// space numbered in `nranks` parts ([`SpaceBuilder::build_in_parts`]); otherwise balanced
+    /// ranges (`n/N` rows each, the first `n mod N` ranks one more), slabs along `x` by
+    /// construction.
     pub fn ownership_ranges(&self, nranks: usize) -> Result<Vec<Range<usize>>, SpaceError> {
         if nranks == 0 {
             return Err(SpaceError::Ranks);
+        }
+        if nranks > 1 && nranks == self.part_ranges.len() {
+            return Ok(self.part_ranges.clone());
         }
         let (q, r) = (self.n_free / nranks, self.n_free % nranks);
         let mut start = 0;
@@ -508,5 +559,55 @@ mod tests {
             assert!(mx - mn <= 1);
         }
         assert!(space.ownership_ranges(0).is_err());
+    }
+
+    #[test]
+    fn numbering_in_parts_gives_contiguous_owned_ranges() {
+        use crate::iga::ProcessGrid;
+        let patch = Patch::cuboid([1.0, 1.0, 1.0], 2, [4, 3, 6], &Grading::Uniform, true).unwrap();
+        let constrained = |patch| {
+            let mut b = Space::builder(patch, 3).unwrap();
+            b.fix_side(Side::Top, 0).unwrap();
+            b.tie_side(Side::Top, 1).unwrap();
+            b
+        };
+        let natural = constrained(&patch).build().unwrap();
+        // One part: the natural numbering, unchanged.
+        let one = constrained(&patch).build_in_parts(&|_| 0, 1).unwrap();
+        assert_eq!(one.dof_map(), natural.dof_map());
+        for ranks in [2, 3, 4, 6] {
+            let grid = ProcessGrid::for_patch(&patch, ranks).unwrap();
+            assert_eq!(grid.n_parts(), ranks);
+            let part_of = |cp| patch.grid_part_of_control_point(&grid, cp);
+            let space = constrained(&patch).build_in_parts(&part_of, ranks).unwrap();
+            assert_eq!(space.n_free(), natural.n_free());
+            let ranges = space.ownership_ranges(ranks).unwrap();
+            assert_eq!(ranges[0].start, 0);
+            assert_eq!(ranges[ranks - 1].end, space.n_free());
+            for w in ranges.windows(2) {
+                assert_eq!(w[0].end, w[1].start);
+            }
+            // Every DOF of a single control point lies in that control point's part.
+            for cp in 0..patch.n_control_points() {
+                for c in 0..3 {
+                    if let Dof::Free(g) = space.dof(cp, c) {
+                        if space.members(g).count() == 1 {
+                            assert!(ranges[part_of(cp)].contains(&g), "cp {cp} comp {c}");
+                        }
+                    }
+                }
+            }
+        }
+        // On 4 × 6 elements in x × z, slabs across the longer direction cut the least; on 8 × 8,
+        // sixteen ranks form a 4 × 4 grid (cut 64 element faces per y layer, against 80 for 2 × 8).
+        assert_eq!(ProcessGrid::for_patch(&patch, 4).unwrap().parts, [1, 1, 4]);
+        assert_eq!(ProcessGrid::for_patch(&patch, 2).unwrap().parts, [1, 1, 2]);
+        assert_eq!(ProcessGrid::for_patch(&patch, 1).unwrap().parts, [1, 1, 1]);
+        let square = Patch::cuboid([1.0, 1.0, 1.0], 2, [8, 2, 8], &Grading::Uniform, true).unwrap();
+        assert_eq!(
+            ProcessGrid::for_patch(&square, 16).unwrap().parts,
+            [4, 1, 4]
+        );
+        assert_eq!(ProcessGrid::for_patch(&square, 2).unwrap().parts, [2, 1, 1]);
     }
 }

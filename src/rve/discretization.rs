@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use super::spec::{RveSpec, SpecError};
-use crate::iga::{Patch, Side, Space};
+use crate::iga::{Patch, ProcessGrid, Side, Space};
 
 /// The discretized RVE.
 pub struct Rve {
@@ -19,6 +19,8 @@ pub struct Rve {
     pub plate_dof: usize,
     /// Area of the top face (length in 2D: forces are per unit depth).
     pub top_area: f64,
+    /// The grid of ranks the DOFs are numbered for.
+    pub grid: ProcessGrid,
 }
 
 fn err(what: &str) -> impl Fn(&dyn std::fmt::Display) -> SpecError + '_ {
@@ -26,8 +28,17 @@ fn err(what: &str) -> impl Fn(&dyn std::fmt::Display) -> SpecError + '_ {
 }
 
 impl Rve {
-    /// Builds the patch and space of a resolved RVE (periodic x/z, plate on top).
+    /// Builds the patch and space of a resolved RVE (periodic x/z, plate on top) for one rank.
     pub fn new(spec: &RveSpec) -> Result<Rve, SpecError> {
+        Rve::partitioned(spec, 1)
+    }
+
+    /// Builds the RVE for `ranks` ranks: the elements and control points are split by a grid of
+    /// parts in x and z ([`ProcessGrid::for_patch`]: x-slabs in 2D and for two ranks, blocks in x
+    /// and z for more ranks in 3D), and the DOFs are numbered part by part, so that each rank owns
+    /// one contiguous range and couples only to the neighbouring parts. One rank gives the
+    /// numbering of [`Space`] unchanged.
+    pub fn partitioned(spec: &RveSpec, ranks: usize) -> Result<Rve, SpecError> {
         let dim = spec.dim;
         let patch = if dim == 2 {
             Patch::rectangle(
@@ -60,7 +71,13 @@ impl Rve {
             builder.fix_side(Side::Top, 2).map_err(|e| space_err(&e))?;
         }
         builder.tie_side(Side::Top, 1).map_err(|e| space_err(&e))?;
-        let space = builder.build().map_err(|e| space_err(&e))?;
+        let grid = ProcessGrid::for_patch(&patch, ranks).map_err(|e| space_err(&e))?;
+        let space = builder
+            .build_in_parts(
+                &|cp| patch.grid_part_of_control_point(&grid, cp),
+                grid.n_parts(),
+            )
+            .map_err(|e| space_err(&e))?;
         let top_cp = patch
             .side_control_points(Side::Top)
             .map_err(|e| space_err(&e))?[0];
@@ -74,6 +91,7 @@ impl Rve {
             space,
             plate_dof,
             top_area: spec.top_area,
+            grid,
         })
     }
 
@@ -81,10 +99,29 @@ impl Rve {
         self.space.n_free()
     }
 
-    /// The contiguous DOF ranges of `ranks` ranks (a slab of control points each).
+    /// The contiguous DOF ranges of `ranks` ranks: the parts of the grid the RVE was built for,
+    /// otherwise balanced ranges of the numbering (slabs of control points along x).
     pub fn ownership_ranges(&self, ranks: usize) -> Result<Vec<Range<usize>>, SpecError> {
         self.space
             .ownership_ranges(ranks)
             .map_err(|e| err("partition")(&e))
+    }
+
+    /// The volume elements each of `ranks` ranks assembles: the grid's parts for the number of
+    /// ranks the RVE was built for, otherwise x-slabs ([`Patch::element_partition`]). Every
+    /// element belongs to exactly one rank.
+    pub fn element_partition(&self, ranks: usize) -> Result<Vec<Vec<usize>>, SpecError> {
+        if ranks == self.grid.n_parts() {
+            return Ok((0..ranks)
+                .map(|r| self.patch.grid_elements(&self.grid, r))
+                .collect());
+        }
+        Ok(self
+            .patch
+            .element_partition(ranks)
+            .map_err(|e| err("partition")(&e))?
+            .into_iter()
+            .map(|r| r.collect())
+            .collect())
     }
 }

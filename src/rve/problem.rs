@@ -10,8 +10,8 @@
 //! rigid-body mode once the crests are in contact; the first Newton iterate is a uniform downward
 //! translation that puts the crests into contact ([`RveProblem::contact_translation`]).
 //!
-//! **Distribution.** A [`Partition`] gives this rank's volume elements (an x-slab) and its
-//! contiguous range of owned DOFs. The contact face is evaluated in full on every rank, which keeps
+//! **Distribution.** A [`Partition`] gives this rank's volume elements (a part of the RVE's grid
+//! in x and z, [`Rve::element_partition`]) and its contiguous range of owned DOFs. The contact face is evaluated in full on every rank, which keeps
 //! only its owned rows. The problem reads the values of [`RveProblem::read_indices`] (every DOF of
 //! its elements and of the face) in that order; the caller gathers them (a PETSc scatter, or a
 //! plain copy in serial) and sums the per-rank reactions.
@@ -103,7 +103,8 @@ pub struct RveProblem<'a> {
     length: f64,
     pub state: StepState,
     volume: ElementEvaluator<'a>,
-    elements: Range<usize>,
+    /// This rank's volume elements.
+    elements: Vec<usize>,
     owned: Range<usize>,
     /// History values per element.
     history_per_element: usize,
@@ -129,10 +130,7 @@ impl<'a> RveProblem<'a> {
             .map_err(|e| SpecError(format!("quadrature: {e}")))?;
         let face = ContactFace::new(&rve.patch, &rve.space, Side::Bottom, spec.contact, surface)
             .map_err(SpecError)?;
-        let elements = volume
-            .partition(partition.ranks)
-            .map_err(|e| SpecError(format!("partition: {e}")))?[partition.rank]
-            .clone();
+        let elements = rve.element_partition(partition.ranks)?[partition.rank].clone();
         let history_per_element = spec.material.history_len() * volume.n_points_per_item();
         let history = vec![0.0; elements.len() * history_per_element];
 

@@ -198,10 +198,10 @@ pub const ITERATIVE_ABOVE: usize = 30_000;
 
 /// The scalable linear solver: flexible GMRES (to 1e-8) preconditioned by a multiplicative field
 /// split. Its displacement block (node block size, rigid-body near-null space) is one V-cycle of
-/// smoothed-aggregation multigrid (GAMG) on the unsquared graph with two Chebyshev-accelerated
-/// SOR sweeps per level (SOR, unlike Jacobi smoothing, keeps the iteration count near 45 at
-/// K/G∞ = 1000; the tiny diagonal shift keeps SOR defined on coarse nodes whose aggregate cannot
-/// carry rotations); the plate DOF, coupled to every control point near the top, is its own field
+/// smoothed-aggregation multigrid (GAMG) on the unsquared graph with three Chebyshev-accelerated
+/// SOR sweeps per level (SOR, unlike Jacobi smoothing, keeps the iteration count near 40 at
+/// K/G∞ = 1000, docs/scaling.md; the tiny diagonal shift keeps SOR defined on coarse nodes whose
+/// aggregate cannot carry rotations); the plate DOF, coupled to every control point near the top, is its own field
 /// (point Jacobi), so that it neither enters the aggregation graph nor breaks the node blocks.
 /// Without fields: GAMG on the whole operator.
 pub fn scalable_solver_options(with_fields: bool) -> &'static str {
@@ -211,6 +211,7 @@ pub fn scalable_solver_options(with_fields: bool) -> &'static str {
          -fieldsplit_displacement_ksp_type preonly -fieldsplit_displacement_pc_type gamg \
          -fieldsplit_displacement_pc_gamg_square_graph 0 \
          -fieldsplit_displacement_mg_levels_pc_type sor \
+         -fieldsplit_displacement_mg_levels_ksp_max_it 3 \
          -fieldsplit_displacement_mg_levels_pc_sor_diagonal_shift 1e-12 \
          -fieldsplit_plate_ksp_type preonly -fieldsplit_plate_pc_type jacobi"
     } else {

@@ -263,3 +263,40 @@ fn the_scalable_solver_reaches_the_direct_solution() {
         );
     }
 }
+
+/// Four ranks on a 3D RVE of 3 × 3 elements in x × z split it into a 2 × 2 grid of parts in x
+/// and z (each rank numbering its control points' DOFs as one contiguous range); the converged
+/// contact state equals the serial one.
+#[test]
+fn four_ranks_on_an_x_z_grid_reach_the_serial_state() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("surface.type", Set::S("egg_box")),
+            ("discretization.elements_per_wavelength", Set::I(3)),
+            ("discretization.elements_width", Set::I(3)),
+            ("contact.enforcement", Set::S("penalty")),
+            ("loading.velocity", Set::F(0.0)),
+            ("loading.pressure_steps", Set::I(2)),
+            (
+                "solver.petsc_options",
+                Set::S("-ksp_type preonly -pc_type lu"),
+            ),
+        ],
+        "ridges_3d.toml",
+    );
+    let serial = run_scene("xz-grid-1", &scene, 1);
+    let grid = run_scene("xz-grid-4", &scene, 4);
+    assert_eq!(grid["solver"]["ranks"], 4);
+    for key in ["max_penetration", "fraction"] {
+        let (a, b) = (
+            serial["contact"][key].as_f64().unwrap(),
+            grid["contact"][key].as_f64().unwrap(),
+        );
+        assert!(
+            (a - b).abs() <= 1e-10 * a.abs().max(1e-30),
+            "contact.{key}: {a} serial, {b} on four ranks"
+        );
+    }
+}

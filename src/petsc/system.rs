@@ -8,6 +8,11 @@
 //! through PETSc's stash); matrix blocks go straight to `MatSetValues` with fixed DOFs as `−1`,
 //! which PETSc ignores. The local evaluation runs first; the collective assembly then runs on
 //! every rank even after a local error, so no rank is left waiting.
+//!
+//! The linear solver is PETSc's choice by options. Above [`ITERATIVE_ABOVE`] unknowns, unless the
+//! options name a solver, it is the scalable one of [`scalable_solver_options`]; the system's
+//! named fields ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any
+//! case (a field split uses them, other preconditioners ignore the fields).
 
 use super::snes::{CallbackError, NonlinearProblem};
 use super::{Comm, GhostScatter, Int, Matrix, PetscError, Result, Snes, Vector};
@@ -201,9 +206,9 @@ pub const ITERATIVE_ABOVE: usize = 30_000;
 /// smoothed-aggregation multigrid (GAMG) on the unsquared graph with three Chebyshev-accelerated
 /// SOR sweeps per level (SOR, unlike Jacobi smoothing, keeps the iteration count near 40 at
 /// K/G∞ = 1000, docs/scaling.md; the tiny diagonal shift keeps SOR defined on coarse nodes whose
-/// aggregate cannot carry rotations); the plate DOF, coupled to every control point near the top, is its own field
-/// (point Jacobi), so that it neither enters the aggregation graph nor breaks the node blocks.
-/// Without fields: GAMG on the whole operator.
+/// aggregate cannot carry rotations); the plate DOF, coupled to every control point near the top,
+/// is its own field (point Jacobi), so that it neither enters the aggregation graph nor breaks
+/// the node blocks. Without fields: GAMG on the whole operator.
 pub fn scalable_solver_options(with_fields: bool) -> &'static str {
     if with_fields {
         "-ksp_type fgmres -ksp_gmres_restart 100 -ksp_rtol 1e-8 \
@@ -221,7 +226,8 @@ pub fn scalable_solver_options(with_fields: bool) -> &'static str {
 
 /// Sets the scalable solver's options as defaults when the system has more than
 /// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
-/// chose a solver; below it, or with a chosen solver, PETSc's options stay as they are.
+/// chose a solver; below it, or with a chosen solver, PETSc's options stay as they are. The
+/// options stay in the database for the later solvers of the process (a sweep's runs).
 fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
     if super::has_option("-ksp_type")? || super::has_option("-pc_type")? {
         return Ok(false);

@@ -217,3 +217,88 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
         "penetration {p1} vs {p2}"
     );
 }
+
+/// The scalable linear solver (the default above the DOF threshold, forced here with
+/// `-iterative_above 0`: Krylov with the plate/displacement field split and GAMG) converges to
+/// the state the direct solver finds, on one and two ranks (where the plate field is empty on
+/// the second rank).
+#[test]
+fn the_scalable_solver_reaches_the_direct_solution() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("surface.type", Set::S("egg_box")),
+            ("contact.enforcement", Set::S("penalty")),
+            ("loading.sliding_periods", Set::I(1)),
+            ("loading.steps_per_period", Set::I(8)),
+            ("solver.petsc_options", Set::S("")),
+        ],
+        "ridges_3d.toml",
+    );
+    let (direct, _) = run_scene_with(
+        "scalable-direct",
+        &scene,
+        1,
+        &["-ksp_type", "preonly", "-pc_type", "lu"],
+    );
+    for ranks in [1, 2] {
+        let (r, log) = run_scene_with(
+            &format!("scalable-{ranks}"),
+            &scene,
+            ranks,
+            &["-iterative_above", "0", "-ksp_converged_reason"],
+        );
+        let its: Vec<usize> = log
+            .lines()
+            .filter_map(|l| l.split("iterations ").nth(1))
+            .filter_map(|n| n.trim().parse().ok())
+            .collect();
+        assert!(
+            !its.is_empty() && its.iter().all(|&k| k > 1),
+            "{ranks} rank(s): the Krylov path reports its iterations: {its:?}"
+        );
+        let (m1, m2) = (mu(&direct), mu(&r));
+        assert!(
+            (m1 - m2).abs() <= 1e-6 * m1.abs(),
+            "{ranks} rank(s): mu {m2} against the direct solver's {m1}"
+        );
+    }
+}
+
+/// Four ranks on a 3D RVE of 3 × 3 elements in x × z split it into a 2 × 2 grid of parts in x
+/// and z (each rank numbering its control points' DOFs as one contiguous range); the converged
+/// contact state equals the serial one.
+#[test]
+fn four_ranks_on_an_x_z_grid_reach_the_serial_state() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("surface.type", Set::S("egg_box")),
+            ("discretization.elements_per_wavelength", Set::I(3)),
+            ("discretization.elements_width", Set::I(3)),
+            ("contact.enforcement", Set::S("penalty")),
+            ("loading.velocity", Set::F(0.0)),
+            ("loading.pressure_steps", Set::I(2)),
+            (
+                "solver.petsc_options",
+                Set::S("-ksp_type preonly -pc_type lu"),
+            ),
+        ],
+        "ridges_3d.toml",
+    );
+    let serial = run_scene("xz-grid-1", &scene, 1);
+    let grid = run_scene("xz-grid-4", &scene, 4);
+    assert_eq!(grid["solver"]["ranks"], 4);
+    for key in ["max_penetration", "fraction"] {
+        let (a, b) = (
+            serial["contact"][key].as_f64().unwrap(),
+            grid["contact"][key].as_f64().unwrap(),
+        );
+        assert!(
+            (a - b).abs() <= 1e-10 * a.abs().max(1e-30),
+            "contact.{key}: {a} serial, {b} on four ranks"
+        );
+    }
+}

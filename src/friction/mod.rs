@@ -244,7 +244,7 @@ pub fn simulate_with(
     let text = |e: &dyn std::fmt::Display| e.to_string();
     let (rank, size) = (petsc.rank(), petsc.size());
     let spec = RveSpec::from_scene(scene).map_err(|e| text(&e))?;
-    let rve = Rve::new(&spec).map_err(|e| text(&e))?;
+    let rve = Rve::partitioned(&spec, size).map_err(|e| text(&e))?;
     let ranges = rve.ownership_ranges(size).map_err(|e| text(&e))?;
     let partition = Partition {
         rank,
@@ -255,7 +255,18 @@ pub fn simulate_with(
     if problem.n_multipliers() > 0 {
         // Contact multipliers make the Jacobian a saddle-point matrix: the rows of active nodes
         // have a zero diagonal, which PETSc's own LU (no pivoting) cannot factor in a fill-reducing
-        // order. MUMPS pivots; it is the factorization unless the options name another.
+        // order. MUMPS pivots; it is the factorization unless the options name another (the
+        // scalable field-split path has no multiplier block yet, so without a chosen solver the
+        // system is factored whatever its size).
+        if !petsc.has_option("-ksp_type").map_err(|e| text(&e))?
+            && !petsc.has_option("-pc_type").map_err(|e| text(&e))?
+        {
+            for (name, value) in [("-ksp_type", "preonly"), ("-pc_type", "lu")] {
+                petsc
+                    .set_default_option(name, Some(value))
+                    .map_err(|e| text(&e))?;
+            }
+        }
         petsc
             .set_default_option("-pc_factor_mat_solver_type", Some("mumps"))
             .map_err(|e| text(&e))?;

@@ -16,8 +16,9 @@
 //! complementarity rows `C_A` of [`crate::contact::mortar`]; the rank whose DOF range ends at
 //! `n_dofs` also owns all multipliers (the face is small against the volume).
 //!
-//! **Distribution.** A [`Partition`] gives this rank's volume elements (an x-slab) and its
-//! contiguous range of owned DOFs. The contact face is evaluated in full on every rank, which keeps
+//! **Distribution.** A [`Partition`] gives this rank's volume elements (a part of the RVE's grid
+//! in x and z, [`Rve::element_partition`]) and its contiguous range of owned DOFs. The contact
+//! face is evaluated in full on every rank, which keeps
 //! only its owned rows. The problem reads the values of [`RveProblem::read_indices`] (every DOF of
 //! its elements and of the face) in that order; the caller gathers them (a PETSc scatter, or a
 //! plain copy in serial) and sums the per-rank reactions.
@@ -29,7 +30,8 @@
 use std::ops::Range;
 
 use crate::assembly::{
-    assemble_with, EvalError, MatrixInsert, NonlinearSystem, OwnedRows, ReactionSink, VectorInsert,
+    assemble_with, EvalError, Field, MatrixInsert, NonlinearSystem, OwnedRows, ReactionSink,
+    VectorInsert,
 };
 use crate::contact::{ContactFace, ContactParams, ContactResultants, Enforcement, Translated};
 use crate::iga::{Dof, Domain, ElementEvaluator, Side};
@@ -108,7 +110,8 @@ pub struct RveProblem<'a> {
     length: f64,
     pub state: StepState,
     volume: ElementEvaluator<'a>,
-    elements: Range<usize>,
+    /// This rank's volume elements.
+    elements: Vec<usize>,
     /// Owned unknowns (DOFs, and the multipliers on the rank that owns them).
     owned: Range<usize>,
     /// Number of multiplier unknowns (0 unless contact uses Lagrange multipliers).
@@ -149,10 +152,7 @@ impl<'a> RveProblem<'a> {
         if owned.end == rve.n_dofs() {
             owned.end = n_unknowns;
         }
-        let elements = volume
-            .partition(partition.ranks)
-            .map_err(|e| SpecError(format!("partition: {e}")))?[partition.rank]
-            .clone();
+        let elements = rve.element_partition(partition.ranks)?[partition.rank].clone();
         let history_per_element = spec.material.history_len() * volume.n_points_per_item();
         let history = vec![0.0; elements.len() * history_per_element];
 
@@ -639,6 +639,55 @@ impl NonlinearSystem for RveProblem<'_> {
                     .collect()
             })
             .collect()
+    }
+
+    /// Two fields: "displacement" (the owned control-point displacements, in runs of `dim`
+    /// components of one control point) and "plate" (the tied vertical DOF of the top plate,
+    /// coupled to every control point near the top; on the rank that owns it).
+    fn fields(&self) -> Vec<Field> {
+        let space = &self.rve.space;
+        let plate = self.rve.plate_dof;
+        let n_dofs = self.rve.n_dofs();
+        let displacement: Vec<usize> = self
+            .owned
+            .clone()
+            .filter(|&g| g != plate && g < n_dofs)
+            .collect();
+        // Runs of `dim` consecutive indices that are the components 0..dim of one control point.
+        let dim = self.rve.dim;
+        let blocked = displacement.len() % dim == 0
+            && displacement.chunks(dim).all(|run| {
+                run.iter().enumerate().all(|(c, &g)| {
+                    let mut m = space.members(g);
+                    matches!((m.next(), m.next()), (Some((cp, comp)), None)
+                        if comp == c && (c == 0 || g == run[0] + c) && space.dof(cp, 0) == Dof::Free(run[0]))
+                })
+            });
+        let mut fields = vec![Field {
+            name: "displacement",
+            indices: displacement,
+            block_size: if blocked { dim } else { 1 },
+            near_null_space: true,
+        }];
+        fields.push(Field {
+            name: "plate",
+            indices: if self.owned.contains(&plate) {
+                vec![plate]
+            } else {
+                Vec::new()
+            },
+            block_size: 1,
+            near_null_space: false,
+        });
+        if self.n_multipliers > 0 {
+            fields.push(Field {
+                name: "multiplier",
+                indices: self.owned.clone().filter(|&g| g >= n_dofs).collect(),
+                block_size: 1,
+                near_null_space: false,
+            });
+        }
+        fields
     }
 
     fn read_indices(&self) -> &[usize] {

@@ -34,7 +34,12 @@ fn scene_of_degree(
     } else {
         (
             "dim = 3\nwavelength = 1.0\nheight = 1.0",
-            "elements_per_wavelength = 4\nelements_height = 3\nelements_width = 4",
+            // A periodic spline of degree 3 needs at least 4 elements along x and z.
+            if degree >= 3 {
+                "elements_per_wavelength = 4\nelements_height = 3\nelements_width = 4"
+            } else {
+                "elements_per_wavelength = 3\nelements_height = 3\nelements_width = 3"
+            },
         )
     };
     let text = format!(

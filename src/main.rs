@@ -376,10 +376,24 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 .set_default_options(&scene.solver.petsc_options)
                 .map_err(|e| e.to_string())?;
             let _lock = lock_output(&universe, &out)?;
-            rubberfric::friction::sweep::run_sweep(&petsc, &scene, &pressures, &velocities, &out)?;
+            let (_, failures) = rubberfric::friction::sweep::run_sweep(
+                &petsc,
+                &scene,
+                &pressures,
+                &velocities,
+                &out,
+            )?;
             warn_unused_options(&petsc, &petsc_options, &scene.solver.petsc_options);
             if petsc.rank() == 0 {
                 println!("sweep: {}", out.join("sweep.csv").display());
+            }
+            if !failures.is_empty() {
+                return Err(format!(
+                    "{} of the {} sweep points failed (listed with their reasons in {})",
+                    failures.len(),
+                    pressures.len() * velocities.len(),
+                    out.join("failures.txt").display()
+                ));
             }
             Ok(0)
         }

@@ -4,7 +4,9 @@
 //! replaced (validated like a scene of its own); all runs share one PETSc. Outputs in the sweep
 //! directory: `sweep.csv` (one row per run), `mu_vs_velocity.svg` (μ against log v per pressure,
 //! with the linear full-contact theory where it applies), `mu_vs_pressure.svg` (μ against p per
-//! velocity), and each run's `result.json`/`timeseries.csv` under `runs/`.
+//! velocity), and each run's `result.json`/`timeseries.csv` under `runs/`; `failures.txt` lists
+//! the points whose run failed, with the reason. The whole grid is validated before the first
+//! run, `sweep.csv` grows as the points finish, and a failed point does not end the sweep.
 
 use std::path::Path;
 
@@ -70,67 +72,132 @@ pub struct SweepPoint {
     pub wall_s: f64,
 }
 
-/// Runs the sweep and writes its outputs into `out`.
+/// A grid point that did not produce a result, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepFailure {
+    pub pressure: f64,
+    pub velocity: f64,
+    pub reason: String,
+}
+
+/// The scene of one grid point, validated like a scene of its own.
+fn point_scene(base: &Scene, p: f64, v: f64) -> Result<Scene, String> {
+    let mut scene = base.clone();
+    scene.loading.pressure = p;
+    scene.loading.velocity = v;
+    scene
+        .validate()
+        .map_err(|(field, msg)| format!("p = {p}, v = {v}: {field}: {msg}"))?;
+    crate::rve::RveSpec::from_scene(&scene).map_err(|e| format!("p = {p}, v = {v}: {e}"))?;
+    Ok(scene)
+}
+
+/// Runs the sweep and writes its outputs into `out`. The whole grid is validated before the
+/// first run; `sweep.csv` is rewritten after every point; a point whose run fails is recorded
+/// in `failures.txt` with its reason and the sweep goes on. Returns the finished points and the
+/// failures.
 pub fn run_sweep(
     petsc: &Petsc,
     base: &Scene,
     pressures: &[f64],
     velocities: &[f64],
     out: &Path,
-) -> Result<Vec<SweepPoint>, String> {
-    let mut points = Vec::new();
-    let total = pressures.len() * velocities.len();
-    for (ip, &p) in pressures.iter().enumerate() {
-        for (iv, &v) in velocities.iter().enumerate() {
-            let mut scene = base.clone();
-            scene.loading.pressure = p;
-            scene.loading.velocity = v;
-            scene
-                .validate()
-                .map_err(|(field, msg)| format!("sweep point p = {p}, v = {v}: {field}: {msg}"))?;
-            if petsc.rank() == 0 {
-                println!(
-                    "sweep {}/{total}: p = {p:.6e}, v = {v:.6e}",
-                    points.len() + 1
-                );
+) -> Result<(Vec<SweepPoint>, Vec<SweepFailure>), String> {
+    let mut scenes = Vec::new();
+    let mut invalid = Vec::new();
+    for &p in pressures {
+        for &v in velocities {
+            match point_scene(base, p, v) {
+                Ok(s) => scenes.push(s),
+                Err(e) => invalid.push(e),
             }
-            let summary = super::simulate(petsc, &scene, None, &mut |_| {})
-                .map_err(|e| format!("sweep point p = {p}, v = {v}: {e}"))?;
-            if petsc.rank() == 0 {
-                let dir = out.join("runs").join(format!("p{ip:02}_v{iv:02}"));
-                results::write_all(&scene, &summary, &dir)
-                    .map_err(|e| format!("writing {}: {e}", dir.display()))?;
-            }
-            let last = summary.periods.last();
-            let point = SweepPoint {
-                pressure: p,
-                velocity: v,
-                mu: last.map(|s| s.mean),
-                mu_min: last.map(|s| s.min),
-                mu_max: last.map(|s| s.max),
-                steady: summary.steady,
-                mu_linear: results::analytic(&scene).1,
-                contact_fraction: summary.steps.last().map_or(0.0, |s| s.contact_fraction),
-                newton_iterations: summary.newton_iterations,
-                wall_s: summary.wall_s,
-            };
-            if petsc.rank() == 0 {
-                println!(
-                    "  mu = {}  (linear theory {}), contact {:.3}, {:.1} s",
-                    point.mu.map_or("-".into(), |m| format!("{m:.6}")),
-                    point.mu_linear.map_or("n/a".into(), |m| format!("{m:.6}")),
-                    point.contact_fraction,
-                    point.wall_s
-                );
-            }
-            points.push(point);
         }
     }
-    if petsc.rank() == 0 {
-        write_outputs(base, &points, pressures, velocities, out)
-            .map_err(|e| format!("writing the sweep into {}: {e}", out.display()))?;
+    if !invalid.is_empty() {
+        let shown: Vec<&str> = invalid.iter().take(10).map(String::as_str).collect();
+        return Err(format!(
+            "{} of the {} sweep points are invalid (nothing was run):\n  {}{}",
+            invalid.len(),
+            pressures.len() * velocities.len(),
+            shown.join("\n  "),
+            if invalid.len() > shown.len() {
+                "\n  …"
+            } else {
+                ""
+            }
+        ));
     }
-    Ok(points)
+    let mut points = Vec::new();
+    let mut failures = Vec::new();
+    let total = scenes.len();
+    for (k, scene) in scenes.iter().enumerate() {
+        let (ip, iv) = (k / velocities.len(), k % velocities.len());
+        let (p, v) = (scene.loading.pressure, scene.loading.velocity);
+        if petsc.rank() == 0 {
+            println!("sweep {}/{total}: p = {p:.6e}, v = {v:.6e}", k + 1);
+        }
+        let summary = match super::simulate(petsc, scene, None, &mut |_| {}) {
+            Ok(s) => s,
+            Err(e) => {
+                if petsc.rank() == 0 {
+                    println!("  failed: {e}");
+                }
+                failures.push(SweepFailure {
+                    pressure: p,
+                    velocity: v,
+                    reason: e,
+                });
+                if petsc.rank() == 0 {
+                    write_failures(&failures, out).map_err(|e| {
+                        format!("writing {}: {e}", out.join("failures.txt").display())
+                    })?;
+                }
+                continue;
+            }
+        };
+        if petsc.rank() == 0 {
+            let dir = out.join("runs").join(format!("p{ip:02}_v{iv:02}"));
+            results::write_all(scene, &summary, &dir)
+                .map_err(|e| format!("writing {}: {e}", dir.display()))?;
+        }
+        let last = summary.periods.last();
+        let point = SweepPoint {
+            pressure: p,
+            velocity: v,
+            mu: last.map(|s| s.mean),
+            mu_min: last.map(|s| s.min),
+            mu_max: last.map(|s| s.max),
+            steady: summary.steady,
+            mu_linear: results::analytic(scene).1,
+            contact_fraction: summary.steps.last().map_or(0.0, |s| s.contact_fraction),
+            newton_iterations: summary.newton_iterations,
+            wall_s: summary.wall_s,
+        };
+        if petsc.rank() == 0 {
+            println!(
+                "  mu = {}  (linear theory {}), contact {:.3}, {:.1} s",
+                point.mu.map_or("-".into(), |m| format!("{m:.6}")),
+                point.mu_linear.map_or("n/a".into(), |m| format!("{m:.6}")),
+                point.contact_fraction,
+                point.wall_s
+            );
+        }
+        points.push(point);
+        if petsc.rank() == 0 {
+            write_outputs(base, &points, pressures, velocities, out)
+                .map_err(|e| format!("writing the sweep into {}: {e}", out.display()))?;
+        }
+    }
+    Ok((points, failures))
+}
+
+/// `failures.txt`: one line per failed point, `p, v: reason`.
+fn write_failures(failures: &[SweepFailure], out: &Path) -> std::io::Result<()> {
+    let text: String = failures
+        .iter()
+        .map(|f| format!("p = {:e}, v = {:e}: {}\n", f.pressure, f.velocity, f.reason))
+        .collect();
+    write_atomic(&out.join("failures.txt"), text.as_bytes())
 }
 
 fn write_outputs(

@@ -247,7 +247,20 @@ fn the_scalable_solver_reaches_the_direct_solution() {
             &format!("scalable-{ranks}"),
             &scene,
             ranks,
-            &["-iterative_above", "0", "-ksp_converged_reason"],
+            &[
+                "-iterative_above",
+                "0",
+                "-ksp_converged_reason",
+                "-snes_view",
+            ],
+        );
+        // The field split reached PETSc: both fields and the displacement block's GAMG.
+        assert!(
+            log.contains("type: fieldsplit")
+                && log.contains("Split number 0")
+                && log.contains("fieldsplit_displacement_")
+                && log.contains("fieldsplit_plate_"),
+            "{ranks} rank(s): the scalable path is the displacement/plate field split:\n{log}"
         );
         let its: Vec<usize> = log
             .lines()

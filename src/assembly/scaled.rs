@@ -110,6 +110,10 @@ impl NonlinearSystem for Scaled<'_> {
     fn near_null_space(&self) -> Vec<Vec<f64>> {
         self.system.near_null_space()
     }
+
+    fn fields(&self) -> Vec<super::Field> {
+        self.system.fields()
+    }
 }
 
 /// A Newton solver that solves every system [`Scaled`] by `factor`; its reports give the residual

@@ -252,25 +252,6 @@ pub fn simulate_with(
         owned: ranges[rank].clone(),
     };
     let mut problem = RveProblem::new(&rve, &spec, &partition).map_err(|e| text(&e))?;
-    if problem.n_multipliers() > 0 {
-        // Contact multipliers make the Jacobian a saddle-point matrix: the rows of active nodes
-        // have a zero diagonal, which PETSc's own LU (no pivoting) cannot factor in a fill-reducing
-        // order. MUMPS pivots; it is the factorization unless the options name another (the
-        // scalable field-split path has no multiplier block yet, so without a chosen solver the
-        // system is factored whatever its size).
-        if !petsc.has_option("-ksp_type").map_err(|e| text(&e))?
-            && !petsc.has_option("-pc_type").map_err(|e| text(&e))?
-        {
-            for (name, value) in [("-ksp_type", "preonly"), ("-pc_type", "lu")] {
-                petsc
-                    .set_default_option(name, Some(value))
-                    .map_err(|e| text(&e))?;
-            }
-        }
-        petsc
-            .set_default_option("-pc_factor_mat_solver_type", Some("mumps"))
-            .map_err(|e| text(&e))?;
-    }
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
     let factor = power_of_two_near_inverse(scene.force_scale());
     let owned_start = problem.owned().start;

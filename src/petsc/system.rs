@@ -242,6 +242,19 @@ fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
     Ok(true)
 }
 
+/// A saddle-point system (a "multiplier" field: contact multipliers, whose rows of active nodes
+/// have a zero diagonal) is factored: PETSc's own LU does not pivot and fails on it in a
+/// fill-reducing order, and the scalable field split has no multiplier block yet. Unless the
+/// options chose a solver, `-ksp_type preonly -pc_type lu`, whatever the size; MUMPS, which
+/// pivots, unless they name another factorization.
+fn saddle_point_defaults() -> Result<()> {
+    if !super::has_option("-ksp_type")? && !super::has_option("-pc_type")? {
+        super::set_default_option("-ksp_type", Some("preonly"))?;
+        super::set_default_option("-pc_type", Some("lu"))?;
+    }
+    super::set_default_option("-pc_factor_mat_solver_type", Some("mumps"))
+}
+
 /// PETSc SNES as the [`NewtonSolver`] of one [`NonlinearSystem`]: it owns the distributed solution
 /// `x`, a saved copy, and the scatter of the values the system reads.
 ///
@@ -276,9 +289,9 @@ impl SnesNewton {
         let fields = system.fields();
         super::split::check_fields(&fields, owned_start..owned_start + pattern.len())
             .map_err(|e| PetscError::new(-1, &e))?;
-        // A saddle-point system (contact multipliers) has no scalable preconditioner here yet: it
-        // keeps the direct factorization its caller chose.
-        if !fields.iter().any(|f| f.name == "multiplier") {
+        if fields.iter().any(|f| f.name == "multiplier") {
+            saddle_point_defaults()?;
+        } else {
             scalable_defaults(n, !fields.is_empty())?;
         }
         let x = Vector::mpi(comm, Some(pattern.len()), Some(n))?;

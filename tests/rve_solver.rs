@@ -271,10 +271,31 @@ fn the_scalable_solver_reaches_the_direct_solution() {
             !its.is_empty() && its.iter().all(|&k| k > 1),
             "{ranks} rank(s): the Krylov path reports its iterations: {its:?}"
         );
+        // Its Jacobian is stored by fields (a nest of AIJ blocks, no extracted copies).
+        assert!(
+            log.contains("type: nest"),
+            "{ranks} rank(s): the scalable path's Jacobian is a nest of field blocks:\n{log}"
+        );
         let (m1, m2) = (mu(&direct), mu(&r));
         assert!(
             (m1 - m2).abs() <= 1e-6 * m1.abs(),
             "{ranks} rank(s): mu {m2} against the direct solver's {m1}"
+        );
+        // The same field split on one AIJ matrix (blocks extracted by PETSc) gives the same μ.
+        let (aij, log) = run_scene_with(
+            &format!("scalable-aij-{ranks}"),
+            &scene,
+            ranks,
+            &["-iterative_above", "0", "-jacobian_aij", "-snes_view"],
+        );
+        assert!(
+            log.contains("fieldsplit_displacement_") && !log.contains("type: nest"),
+            "{ranks} rank(s): -jacobian_aij keeps the AIJ Jacobian:\n{log}"
+        );
+        let m3 = mu(&aij);
+        assert!(
+            (m3 - m2).abs() <= 1e-10 * m2.abs(),
+            "{ranks} rank(s): mu {m3} with the AIJ Jacobian against {m2} with the nest"
         );
     }
 }

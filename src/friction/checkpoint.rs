@@ -19,6 +19,8 @@
 //! only after every rank has written its file, and older checkpoint folders are removed after
 //! that, so `latest` always names a complete checkpoint.
 
+use std::borrow::Cow;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::output::write_atomic;
@@ -69,8 +71,10 @@ pub fn scene_text(scene: &Scene) -> String {
 }
 
 /// FNV-1a, 64 bits.
+const FNV_OFFSET: u64 = 0xcbf29ce484222325;
+
 fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| {
+    bytes.iter().fold(FNV_OFFSET, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x100000001b3)
     })
 }
@@ -123,31 +127,68 @@ pub(crate) fn differences(a: &toml::Value, b: &toml::Value, path: &str, out: &mu
     }
 }
 
-/// Named arrays of `f64`.
+/// Named arrays of `f64`, borrowed from the run's state when written (the history of a large
+/// 3D RVE is about a kilobyte per unknown; it is streamed to the file, never copied).
 #[derive(Debug, Default)]
-struct Sections(Vec<(String, Vec<f64>)>);
+struct Sections<'a>(Vec<(String, Cow<'a, [f64]>)>);
 
-impl Sections {
-    fn put(&mut self, name: &str, values: Vec<f64>) {
-        self.0.push((name.to_string(), values));
+/// A writer that keeps the FNV-1a hash of everything written through it.
+struct Hashing<W> {
+    inner: W,
+    hash: u64,
+}
+
+impl<W: Write> Write for Hashing<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hash = buf[..n].iter().fold(self.hash, |h, &b| {
+            (h ^ b as u64).wrapping_mul(0x100000001b3)
+        });
+        Ok(n)
     }
 
-    fn encode(&self) -> Vec<u8> {
-        let mut b = MAGIC.to_vec();
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+impl<'a> Sections<'a> {
+    fn put(&mut self, name: &str, values: Vec<f64>) {
+        self.0.push((name.to_string(), Cow::Owned(values)));
+    }
+
+    fn put_borrowed(&mut self, name: &str, values: &'a [f64]) {
+        self.0.push((name.to_string(), Cow::Borrowed(values)));
+    }
+
+    /// Writes the sections and their checksum (the layout [`Sections::decode`] reads).
+    fn encode_into(&self, w: &mut impl Write) -> std::io::Result<()> {
+        let mut h = Hashing {
+            inner: std::io::BufWriter::new(w),
+            hash: FNV_OFFSET,
+        };
+        h.write_all(MAGIC)?;
         for (name, values) in &self.0 {
-            b.extend_from_slice(&(name.len() as u32).to_le_bytes());
-            b.extend_from_slice(name.as_bytes());
-            b.extend_from_slice(&(values.len() as u64).to_le_bytes());
-            for v in values {
-                b.extend_from_slice(&v.to_le_bytes());
+            h.write_all(&(name.len() as u32).to_le_bytes())?;
+            h.write_all(name.as_bytes())?;
+            h.write_all(&(values.len() as u64).to_le_bytes())?;
+            for v in values.iter() {
+                h.write_all(&v.to_le_bytes())?;
             }
         }
-        let sum = fnv1a(&b);
-        b.extend_from_slice(&sum.to_le_bytes());
+        let sum = h.hash;
+        h.inner.write_all(&sum.to_le_bytes())?;
+        h.inner.flush()
+    }
+
+    #[cfg(test)]
+    fn encode(&self) -> Vec<u8> {
+        let mut b = Vec::new();
+        self.encode_into(&mut b).expect("writing into memory");
         b
     }
 
-    fn decode(bytes: &[u8], file: &Path) -> Result<Sections, String> {
+    fn decode(bytes: &[u8], file: &Path) -> Result<Sections<'static>, String> {
         let bad = |why: &str| {
             format!(
                 "{}: not a checkpoint file of this program: {why}",
@@ -179,7 +220,7 @@ impl Sections {
                 .and_then(|n| usize::try_from(n).ok())
                 .ok_or_else(|| bad("section length"))?;
             let data = take(bytes, &mut at)?;
-            let values = data
+            let values: Vec<f64> = data
                 .chunks_exact(8)
                 .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
                 .collect();
@@ -192,7 +233,7 @@ impl Sections {
         self.0
             .iter()
             .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_slice())
+            .map(|(_, v)| &v[..])
             .ok_or_else(|| format!("{}: the checkpoint has no `{name}` section", file.display()))
     }
 }
@@ -291,10 +332,10 @@ pub fn write_share(
         },
     );
     s.put("fixed_force", state.fixed_force.to_vec());
-    s.put("history", state.history.clone());
-    s.put("multipliers", state.multipliers.clone());
+    s.put_borrowed("history", &state.history);
+    s.put_borrowed("multipliers", &state.multipliers);
     if rank == 0 {
-        s.put("solution", state.solution.clone());
+        s.put_borrowed("solution", &state.solution);
         s.put(
             "records",
             state.steps.iter().flat_map(record_values).collect(),
@@ -351,7 +392,7 @@ pub fn write_share(
         .map_err(|e| fail(&p, e))?;
     }
     let p = rank_file(&dir, rank);
-    write_atomic(&p, &s.encode()).map_err(|e| fail(&p, e))?;
+    crate::output::write_atomic_with(&p, |w| s.encode_into(w)).map_err(|e| fail(&p, e))?;
     Ok(dir)
 }
 

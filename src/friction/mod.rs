@@ -324,6 +324,9 @@ pub fn simulate_with(
         ),
     )
     .map_err(|e| text(&e))?;
+    // The pattern is in PETSc's matrix now (at 3D p = 2 it is 2.9 kB per unknown).
+    let owned_rows = owned_start..owned_start + pattern.len();
+    drop(pattern);
     let mut solver = ScaledNewton::new(&mut snes, factor);
     if steady_method {
         let mut snapshots = VtkSnapshots::new(vtk_dir, scene.output.vtk_every as usize);
@@ -362,7 +365,7 @@ pub fn simulate_with(
         spec: &spec,
         rve: &rve,
         // The unknowns the solver owns on this rank: its rows of the Jacobian.
-        owned: owned_start..owned_start + pattern.len(),
+        owned: owned_rows,
         rank,
         ranks: size,
         control,

@@ -12,6 +12,14 @@ use std::path::{Path, PathBuf};
 
 /// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    write_atomic_with(path, |f| f.write_all(contents))
+}
+
+/// [`write_atomic`] for contents that `write` streams into the temporary file.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -24,7 +32,10 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     let tmp: PathBuf = dir.join(format!(".{name}.tmp{}", std::process::id()));
     {
         let mut f = fs::File::create(&tmp)?;
-        f.write_all(contents)?;
+        if let Err(e) = write(&mut f) {
+            let _ = fs::remove_file(&tmp);
+            return Err(e);
+        }
         f.sync_all()?;
     }
     fs::rename(&tmp, path).inspect_err(|_| {

@@ -77,6 +77,55 @@ impl Matrix {
         Ok(m)
     }
 
+    /// A rectangular AIJ block of `local` (rows, columns) on this rank and `global` sizes, with
+    /// node block sizes `block` (rows, columns) and exact preallocation per local row (`diag`:
+    /// columns in this rank's column range, `offdiag`: the others). Inserting outside the
+    /// preallocated pattern is an error.
+    pub fn aij_block(
+        comm: Comm,
+        local: (usize, usize),
+        global: (Int, Int),
+        block: (usize, usize),
+        diag: &[Int],
+        offdiag: &[Int],
+    ) -> Result<Matrix> {
+        let mut raw: sys::Mat = std::ptr::null_mut();
+        unsafe { check(sys::MatCreate(comm.raw(), &mut raw))? };
+        let m = Matrix { raw, owned: true };
+        let aij = cstring("aij")?;
+        unsafe {
+            check(sys::MatSetSizes(
+                m.raw,
+                local.0 as Int,
+                local.1 as Int,
+                global.0,
+                global.1,
+            ))?;
+            check(sys::MatSetBlockSizes(m.raw, block.0 as Int, block.1 as Int))?;
+            check(sys::MatSetType(m.raw, aij.as_ptr()))?;
+            // Each call is ignored by the other matrix type.
+            check(sys::MatSeqAIJSetPreallocation(m.raw, 0, diag.as_ptr()))?;
+            check(sys::MatMPIAIJSetPreallocation(
+                m.raw,
+                0,
+                diag.as_ptr(),
+                0,
+                offdiag.as_ptr(),
+            ))?;
+            check(sys::MatSetOption(
+                m.raw,
+                sys::MatOption_MAT_NEW_NONZERO_ALLOCATION_ERR,
+                sys::PetscBool_PETSC_TRUE,
+            ))?;
+        }
+        Ok(m)
+    }
+
+    /// Takes ownership of a matrix created by PETSc.
+    pub(crate) fn from_raw(raw: sys::Mat) -> Matrix {
+        Matrix { raw, owned: true }
+    }
+
     pub(crate) fn borrowed(raw: sys::Mat) -> Matrix {
         Matrix { raw, owned: false }
     }

@@ -18,6 +18,7 @@ pub mod sys;
 
 mod error;
 mod mat;
+mod nest;
 mod snes;
 mod split;
 mod system;

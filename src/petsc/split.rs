@@ -15,13 +15,13 @@ use super::{cstring, sys, Comm, Int, PetscError, Vector};
 use crate::assembly::Field;
 
 /// An owned PETSc index set.
-struct IndexSet {
+pub(crate) struct IndexSet {
     raw: sys::IS,
 }
 
 impl IndexSet {
     /// The global `indices` owned by this rank, in runs of `block_size` consecutive indices.
-    fn general(comm: Comm, indices: &[Int], block_size: usize) -> Result<IndexSet> {
+    pub(crate) fn general(comm: Comm, indices: &[Int], block_size: usize) -> Result<IndexSet> {
         let mut raw: sys::IS = std::ptr::null_mut();
         unsafe {
             check(sys::ISCreateGeneral(
@@ -37,6 +37,12 @@ impl IndexSet {
             unsafe { check(sys::ISSetBlockSize(is.raw, block_size as Int))? };
         }
         Ok(is)
+    }
+}
+
+impl IndexSet {
+    pub(crate) fn raw(&self) -> sys::IS {
+        self.raw
     }
 }
 
@@ -91,18 +97,27 @@ pub fn check_fields(
     }
 }
 
-/// Hands `fields` to the preconditioner `pc` (see the module documentation). `modes` are the
-/// owned entries of the system's near-null space (rows `owned_start..`).
+/// Hands `fields` to the preconditioner `pc` (see the module documentation), as the index sets
+/// `sets` if given (those of a blocked Jacobian, which finds its blocks by them), else as new
+/// ones. `modes` are the owned entries of the system's near-null space (rows `owned_start..`).
 pub(crate) fn define_fields(
     pc: sys::PC,
     comm: Comm,
     fields: &[Field],
+    sets: Option<&[IndexSet]>,
     modes: &[Vec<f64>],
     owned_start: usize,
 ) -> Result<()> {
-    for field in fields {
+    for (k, field) in fields.iter().enumerate() {
         let indices: Vec<Int> = field.indices.iter().map(|&g| g as Int).collect();
-        let is = IndexSet::general(comm, &indices, field.block_size)?;
+        let made;
+        let is = match sets {
+            Some(sets) => &sets[k],
+            None => {
+                made = IndexSet::general(comm, &indices, field.block_size)?;
+                &made
+            }
+        };
         if field.near_null_space && !modes.is_empty() {
             let vectors = modes
                 .iter()

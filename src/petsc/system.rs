@@ -14,6 +14,7 @@
 //! named fields ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any
 //! case (a field split uses them, other preconditioners ignore the fields).
 
+use super::nest::{FieldLayout, NestInsert};
 use super::snes::{CallbackError, NonlinearProblem};
 use super::{Comm, GhostScatter, Int, Matrix, PetscError, Result, Snes, Vector};
 use crate::assembly::{
@@ -123,6 +124,8 @@ struct Callbacks<'s> {
     system: &'s mut dyn NonlinearSystem,
     scatter: &'s mut GhostScatter,
     coo: Option<CooLayout>,
+    /// The field layout of a blocked (nest) Jacobian.
+    nest: Option<&'s FieldLayout>,
 }
 
 /// The declared COO sequence: `prefix` explicit zeros (the full preallocated pattern, so that the
@@ -151,6 +154,15 @@ impl NonlinearProblem for Callbacks<'_> {
 
     fn jacobian(&mut self, x: &Vector, jac: &mut Matrix) -> std::result::Result<(), CallbackError> {
         let u = self.scatter.gather(x).map_err(failure)?.to_vec();
+        if let Some(fields) = self.nest {
+            jac.zero_entries().map_err(failure)?;
+            let local = match NestInsert::new(jac, fields) {
+                Ok(mut blocks) => self.system.jacobian(&u, &mut blocks),
+                Err(e) => Err(EvalError::Failure(e.to_string())),
+            };
+            jac.assemble().map_err(failure)?;
+            return local.map_err(CallbackError::from);
+        }
         let Some(layout) = self.coo else {
             jac.zero_entries().map_err(failure)?;
             let local = self.system.jacobian(&u, jac);
@@ -182,8 +194,11 @@ impl NonlinearProblem for Callbacks<'_> {
 /// Prints (on the first rank) the storage of the assembled Jacobian (`-matrix_memory`): PETSc's AIJ
 /// format keeps a value and a column index per non-zero (8 + 4 bytes) and about five integers per
 /// row (row offsets, lengths, diagonal positions).
-fn report_matrix_memory(jacobian: &Matrix, n: usize) -> Result<()> {
-    let nz = jacobian.nonzeros()?;
+fn report_matrix_memory(jacobian: &Matrix, nest: Option<&FieldLayout>, n: usize) -> Result<()> {
+    let nz = match nest {
+        Some(fields) => super::nest::nest_nonzeros(jacobian, fields.fields())?,
+        None => jacobian.nonzeros()?,
+    };
     let bytes = 12.0 * nz as f64 + 20.0 * n as f64;
     if mpi::topology::SimpleCommunicator::world().rank() == 0 {
         println!(
@@ -273,6 +288,8 @@ pub struct SnesNewton {
     scatter: GhostScatter,
     /// All unknowns on rank 0, created on first use.
     root_gather: Option<GhostScatter>,
+    /// The field layout of a Jacobian blocked by fields (the scalable path's field split).
+    nest: Option<FieldLayout>,
 }
 
 impl SnesNewton {
@@ -289,21 +306,35 @@ impl SnesNewton {
         let fields = system.fields();
         super::split::check_fields(&fields, owned_start..owned_start + pattern.len())
             .map_err(|e| PetscError::new(-1, &e))?;
-        if fields.iter().any(|f| f.name == "multiplier") {
+        let scalable = if fields.iter().any(|f| f.name == "multiplier") {
             saddle_point_defaults()?;
+            false
         } else {
-            scalable_defaults(n, !fields.is_empty())?;
-        }
+            scalable_defaults(n, !fields.is_empty())?
+        };
         let x = Vector::mpi(comm, Some(pattern.len()), Some(n))?;
-        let pattern: Vec<Vec<Int>> = pattern
-            .iter()
-            .map(|r| r.iter().map(|&c| c as Int).collect())
-            .collect();
-        let jac = Matrix::aij_with_pattern(comm, owned_start, &pattern)?;
-        let mut snes = Snes::new(comm, &x, jac, None)?;
-        let (atol, rtol, max_it) = tolerances;
-        snes.set_tolerances(atol, rtol, max_it)?;
-        let coo = Self::declare_coo(&mut snes, system, owned_start, &pattern)?;
+        // The scalable path's field split works on the blocks of a nest, without copies of them.
+        let blocked = scalable && fields.len() > 1 && !super::has_option("-jacobian_aij")?;
+        let (mut snes, coo, nest, sets) = if blocked {
+            let layout = FieldLayout::new(&fields, owned_start..owned_start + pattern.len(), n)?;
+            let (jac, sets) =
+                super::nest::nest_with_pattern(comm, &fields, &layout, owned_start, pattern)?;
+            let mut snes = Snes::new(comm, &x, jac, None)?;
+            let (atol, rtol, max_it) = tolerances;
+            snes.set_tolerances(atol, rtol, max_it)?;
+            (snes, None, Some(layout), Some(sets))
+        } else {
+            let pattern: Vec<Vec<Int>> = pattern
+                .iter()
+                .map(|r| r.iter().map(|&c| c as Int).collect())
+                .collect();
+            let jac = Matrix::aij_with_pattern(comm, owned_start, &pattern)?;
+            let mut snes = Snes::new(comm, &x, jac, None)?;
+            let (atol, rtol, max_it) = tolerances;
+            snes.set_tolerances(atol, rtol, max_it)?;
+            let coo = Self::declare_coo(&mut snes, system, owned_start, &pattern)?;
+            (snes, coo, None, None)
+        };
         // The near-null space for algebraic multigrid (unused by direct solvers).
         let null_space = system.near_null_space();
         let modes = null_space
@@ -318,10 +349,18 @@ impl SnesNewton {
             snes.jacobian_mut().set_near_null_space(comm, modes)?;
         }
         if !fields.is_empty() {
-            super::split::define_fields(snes.pc()?, comm, &fields, &null_space, owned_start)?;
+            super::split::define_fields(
+                snes.pc()?,
+                comm,
+                &fields,
+                sets.as_deref(),
+                &null_space,
+                owned_start,
+            )?;
         }
+        drop(sets);
         if super::has_option("-matrix_memory")? {
-            report_matrix_memory(snes.jacobian(), n)?;
+            report_matrix_memory(snes.jacobian(), nest.as_ref(), n)?;
         }
         let indices: Vec<Int> = system.read_indices().iter().map(|&g| g as Int).collect();
         let scatter = GhostScatter::new(&x, &indices)?;
@@ -333,6 +372,7 @@ impl SnesNewton {
             saved,
             scatter,
             root_gather: None,
+            nest,
         })
     }
 
@@ -409,6 +449,7 @@ impl NewtonSolver for SnesNewton {
             system,
             scatter: &mut self.scatter,
             coo: self.coo,
+            nest: self.nest.as_ref(),
         };
         let info = self.snes.solve(&mut callbacks, &mut self.x).map_err(text)?;
         Ok(SolveReport {

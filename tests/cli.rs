@@ -124,13 +124,21 @@ fn results_describe_themselves() {
         .map(|f| f.as_str().unwrap())
         .collect();
     // The result files, then the VTK frames and the checkpoint the steady run left.
-    assert_eq!(files[..3], ["result.json", "timeseries.csv", "mu.svg"]);
+    assert_eq!(
+        files[..4],
+        [
+            "result.json",
+            "timeseries.csv",
+            "mu.svg",
+            "contact_profile.csv"
+        ]
+    );
     assert!(
         files.contains(&"vtk/rve.pvd") && files.contains(&"checkpoint/latest"),
         "{files:?}"
     );
     assert!(
-        files[3..]
+        files[4..]
             .iter()
             .all(|f| f.starts_with("vtk/") || f.starts_with("checkpoint/")),
         "{files:?}"

@@ -41,6 +41,13 @@ pub struct FaceSamples {
     pub gap: Vec<f64>,
     /// Interpolated contact pressure `p_h = Σ_A N_A p_A` at each sample.
     pub pressure: Vec<f64>,
+    /// Reference face measure of each sample (Gauss weight × reference surface Jacobian of the
+    /// `n`-point rule per element), so that `Σ_k p_k w_k ∂g/∂x|_k` is the contact force of `p_h`
+    /// integrated by that rule (empty where the caller gives no weights).
+    pub weight: Vec<f64>,
+    /// `∂g/∂x` at each sample (the unit surface normal at the foot point for closest-point gaps;
+    /// empty where the caller gives none).
+    pub gap_gradient: Vec<[f64; 3]>,
 }
 
 /// The measure of `{φ > 0}` on the face.
@@ -546,6 +553,7 @@ mod tests {
             position: xs.iter().map(|&x| [x, 0.0, 0.0]).collect(),
             gap: xs.iter().map(|&x| gap(x)).collect(),
             pressure: vec![0.0; xs.len()],
+            ..Default::default()
         }
     }
 

@@ -437,7 +437,8 @@ impl<'p> ContactFace<'p> {
     /// The gap `g` and the interpolated pressure `p_h = Σ_A N_A p_A` (the nodal pressures of the
     /// last gap pass) on the deformed face at `n` Gauss points per element and face direction,
     /// as a periodic grid over the face (`period`: the face's period along x and z) for
-    /// [`super::area`]. `gather` writes displacement coefficients as for [`Self::gap_pass`].
+    /// [`super::area`], with the reference weight of each sample and `∂g/∂x` there (so that the
+    /// samples integrate the contact force of `p_h`). `gather` writes displacement coefficients as for [`Self::gap_pass`].
     pub fn sample_face(
         &self,
         n: usize,
@@ -475,6 +476,8 @@ impl<'p> ContactFace<'p> {
             position: vec![[0.0; 3]; total],
             gap: vec![0.0; total],
             pressure: vec![0.0; total],
+            weight: vec![0.0; total],
+            gap_gradient: vec![[0.0; 3]; total],
         };
         let pressures = self.mortar.pressures();
         let mut u = Vec::new();
@@ -498,6 +501,12 @@ impl<'p> ContactFace<'p> {
                     .map_err(|e| EvalError::Domain(format!("contact gap: {e}")))?;
                 samples.position[k] = x;
                 samples.gap[k] = gap.gap;
+                samples.weight[k] = qp.weight;
+                samples.gap_gradient[k] = [
+                    gap.gap_gradient[0],
+                    gap.gap_gradient[1],
+                    gap.gap_gradient[2],
+                ];
                 samples.pressure[k] = slaves
                     .local
                     .iter()

@@ -8,6 +8,7 @@
 //! | [`checkpoint`] | the state carried between steps, written atomically and read back to resume |
 //! | [`interrupt`] | SIGINT, SIGTERM, SIGUSR1: stop after the current step with a checkpoint |
 //! | [`observe`] | observers of the converged steps: terminal progress, VTK snapshots |
+//! | [`profile`] | the contact pressure and gap along the face in the surface frame (`contact_profile.csv`) |
 //! | [`error_budget`] | the terms of μ's error a single run can estimate (time integration, transient, contact) |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
 //! | [`results`] | `result.json`, `timeseries.csv`, `mu.svg` |
@@ -27,6 +28,7 @@ pub mod error_estimate;
 pub mod homogenize;
 pub mod interrupt;
 pub mod observe;
+pub mod profile;
 pub mod results;
 pub mod schedule;
 pub mod steady;
@@ -131,6 +133,9 @@ pub struct RunSummary {
     pub top_reaction: [f64; 3],
     /// Steady sliding solved directly: how the state was reached (`None`: time stepping).
     pub steady_report: Option<steady::SteadyReport>,
+    /// The contact profiles in the surface frame: the final state of time stepping, every solved
+    /// surface position of a steady run ([`profile`]).
+    pub contact_profiles: Vec<profile::ContactProfile>,
 }
 
 /// Runs a scene and writes its results into `out`; returns how the run ended.
@@ -649,6 +654,7 @@ impl Run<'_> {
         let final_contact = stepper
             .contact_summary()
             .map_err(|e| format!("contact at the final state: {e}"))?;
+        let final_profile = profile::capture(&mut *stepper.solver, &mut stepper.problem, 0)?;
         // The plate's reaction on the rubber: minus the internal forces on the fixed DOFs.
         let top_reaction = stepper
             .solver
@@ -680,6 +686,7 @@ impl Run<'_> {
             final_contact,
             top_reaction,
             steady_report: None,
+            contact_profiles: vec![final_profile],
         })
     }
 

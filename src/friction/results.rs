@@ -1,4 +1,5 @@
-//! Result files of a run: `result.json`, `timeseries.csv`, `mu.svg` (all written atomically).
+//! Result files of a run: `result.json`, `timeseries.csv`, `contact_profile.csv`
+//! ([`super::profile`]), `mu.svg` (all written atomically).
 //!
 //! `result.json` carries the run's `status` (`complete`, `not_steady`, `interrupted`) with a
 //! `status_detail` that says why any promised number is null, the homogenized coefficient (`mu.mean/min/max/steady`, over the last whole
@@ -369,15 +370,21 @@ pub fn run_result(scene: &Scene, s: &RunSummary, files: Vec<String>) -> RunResul
 
 /// The `result.json` document as JSON (the result files of [`write_all`] listed).
 pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
-    serde_json::to_value(run_result(scene, s, result_files(scene)))
+    serde_json::to_value(run_result(scene, s, result_files(scene, s)))
         .expect("the result document serializes")
 }
 
-/// The result files [`write_all`] writes, relative to the output folder.
-fn result_files(scene: &Scene) -> Vec<String> {
+/// The contact profile of [`super::profile`] in the output folder.
+pub const PROFILE_FILE: &str = "contact_profile.csv";
+
+/// The result files [`write_all`] writes for `s`, relative to the output folder.
+fn result_files(scene: &Scene, s: &RunSummary) -> Vec<String> {
     let mut files = vec!["result.json".to_string(), "timeseries.csv".to_string()];
     if !scene.output.no_plots {
         files.push("mu.svg".into());
+    }
+    if !s.contact_profiles.is_empty() {
+        files.push(PROFILE_FILE.into());
     }
     files
 }
@@ -451,7 +458,7 @@ pub fn timeseries(scene: &Scene, s: &RunSummary) -> Csv {
 /// VTK snapshots (`vtk/`) and checkpoint (`checkpoint/`) files the run left in `dir`.
 pub fn write_all(scene: &Scene, s: &RunSummary, dir: &Path) -> std::io::Result<Vec<String>> {
     let mut written = Vec::new();
-    let mut files = result_files(scene);
+    let mut files = result_files(scene, s);
     files.extend(files_below(dir, "vtk"));
     files.extend(files_below(dir, "checkpoint"));
     let json =
@@ -462,6 +469,17 @@ pub fn write_all(scene: &Scene, s: &RunSummary, dir: &Path) -> std::io::Result<V
     let p = dir.join("timeseries.csv");
     timeseries(scene, s).write(&p)?;
     written.push(p.display().to_string());
+    if !s.contact_profiles.is_empty() {
+        let p = dir.join(PROFILE_FILE);
+        super::profile::table(
+            &scene.units,
+            scene.geometry.dim as usize,
+            &s.contact_profiles,
+        )
+        .map_err(std::io::Error::other)?
+        .write(&p)?;
+        written.push(p.display().to_string());
+    }
     if !scene.output.no_plots {
         let sliding: Vec<(f64, f64)> = s
             .steps

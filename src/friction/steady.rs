@@ -343,6 +343,7 @@ pub(super) fn load_path(
         .records
         .last()
         .ok_or("the steady continuation made no step")?];
+    let mut profiles = vec![super::profile::capture(&mut *c.solver, &mut c.problem, 0)?];
     for j in 1..shifts {
         let (from, to) = (
             (j - 1) as f64 * element / shifts as f64,
@@ -350,6 +351,11 @@ pub(super) fn load_path(
         );
         c.run(Parameter::Shift { from, to }, 1)?;
         states.push(*c.records.last().expect("a converged shift"));
+        profiles.push(super::profile::capture(
+            &mut *c.solver,
+            &mut c.problem,
+            j,
+        )?);
         let (a, b) = (states[0], states[1]);
         if j == 1
             && shifts > 2
@@ -423,6 +429,7 @@ pub(super) fn load_path(
         final_contact,
         top_reaction,
         steady_report: None,
+        contact_profiles: profiles,
     };
     Ok((summary, report))
 }

@@ -902,6 +902,18 @@ impl<'a> RveProblem<'a> {
         })
     }
 
+    /// The gap, the interpolated pressure, the reference weights and `∂g/∂x` on the deformed face
+    /// at sub-element resolution at the state `u` (this rank's read values), with the surface at
+    /// the current shift `state.shift` (the face is evaluated in full on every rank).
+    pub fn contact_face_samples(
+        &mut self,
+        u: &[f64],
+    ) -> Result<crate::contact::FaceSamples, EvalError> {
+        self.set_surface_shift()?;
+        self.contact_pass(u, None, None)?;
+        self.face_samples(u)
+    }
+
     /// The nodal contact pressures `p_A` at the state `u` (this rank's read values), as
     /// `(control point, p_A)` of every slave node of the contact face.
     pub fn nodal_contact_pressures(&mut self, u: &[f64]) -> Result<Vec<(usize, f64)>, EvalError> {

@@ -1,0 +1,317 @@
+//! The contact profile of a converged state (`contact_profile.csv`): the interpolated contact
+//! pressure and the gap along the deformed bottom face, in the frame of the rigid surface.
+//!
+//! **Frame.** The rigid surface is `y = s(x − c) − s_max`, moved by the shift `c` along x
+//! (docs/theory.md §16). A face point at the current position `x` sits at
+//!
+//! ```text
+//! ξ = (x − c) mod L
+//! ```
+//!
+//! on the surface (`L` the RVE length). A steady sliding state depends on `ξ` alone, so the
+//! profile of a steady state and the one of a time-stepped state at any surface position overlay
+//! in `ξ`; what remains is the discrete difference between the two (the element-passing ripple,
+//! docs/steady-sliding.md).
+//!
+//! **Samples.** Those of the contact area (docs/theory.md §13, [`crate::contact::FaceSamples`]):
+//! `n` Gauss points per face element and direction on the deformed face, with the gap `g` of the
+//! closest-point projection, the interpolated pressure `p_h = Σ_A N_A p_A`, the reference weight
+//! `w` of the `n`-point rule and the gap gradient `∂g/∂x` (the unit surface normal). The mortar
+//! resultant is `F = ∫ p_h ∂g/∂x dΓ₀` ([`crate::contact::MortarContact`]), so
+//!
+//! ```text
+//! F_profile = Σ_k p_k w_k ∂g/∂x|_k
+//! ```
+//!
+//! is the contact force of the run integrated by the sample rule instead of the contact
+//! quadrature: equal on a flat surface to round-off (`p_h` is a polynomial per element there, and
+//! the rules are exact for it), and within the quadrature error of the two rules on a curved one
+//! ([`ContactProfile::force`]).
+//!
+//! **Which states.** A time-stepped run writes its final state (`position = 0`); a steady run
+//! (`loading.method = "steady"`) every surface position it solved across one element, position
+//! `j` at `c = j·h_e/m` (`h_e = L/n_x` the element width, `m = loading.steady_shifts`), the last
+//! of them the run's final state. A time-stepped run that ends after whole periods has
+//! `c = k·λ ≡ 0` modulo the element width: its mesh sits against the surface as at the steady
+//! position 0.
+//!
+//! **File.** One row per sample, sorted by `ξ` within each profile; in 3D the grid line along x
+//! whose mean `z` is nearest the middle of the face (`W/2`), with the weight of a unit width
+//! (the sample's reference area over the reference width of its line, `w/(h_z ω_q/2)` for the
+//! Gauss weight `ω_q` of its line in an element of width `h_z`), so that a line integral is a
+//! force per unit width. Units from the scene's `[units]` in the header.
+
+use crate::assembly::NewtonSolver;
+use crate::contact::FaceSamples;
+use crate::output::{Cell, Csv};
+use crate::rve::RveProblem;
+use crate::scene::Units;
+
+/// The contact profile of one converged state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ContactProfile {
+    /// 0 for the final state of a time-stepped run; `j` for the `j`-th steady surface position.
+    pub position: usize,
+    /// The shift `c` of the rigid surface at this state.
+    pub shift: f64,
+    /// The face samples (the whole face).
+    pub samples: FaceSamples,
+}
+
+/// The profile of the state the solver holds (collective: every rank reads its values; the face
+/// is evaluated in full on every rank).
+pub fn capture(
+    solver: &mut dyn NewtonSolver,
+    problem: &mut RveProblem,
+    position: usize,
+) -> Result<ContactProfile, String> {
+    let u = solver.read_values(problem)?;
+    let samples = problem
+        .contact_face_samples(&u)
+        .map_err(|e| format!("contact profile: {e}"))?;
+    Ok(ContactProfile {
+        position,
+        shift: problem.state.shift,
+        samples,
+    })
+}
+
+impl ContactProfile {
+    /// `ξ = (x − c) mod L` of sample `k`.
+    pub fn surface_x(&self, k: usize) -> f64 {
+        (self.samples.position[k][0] - self.shift).rem_euclid(self.samples.period[0])
+    }
+
+    /// `Σ_k p_k w_k ∂g/∂x|_k` over the whole face: the contact force integrated by the sample rule
+    /// (the normal force is entry 1).
+    pub fn force(&self) -> [f64; 3] {
+        let s = &self.samples;
+        let mut f = [0.0; 3];
+        for ((p, w), d) in s.pressure.iter().zip(&s.weight).zip(&s.gap_gradient) {
+            for c in 0..3 {
+                f[c] += p * w * d[c];
+            }
+        }
+        f
+    }
+
+    /// The grid lines along x the file holds: all of them in 2D (one), in 3D the one whose mean
+    /// `z` is nearest the middle of the face.
+    fn line(&self) -> usize {
+        let [nx, nz] = self.samples.shape;
+        if nz <= 1 {
+            return 0;
+        }
+        let middle = 0.5 * self.samples.period[1];
+        let mean_z = |j: usize| {
+            (0..nx)
+                .map(|i| self.samples.position[j * nx + i][2])
+                .sum::<f64>()
+                / nx as f64
+        };
+        (0..nz)
+            .min_by(|&a, &b| (mean_z(a) - middle).abs().total_cmp(&(mean_z(b) - middle).abs()))
+            .unwrap_or(0)
+    }
+
+    /// The factor from a sample's reference area to its weight per unit width on grid line `j`
+    /// (3D): `1/(h_z ω_q/2)`; 1 in 2D.
+    fn width_factor(&self, j: usize) -> Result<f64, String> {
+        let [_, nz] = self.samples.shape;
+        if nz <= 1 {
+            return Ok(1.0);
+        }
+        let n = self.samples.samples_per_element.max(1);
+        let rule = crate::iga::quadrature::GaussLegendre::new(n)
+            .map_err(|e| format!("contact profile: {e}"))?;
+        let h_z = self.samples.period[1] * n as f64 / nz as f64;
+        Ok(2.0 / (h_z * rule.weights[j % n]))
+    }
+}
+
+/// The rows of `contact_profile.csv` for `profiles` (in their order), header with the units of
+/// `units` in a run of dimension `dim`.
+pub fn table(units: &Units, dim: usize, profiles: &[ContactProfile]) -> Result<Csv, String> {
+    let (l, p) = (&units.length, &units.stress);
+    let header = [
+        "position".to_string(),
+        format!("shift [{l}]"),
+        format!("xi [{l}]"),
+        format!("z [{l}]"),
+        format!("x [{l}]"),
+        format!("y [{l}]"),
+        format!("gap [{l}]"),
+        format!("pressure [{p}]"),
+        format!("weight [{l}]"),
+        "dg_dx".into(),
+        "dg_dy".into(),
+        "dg_dz".into(),
+    ];
+    let names: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut csv = Csv::new(&names);
+    for profile in profiles {
+        let s = &profile.samples;
+        let [nx, nz] = s.shape;
+        let n = nx * nz;
+        if s.position.len() != n
+            || s.gap.len() != n
+            || s.pressure.len() != n
+            || s.weight.len() != n
+            || s.gap_gradient.len() != n
+        {
+            return Err(format!(
+                "contact profile {}: a {nx}×{nz} grid with {} positions, {} gaps, {} pressures, {} weights, {} gradients",
+                profile.position,
+                s.position.len(),
+                s.gap.len(),
+                s.pressure.len(),
+                s.weight.len(),
+                s.gap_gradient.len()
+            ));
+        }
+        let j = profile.line();
+        let factor = profile.width_factor(j)?;
+        let mut ks: Vec<usize> = (0..nx).map(|i| j * nx + i).collect();
+        ks.sort_by(|&a, &b| profile.surface_x(a).total_cmp(&profile.surface_x(b)));
+        for k in ks {
+            let x = s.position[k];
+            let d = s.gap_gradient[k];
+            csv.push_cells(vec![
+                Cell::Int(profile.position as i64),
+                Cell::Real(profile.shift),
+                Cell::Real(profile.surface_x(k)),
+                Cell::Real(if dim == 3 { x[2] } else { 0.0 }),
+                Cell::Real(x[0]),
+                Cell::Real(x[1]),
+                Cell::Real(s.gap[k]),
+                Cell::Real(s.pressure[k]),
+                Cell::Real(s.weight[k] * factor),
+                Cell::Real(d[0]),
+                Cell::Real(d[1]),
+                Cell::Real(d[2]),
+            ]);
+        }
+    }
+    Ok(csv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// A 2D face of `ne` elements on `[0, 1)` at `n` Gauss points each, displaced by `u_x`,
+    /// with pressure `p(X)` and a flat surface (∂g/∂x = e_y).
+    fn flat_2d(ne: usize, n: usize, u_x: f64, p: impl Fn(f64) -> f64) -> FaceSamples {
+        let rule = crate::iga::quadrature::GaussLegendre::new(n).unwrap();
+        let h = 1.0 / ne as f64;
+        let mut s = FaceSamples {
+            shape: [ne * n, 1],
+            samples_per_element: n,
+            period: [1.0, 0.0],
+            ..Default::default()
+        };
+        for e in 0..ne {
+            for (t, w) in rule.points.iter().zip(&rule.weights) {
+                let x = (e as f64 + 0.5 * (t + 1.0)) * h;
+                s.position.push([x + u_x, 0.0, 0.0]);
+                s.gap.push(0.0);
+                s.pressure.push(p(x));
+                s.weight.push(0.5 * h * w);
+                s.gap_gradient.push([0.0, 1.0, 0.0]);
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn the_force_of_a_polynomial_pressure_is_its_exact_integral() {
+        // p = 1 + 3x² on [0, 1): ∫ p = 2, exact for the 8-point rule.
+        let profile = ContactProfile {
+            samples: flat_2d(5, 8, 0.0, |x| 1.0 + 3.0 * x * x),
+            ..Default::default()
+        };
+        let f = profile.force();
+        assert!((f[1] - 2.0).abs() < 1e-14, "{f:?}");
+        assert_eq!(f[0], 0.0);
+    }
+
+    #[test]
+    fn the_surface_frame_moves_with_the_shift_and_wraps() {
+        // The face displaced by u_x = 0.3 over a surface shifted by c = 0.3 + 2·1 (two periods
+        // on): ξ is the reference position, in [0, 1), rows sorted by it.
+        let c = 2.3;
+        let profile = ContactProfile {
+            position: 0,
+            shift: c,
+            samples: flat_2d(4, 3, 0.3, |x| (2.0 * PI * x).cos()),
+        };
+        let units = Units::default();
+        let csv = table(&units, 2, std::slice::from_ref(&profile)).unwrap();
+        let xi = csv.column("xi [mm]").unwrap();
+        let x = csv.column("x [mm]").unwrap();
+        let p = csv.column("pressure [MPa]").unwrap();
+        assert_eq!(xi.len(), 12);
+        assert!(xi.windows(2).all(|w| w[0] <= w[1]), "{xi:?}");
+        for ((xi, x), p) in xi.iter().zip(&x).zip(&p) {
+            assert!((0.0..1.0).contains(xi));
+            assert!((xi - (x - 0.3)).abs() < 1e-12, "{xi} {x}");
+            assert!((p - (2.0 * PI * xi).cos()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_3d_line_has_the_weight_of_a_unit_width() {
+        // A 2×3-element face of 1 × 2 at 4 points per direction, uniform pressure p = 5 on a
+        // flat surface: the middle line integrates to p·L = 5 per unit width, the whole face to
+        // p·L·W = 10.
+        let (nex, nez, n) = (2usize, 3usize, 4usize);
+        let rule = crate::iga::quadrature::GaussLegendre::new(n).unwrap();
+        let (hx, hz) = (1.0 / nex as f64, 2.0 / nez as f64);
+        let mut s = FaceSamples {
+            shape: [nex * n, nez * n],
+            samples_per_element: n,
+            period: [1.0, 2.0],
+            ..Default::default()
+        };
+        for ez in 0..nez {
+            for (tz, wz) in rule.points.iter().zip(&rule.weights) {
+                for ex in 0..nex {
+                    for (tx, wx) in rule.points.iter().zip(&rule.weights) {
+                        let x = (ex as f64 + 0.5 * (tx + 1.0)) * hx;
+                        let z = (ez as f64 + 0.5 * (tz + 1.0)) * hz;
+                        s.position.push([x, 0.0, z]);
+                        s.gap.push(0.0);
+                        s.pressure.push(5.0);
+                        s.weight.push(0.25 * hx * hz * wx * wz);
+                        s.gap_gradient.push([0.0, 1.0, 0.0]);
+                    }
+                }
+            }
+        }
+        let profile = ContactProfile {
+            samples: s,
+            ..Default::default()
+        };
+        assert!((profile.force()[1] - 10.0).abs() < 1e-12);
+        let csv = table(&Units::default(), 3, &[profile]).unwrap();
+        let w = csv.column("weight [mm]").unwrap();
+        let z = csv.column("z [mm]").unwrap();
+        assert_eq!(w.len(), nex * n);
+        assert!((w.iter().sum::<f64>() * 5.0 - 5.0).abs() < 1e-12);
+        // The line nearest z = 1: the middle element's Gauss points straddle it.
+        assert!(z.iter().all(|&z| (z - 1.0).abs() < 0.5 * hz), "{z:?}");
+    }
+
+    #[test]
+    fn malformed_samples_are_an_error() {
+        let mut samples = flat_2d(2, 2, 0.0, |_| 1.0);
+        samples.weight.pop();
+        let profile = ContactProfile {
+            samples,
+            ..Default::default()
+        };
+        let e = table(&Units::default(), 2, &[profile]).unwrap_err();
+        assert!(e.contains("weights"), "{e}");
+    }
+}

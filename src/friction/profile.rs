@@ -110,7 +110,11 @@ impl ContactProfile {
                 / nx as f64
         };
         (0..nz)
-            .min_by(|&a, &b| (mean_z(a) - middle).abs().total_cmp(&(mean_z(b) - middle).abs()))
+            .min_by(|&a, &b| {
+                (mean_z(a) - middle)
+                    .abs()
+                    .total_cmp(&(mean_z(b) - middle).abs())
+            })
             .unwrap_or(0)
     }
 
@@ -311,7 +315,9 @@ mod tests {
             samples,
             ..Default::default()
         };
-        let e = table(&Units::default(), 2, &[profile]).unwrap_err();
-        assert!(e.contains("weights"), "{e}");
+        match table(&Units::default(), 2, &[profile]) {
+            Err(e) => assert!(e.contains("weights"), "{e}"),
+            Ok(_) => panic!("a profile with a weight missing was written"),
+        }
     }
 }

@@ -351,11 +351,7 @@ pub(super) fn load_path(
         );
         c.run(Parameter::Shift { from, to }, 1)?;
         states.push(*c.records.last().expect("a converged shift"));
-        profiles.push(super::profile::capture(
-            &mut *c.solver,
-            &mut c.problem,
-            j,
-        )?);
+        profiles.push(super::profile::capture(&mut *c.solver, &mut c.problem, j)?);
         let (a, b) = (states[0], states[1]);
         if j == 1
             && shifts > 2

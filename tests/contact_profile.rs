@@ -135,7 +135,7 @@ fn steady_profiles_follow_the_surface_at_every_position() {
     let f_n = &f_n[f_n.len() - shifts as usize..];
     let element = 1.0 / elements as f64;
     let mut centroids = Vec::new();
-    for j in 0..shifts as usize {
+    for (j, &f_j) in f_n.iter().enumerate() {
         let k: Vec<usize> = (0..rows.len())
             .filter(|&k| position[k] == j as f64)
             .collect();
@@ -160,13 +160,11 @@ fn steady_profiles_follow_the_surface_at_every_position() {
         };
         let (framed, on_mesh) = (centroid(&xi), centroid(&x));
         println!(
-            "position {j}: c = {c:.5}, Σ p w ∂g/∂y = {force:.10e}, F_N = {:.10e}, centroid ξ = {framed:+.2e}, x = {on_mesh:+.5}",
-            f_n[j]
+            "position {j}: c = {c:.5}, Σ p w ∂g/∂y = {force:.10e}, F_N = {f_j:.10e}, centroid ξ = {framed:+.2e}, x = {on_mesh:+.5}"
         );
         assert!(
-            (force / f_n[j] - 1.0).abs() < 1e-6,
-            "position {j}: {force} vs {}",
-            f_n[j]
+            (force / f_j - 1.0).abs() < 1e-6,
+            "position {j}: {force} vs {f_j}"
         );
         assert!(
             (on_mesh - c - framed).abs() < 1e-12,

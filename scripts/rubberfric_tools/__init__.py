@@ -8,6 +8,8 @@ Modules, bottom-up:
 * :mod:`rubberfric_tools.scene_io` — scene TOML files: read, dotted overrides, write; the scene as
   resolved by the binary (``rubberfric scene --resolve``), every default filled in;
 * :mod:`rubberfric_tools.results` — a run's ``result.json`` and ``timeseries.csv``;
+* :mod:`rubberfric_tools.kept_runs` — runs kept under a report's folder (scene, log, result
+  files, CPU time), read back instead of run again on request;
 * :mod:`rubberfric_tools.theory` — the small-strain predictions of docs/theory.md §2–§5: E*(ω), the
   Westergaard full-contact pressure p*, the linear viscoelastic μ;
 * :mod:`rubberfric_tools.richardson` — Richardson extrapolation with the observed order.

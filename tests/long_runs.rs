@@ -126,8 +126,8 @@ fn assert_json_close(a: &Value, b: &Value, path: &str) {
     }
 }
 
-/// Asserts that the outputs in `b` are those in `a`: `timeseries.csv`, `result.json` but for the
-/// wall time, and every VTK file.
+/// Asserts that the outputs in `b` are those in `a`: `timeseries.csv`, `contact_profile.csv`,
+/// `result.json` but for the wall time, and every VTK file.
 fn assert_same_outputs(a: &Path, b: &Path, agreement: Agreement, what: &str) {
     let read =
         |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{what}: {}: {e}", p.display()));
@@ -163,6 +163,11 @@ fn assert_same_outputs(a: &Path, b: &Path, agreement: Agreement, what: &str) {
         &a.join("timeseries.csv"),
         &b.join("timeseries.csv"),
         "timeseries.csv",
+    );
+    same(
+        &a.join("contact_profile.csv"),
+        &b.join("contact_profile.csv"),
+        "contact_profile.csv",
     );
     let (ra, rb) = (
         read_json(&a.join("result.json")),

@@ -438,7 +438,8 @@ impl<'p> ContactFace<'p> {
     /// last gap pass) on the deformed face at `n` Gauss points per element and face direction,
     /// as a periodic grid over the face (`period`: the face's period along x and z) for
     /// [`super::area`], with the reference weight of each sample and `∂g/∂x` there (so that the
-    /// samples integrate the contact force of `p_h`). `gather` writes displacement coefficients as for [`Self::gap_pass`].
+    /// samples integrate the contact force of `p_h`). `gather` writes displacement coefficients
+    /// as for [`Self::gap_pass`].
     pub fn sample_face(
         &self,
         n: usize,

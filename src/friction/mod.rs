@@ -11,7 +11,7 @@
 //! | [`profile`] | the contact pressure and gap along the face in the surface frame (`contact_profile.csv`) |
 //! | [`error_budget`] | the terms of μ's error a single run can estimate (time integration, transient, contact) |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
-//! | [`results`] | `result.json`, `timeseries.csv`, `mu.svg` |
+//! | [`results`] | `result.json`, `timeseries.csv`, `contact_profile.csv`, `mu.svg` |
 //! | [`sweep`] | a scene over a grid of pressures and velocities |
 //! | [`vtk`] | VTK snapshots for ParaView |
 //!

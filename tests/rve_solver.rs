@@ -220,8 +220,9 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
 
 /// The scalable linear solver (the default above the DOF threshold, forced here with
 /// `-iterative_above 0`: Krylov with the plate/displacement field split and GAMG) converges to
-/// the state the direct solver finds, on one and two ranks (where the plate field is empty on
-/// the second rank).
+/// the state the direct solver finds, on one, two and four ranks (where the plate field is empty
+/// on all ranks but one), with the Jacobian stored by fields (a nest) and, the same to 1e-10, as
+/// one AIJ matrix.
 #[test]
 fn the_scalable_solver_reaches_the_direct_solution() {
     let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
@@ -242,7 +243,7 @@ fn the_scalable_solver_reaches_the_direct_solution() {
         1,
         &["-ksp_type", "preonly", "-pc_type", "lu"],
     );
-    for ranks in [1, 2] {
+    for ranks in [1, 2, 4] {
         let (r, log) = run_scene_with(
             &format!("scalable-{ranks}"),
             &scene,

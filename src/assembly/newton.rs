@@ -59,6 +59,7 @@ impl NewtonSolver for DenseNewton {
         let report = |converged, iterations, reason: &str, norm, domain_error| SolveReport {
             converged,
             iterations,
+            linear_iterations: iterations,
             reason: reason.to_string(),
             final_residual: norm,
             domain_error,

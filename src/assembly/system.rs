@@ -82,6 +82,9 @@ pub struct SolveReport {
     pub converged: bool,
     /// Newton iterations.
     pub iterations: usize,
+    /// Linear-solver iterations over all Newton iterations (Krylov iterations; one per solve for
+    /// a direct solver).
+    pub linear_iterations: usize,
     /// Why it stopped (PETSc's converged-reason name for SNES).
     pub reason: String,
     /// `‖R‖₂` after the last iteration.

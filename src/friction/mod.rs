@@ -307,7 +307,7 @@ pub fn simulate_with(
         );
     }
     if problem.is_steady() {
-        steady::solver_defaults(petsc)?;
+        steady::solver_defaults(petsc, spec.steady_tangent)?;
     }
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
     let factor = power_of_two_near_inverse(scene.force_scale());
@@ -379,7 +379,7 @@ pub fn solver_help(petsc: &Petsc, scene: &Scene) -> Result<(), String> {
     let (rve, partition) = this_rank(&spec, rank, size)?;
     let mut problem = RveProblem::new(&rve, &spec, &partition).map_err(|e| text(&e))?;
     if problem.is_steady() {
-        steady::solver_defaults(petsc)?;
+        steady::solver_defaults(petsc, spec.steady_tangent)?;
     }
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
     let factor = power_of_two_near_inverse(scene.force_scale());

@@ -225,6 +225,11 @@ pub struct SteadySolve {
     pub direct_failure: Option<String>,
     /// Surface positions across one element that μ averages.
     pub surface_positions: u32,
+    /// The Jacobian of the Newton solves: `"line"` (exact, with the history coupling along the
+    /// material lines) or `"local"` (preconditioner of the Jacobian-free solve).
+    pub tangent: &'static str,
+    /// Linear-solver iterations over all solves.
+    pub linear_iterations: u64,
 }
 
 /// The `result.json` document of a run whose output folder holds `files`.
@@ -267,6 +272,8 @@ pub fn run_result(scene: &Scene, s: &RunSummary, files: Vec<String>) -> RunResul
             start: r.start,
             direct_failure: r.direct_failure.clone(),
             surface_positions: r.surface_positions as u32,
+            tangent: r.tangent.name(),
+            linear_iterations: r.linear_iterations as u64,
         }),
         title: scene.title.clone(),
         units: Units {

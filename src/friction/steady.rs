@@ -10,17 +10,22 @@
 //! the period mean.
 //!
 //! **Solver.** The history of a point depends on the whole material line through it, so the
-//! exact Jacobian couples every point of a line with every other. SNES runs Jacobian-free
-//! Newton–Krylov (`-snes_mf_operator`): GMRES on finite-difference products of the exact
-//! residual, preconditioned by the factored local tangent (the steady inputs held fixed), which
-//! contains the volume's elastic and instantaneous viscous stiffness and the whole contact
-//! tangent; the PETSc options override any of it ([`solver_defaults`]).
+//! exact Jacobian couples every point of a line with every other. With `solver.steady_tangent =
+//! "line"` (the default in 2D) the problem assembles that Jacobian
+//! ([`crate::rve::line_tangent`]) and SNES runs plain Newton on it, factored by MUMPS. With
+//! `"local"` (the default in 3D) SNES runs Jacobian-free Newton–Krylov (`-snes_mf_operator`):
+//! GMRES on finite-difference products of the exact residual, preconditioned by the factored
+//! local tangent (the steady inputs held fixed), which contains the volume's elastic and
+//! instantaneous viscous stiffness and the whole contact tangent. The PETSc options override
+//! any of it ([`solver_defaults`]); `-snes_mf_operator` with the line tangent makes it the
+//! preconditioner of the Jacobian-free solve.
 
 use std::time::Instant;
 
 use crate::assembly::{LineSearch, NewtonSolver, SolveReport};
 use crate::contact::Ncp;
 use crate::rve::{RveProblem, RveSpec, StepState};
+use crate::scene::SteadyTangent;
 
 use super::homogenize::PeriodStats;
 use super::observe::VtkSnapshots;
@@ -28,14 +33,29 @@ use super::schedule::{Phase, Step};
 use super::stepper::{StepRecord, Totals};
 use super::{RunStatus, RunSummary};
 
-/// Default PETSc options of a steady solve with viscoelastic rubber: Jacobian-free
-/// Newton–Krylov with the factored local tangent as preconditioner (options on the command line
-/// or in the scene win).
-pub fn solver_defaults(petsc: &crate::petsc::Petsc) -> Result<(), String> {
+/// Default PETSc options of a steady solve with viscoelastic rubber (options on the command line
+/// or in the scene win). With the line-coupled tangent: Newton with the exact Jacobian factored
+/// by MUMPS, unless `-snes_mf_operator` asks for the Jacobian-free solve with it as
+/// preconditioner. With the local tangent: Jacobian-free Newton–Krylov with the factored local
+/// tangent as preconditioner.
+pub fn solver_defaults(petsc: &crate::petsc::Petsc, tangent: SteadyTangent) -> Result<(), String> {
     let text = |e: crate::petsc::PetscError| e.to_string();
-    petsc
-        .set_default_option("-snes_mf_operator", None)
-        .map_err(text)?;
+    if tangent == SteadyTangent::Line {
+        if !petsc.has_option("-snes_mf_operator").map_err(text)? {
+            if !petsc.has_option("-pc_type").map_err(text)? {
+                petsc
+                    .set_default_options("-ksp_type preonly -pc_type lu")
+                    .map_err(text)?;
+            }
+            return petsc
+                .set_default_option("-pc_factor_mat_solver_type", Some("mumps"))
+                .map_err(text);
+        }
+    } else {
+        petsc
+            .set_default_option("-snes_mf_operator", None)
+            .map_err(text)?;
+    }
     if !petsc.has_option("-pc_type").map_err(text)? {
         petsc
             .set_default_options("-ksp_type gmres -pc_type lu")
@@ -97,6 +117,8 @@ struct Continuation<'a, 's, 'o> {
     progress: &'o mut dyn FnMut(&str),
     /// The line search of the current parameter ([`Parameter::line_search`]).
     line_search: LineSearch,
+    /// Linear-solver iterations over all solves.
+    linear: usize,
 }
 
 impl Continuation<'_, '_, '_> {
@@ -120,12 +142,14 @@ impl Continuation<'_, '_, '_> {
         let before = self.solver.owned_values()?;
         let mut outcome = self.solver.solve(&mut self.problem)?;
         *newton += outcome.iterations;
+        self.linear += outcome.linear_iterations;
         if !outcome.converged && self.problem.n_multipliers() > 0 {
             self.solver.set_owned(&before)?;
             self.problem.set_ncp(Ncp::FischerBurmeister);
             outcome = self.solver.solve(&mut self.problem)?;
             self.problem.set_ncp(Ncp::Max);
             *newton += outcome.iterations;
+            self.linear += outcome.linear_iterations;
             self.totals.complementarity_retries += 1;
         }
         if !outcome.converged {
@@ -141,6 +165,7 @@ impl Continuation<'_, '_, '_> {
             self.solver.set_line_search(self.line_search)?;
             outcome = retry?;
             *newton += outcome.iterations;
+            self.linear += outcome.linear_iterations;
         }
         if outcome.converged && self.spec.is_augmented_lagrangian() {
             for _ in 0..self.spec.contact.max_uzawa_iterations {
@@ -155,6 +180,7 @@ impl Continuation<'_, '_, '_> {
                 self.totals.uzawa += 1;
                 outcome = self.solver.solve(&mut self.problem)?;
                 *newton += outcome.iterations;
+                self.linear += outcome.linear_iterations;
                 if !outcome.converged {
                     break;
                 }
@@ -180,6 +206,7 @@ impl Continuation<'_, '_, '_> {
             self.set(parameter, s);
             self.solver.save()?;
             let mut newton = 0;
+            let linear_before = self.linear;
             let outcome = self.solve(&mut newton)?;
             self.totals.newton += newton;
             if outcome.converged {
@@ -187,10 +214,11 @@ impl Continuation<'_, '_, '_> {
                 frac = (2.0 * frac).min(step);
                 let record = self.record(parameter, s, newton)?;
                 (self.progress)(&format!(
-                    "  steady: {} {:>5.1} %  Newton {:>2}  F_N = {:.4e}  mu = {:+.6}  contact {:.3}",
+                    "  steady: {} {:>5.1} %  Newton {:>2}  linear {:>4}  F_N = {:.4e}  mu = {:+.6}  contact {:.3}",
                     parameter.name(),
                     100.0 * s,
                     newton,
+                    self.linear - linear_before,
                     record.normal_force,
                     record.mu,
                     record.contact_fraction
@@ -274,6 +302,11 @@ pub struct SteadyReport {
     /// The surface positions solved (fewer than `loading.steady_shifts` in full contact, where
     /// the position does not change μ; see [`FULL_CONTACT_RIPPLE`]).
     pub surface_positions: usize,
+    /// The Jacobian of the Newton solves (`solver.steady_tangent`).
+    pub tangent: SteadyTangent,
+    /// Linear-solver iterations over all solves (GMRES iterations of the Jacobian-free solve;
+    /// one per Newton iteration with the factored line tangent).
+    pub linear_iterations: usize,
 }
 
 /// In full contact the element-passing ripple vanishes: over six full-contact steady states of a
@@ -312,12 +345,15 @@ pub(super) fn load_path(
         records: Vec::new(),
         progress,
         line_search: LineSearch::Secant,
+        linear: 0,
     };
     let report = match c.run(Parameter::Pressure, steps) {
         Ok(()) => SteadyReport {
             start: "direct",
             direct_failure: None,
             surface_positions: 1,
+            tangent: spec.steady_tangent,
+            linear_iterations: 0,
         },
         Err(e) if c.problem.is_steady() => {
             (c.progress)(&format!(
@@ -331,6 +367,8 @@ pub(super) fn load_path(
                 start: "coupling",
                 direct_failure: Some(e),
                 surface_positions: 1,
+                tangent: spec.steady_tangent,
+                linear_iterations: 0,
             }
         }
         Err(e) => return Err(e),
@@ -367,6 +405,7 @@ pub(super) fn load_path(
     }
     let mut report = report;
     report.surface_positions = states.len();
+    report.linear_iterations = c.linear;
     let last = *states.last().expect("a state");
     let n = states.len() as f64;
     let mean_t = states.iter().map(|r| r.tangential_force).sum::<f64>() / n;

@@ -32,7 +32,10 @@
 use nalgebra::Matrix3;
 
 use super::viscoelastic::Viscoelastic;
-use super::{check_step, sym_from_slice, sym_to_slice, Material, MaterialError, MaterialResponse};
+use super::{
+    check_step, sym_from_slice, sym_to_slice, Kinematics, Material, MaterialError,
+    MaterialResponse, SYM6_ORDER,
+};
 
 /// Values per point of the steady inputs `[H (6, symmetric) | δ]`.
 pub const STEADY_INPUTS: usize = 7;
@@ -161,6 +164,36 @@ pub fn line_history(
     }
 }
 
+/// The matrix of the linear map `S_iso ↦ Σ_i Q_i` of [`line_history`] on one line at coupling 1,
+/// row-major `n × n`: `Σ_i Q_i,k = Σ_j W_kj S_iso,j`, the same for each of the six components
+/// (docs/theory.md §16, the line-coupled tangent). `W` depends on the positions, the period, the
+/// law and the velocity only, not on the state; its columns are [`line_history`] applied to unit
+/// stresses, six at a time (one per component), so that `W` is the map the residual evaluates.
+pub fn line_weights(law: &Viscoelastic, velocity: f64, length: f64, x: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    let mut w = vec![0.0; n * n];
+    let mut s_iso = vec![[0.0f64; 6]; n];
+    let mut inputs = vec![[0.0f64; STEADY_INPUTS]; n];
+    for first in (0..n).step_by(6) {
+        let columns = (n - first).min(6);
+        for s in s_iso.iter_mut() {
+            *s = [0.0; 6];
+        }
+        for c in 0..columns {
+            s_iso[first + c][c] = 1.0;
+        }
+        line_history(law, velocity, length, 1.0, x, &s_iso, &mut inputs);
+        for (k, v) in inputs.iter().enumerate() {
+            for c in 0..columns {
+                let j = first + c;
+                // Σ_i Q_i = H + δ S_iso, and S_iso,k = [k = j] in component c.
+                w[k * n + j] = v[c] + if k == j { v[6] } else { 0.0 };
+            }
+        }
+    }
+    w
+}
+
 /// The viscoelastic law of a steady-sliding point: the history is the steady input
 /// `[H (6) | δ]` of [`line_history`] (read as the "old history"), and the "new history" receives
 /// `S_iso(F)` (6 values, then 0). The tangent is taken at fixed `H` and `δ`.
@@ -185,6 +218,43 @@ impl SteadyViscoelastic<'_> {
         sym_to_slice(&s_iso, &mut out[..6]);
         out[6] = 0.0;
         Ok(response)
+    }
+}
+
+impl SteadyViscoelastic<'_> {
+    /// `∂S_iso/∂F` of the isochoric equilibrium stress `S_iso = G∞ J^{−2/3} (I − I₁/3 C⁻¹)` at
+    /// `f`: `out[c][3k + L] = ∂S_AB/∂F_kL` with `(A, B)` the `c`-th pair of
+    /// [`crate::material::SYM6_ORDER`]. With `a = J^{−2/3}`, `g = F⁻ᵀ`:
+    ///
+    /// ```text
+    /// ∂S_AB/∂F_kL = G∞ a [ −⅔ g_kL (δ_AB − I₁/3 C⁻¹_AB) − ⅔ F_kL C⁻¹_AB
+    ///                      + I₁/3 (g_kA C⁻¹_LB + g_kB C⁻¹_LA) ],
+    /// ```
+    ///
+    /// from `∂a = −⅔ a g:∂F`, `∂I₁ = 2F:∂F` and `∂C⁻¹ = −(gᵀ ∂F C⁻¹ + (gᵀ ∂F C⁻¹)ᵀ)`.
+    pub fn isochoric_stress_tangent(
+        &self,
+        f: &Matrix3<f64>,
+    ) -> Result<[[f64; 9]; 6], MaterialError> {
+        let kin = Kinematics::new(f)?;
+        let g = &kin.f_inv_t;
+        let ci = &kin.c_inv;
+        let i1 = kin.c.trace();
+        let a = 1.0 / (kin.j.cbrt() * kin.j.cbrt());
+        let scale = self.law.params().long_term_shear_modulus * a;
+        let mut out = [[0.0; 9]; 6];
+        for (c, &(ia, ib)) in SYM6_ORDER.iter().enumerate() {
+            let unit = if ia == ib { 1.0 } else { 0.0 };
+            let iso = unit - i1 / 3.0 * ci[(ia, ib)];
+            for k in 0..3 {
+                for l in 0..3 {
+                    out[c][3 * k + l] = scale
+                        * (-2.0 / 3.0 * g[(k, l)] * iso - 2.0 / 3.0 * f[(k, l)] * ci[(ia, ib)]
+                            + i1 / 3.0 * (g[(k, ia)] * ci[(l, ib)] + g[(k, ib)] * ci[(l, ia)]));
+                }
+            }
+        }
+        Ok(out)
     }
 }
 
@@ -326,6 +396,68 @@ mod tests {
         // Coupling 0: no branch stress at all.
         line_history(&law(&[3.0], &[0.1]), 1.0, 1.0, 0.0, &x, &s, &mut inputs);
         assert!(inputs.iter().all(|i| i.iter().all(|&v| v == 0.0)));
+    }
+
+    #[test]
+    fn line_weights_are_the_matrix_of_the_line_history() {
+        // An uneven line, three branches from below the spacing to above the period, a random
+        // stress in all six components: W·S reproduces Σ_i Q_i = H + δ S of line_history.
+        let l = law(&[2.0, 5.0, 1.0], &[1e-3, 0.05, 30.0]);
+        let (n, length, v) = (23, 1.3, 0.7);
+        let x: Vec<f64> = (0..n)
+            .map(|i| (i as f64 + 0.25 * (i % 3) as f64) * length / n as f64)
+            .collect();
+        let s: Vec<[f64; 6]> = (0..n)
+            .map(|k| {
+                core::array::from_fn(|c| ((k * 7 + c * 3) as f64 * 0.37).sin() + 0.1 * c as f64)
+            })
+            .collect();
+        let mut inputs = vec![[0.0; STEADY_INPUTS]; n];
+        line_history(&l, v, length, 1.0, &x, &s, &mut inputs);
+        let w = line_weights(&l, v, length, &x);
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for k in 0..n {
+            for c in 0..6 {
+                let direct = inputs[k][c] + inputs[k][6] * s[k][c];
+                let product: f64 = (0..n).map(|j| w[k * n + j] * s[j][c]).sum();
+                worst = worst.max((direct - product).abs());
+                scale = scale.max(direct.abs());
+            }
+        }
+        assert!(
+            worst < 1e-13 * scale,
+            "W·S differs from the line history by {worst:e} (values up to {scale:e})"
+        );
+        // The weights are not those of a point-local law: every point depends on the others.
+        assert!((0..n).all(|k| (0..n).filter(|&j| w[k * n + j] != 0.0).count() > n / 2));
+    }
+
+    #[test]
+    fn isochoric_stress_tangent_matches_finite_differences() {
+        let l = law(&[2.0], &[0.1]);
+        let m = SteadyViscoelastic { law: &l };
+        let f = Matrix3::new(1.1, 0.05, -0.02, 0.03, 0.95, 0.04, -0.01, 0.02, 1.02);
+        let s_iso = |f: &Matrix3<f64>| {
+            l.response_with_branch_stress(f, 0.0, &Matrix3::zeros(), false)
+                .unwrap()
+                .1
+        };
+        let d = m.isochoric_stress_tangent(&f).unwrap();
+        let h = 1e-6;
+        for kl in 0..9 {
+            let (mut fp, mut fm) = (f, f);
+            fp[(kl / 3, kl % 3)] += h;
+            fm[(kl / 3, kl % 3)] -= h;
+            let fd = (s_iso(&fp) - s_iso(&fm)) / (2.0 * h);
+            for (c, &(a, b)) in SYM6_ORDER.iter().enumerate() {
+                assert!(
+                    (fd[(a, b)] - d[c][kl]).abs() < 1e-8,
+                    "component {c}, F entry {kl}: {} vs {}",
+                    d[c][kl],
+                    fd[(a, b)]
+                );
+            }
+        }
     }
 
     #[test]

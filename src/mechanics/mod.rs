@@ -6,6 +6,8 @@
 //!   domain errors as [`KernelError`];
 //! - [`mixed`]: [`MixedKernel`], the displacement–pressure element (pressure of degree `p − 1`) with
 //!   its exact tangent, for [`Locking::Mixed`];
+//! - [`deformation`]: [`point_deformations`], the `F̄` (or `F`) each point's law sees and its
+//!   derivative with respect to the element's DOFs, for terms coupled beyond one point;
 //! - [`dense_newton`]: global assembly over a [`crate::iga::Patch`] + [`crate::iga::Space`] into dense
 //!   nalgebra matrices and a Newton loop with LU, for small verification problems (patch tests,
 //!   beams); production solves go through PETSc SNES.
@@ -13,6 +15,7 @@
 //! The kernel knows nothing about PETSc or the scene format: it consumes
 //! [`crate::iga::ElementValues`] and a [`crate::material::Material`].
 
+pub mod deformation;
 pub mod dense_newton;
 pub mod mixed;
 pub mod solid;
@@ -22,6 +25,7 @@ mod mixed_tests;
 #[cfg(test)]
 mod tests;
 
+pub use deformation::{point_deformations, PointDeformation};
 pub use dense_newton::{DenseProblem, NewtonInfo, NewtonParams};
 pub use mixed::{dilatation_of_pressure, MixedKernel, VolumetricSplit};
 pub use solid::{KernelError, Locking, SolidKernel, SolidScratch};

@@ -1076,7 +1076,7 @@ fn add_row_major(tan: &mut [f64], m: &DMatrix<f64>, n: usize) {
 
 /// `det F` and `F⁻ᵀ` of the leading `D × D` block of a row-major 3×3 array.
 #[inline]
-fn det_and_inverse_transpose<const D: usize>(f: &[f64; 9]) -> (f64, [f64; 9]) {
+pub(super) fn det_and_inverse_transpose<const D: usize>(f: &[f64; 9]) -> (f64, [f64; 9]) {
     let mut it = [0.0; 9];
     if D == 2 {
         let det = f[0] * f[4] - f[1] * f[3];

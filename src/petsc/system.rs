@@ -414,6 +414,7 @@ impl NewtonSolver for SnesNewton {
         Ok(SolveReport {
             converged: info.converged(),
             iterations: info.iterations,
+            linear_iterations: info.linear_iterations,
             reason: info.reason_name().to_string(),
             final_residual: info.final_residual(),
             domain_error: info.domain_error,

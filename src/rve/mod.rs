@@ -5,11 +5,14 @@
 //! | [`spec`] | [`RveSpec`]: the scene resolved once (geometry, law, surface, `ε`, `δ`, tolerances, load path, warnings) |
 //! | [`discretization`] | [`Rve`]: NURBS patch and DOF space (periodic in x/z, rigid top plate) |
 //! | [`problem`] | [`RveProblem`]: residual, Jacobian, history and contact state on plain slices |
+//! | [`steady`] | [`steady::SteadyLines`]: the material lines of quadrature points of steady sliding and their history |
+//! | [`line_tangent`] | [`line_tangent::LineTangent`]: the steady Jacobian's coupling along those lines |
 //!
 //! Nothing here knows PETSc or MPI: [`RveProblem`] implements [`crate::assembly::NonlinearSystem`],
 //! which [`crate::petsc::GhostedSystem`] hands to SNES, and which tests drive in-process.
 
 pub mod discretization;
+pub mod line_tangent;
 pub mod problem;
 pub mod spec;
 pub mod steady;

@@ -43,8 +43,10 @@ use crate::material::{Material, MaterialLaw, Viscoelastic};
 use crate::mechanics::{Locking, MixedKernel, SolidKernel};
 
 use super::discretization::Rve;
+use super::line_tangent::LineTangent;
 use super::spec::{LoadMethod, RveSpec, SpecError};
 use super::steady::SteadyLines;
+use crate::scene::SteadyTangent;
 
 /// This rank's share of a distributed run.
 #[derive(Clone, Debug, PartialEq)]
@@ -130,6 +132,9 @@ struct SteadyMode {
     /// Scale of the branch stresses: 1 is the steady state, 0 the relaxed elastic response.
     coupling: f64,
     lines: SteadyLines,
+    /// The Jacobian's coupling along the lines (`solver.steady_tangent = "line"`; `None`: the
+    /// local tangent alone).
+    line_tangent: Option<LineTangent>,
     /// `S_iso` of every point (`STEADY_INPUTS` values per point).
     s_iso: Vec<f64>,
     /// The steady inputs `[H | δ]` of every point.
@@ -236,7 +241,18 @@ impl<'a> RveProblem<'a> {
                 let mut vol = volume.clone();
                 let lines = SteadyLines::new(&mut vol, spec.length).map_err(SpecError)?;
                 let n = lines.n_points() * STEADY_INPUTS;
+                let line_tangent = (spec.steady_tangent == SteadyTangent::Line).then(|| {
+                    LineTangent::new(
+                        &lines,
+                        &mut vol,
+                        &rve.space,
+                        rve.dim,
+                        spec.locking,
+                        &elements,
+                    )
+                });
                 Some(SteadyMode {
+                    line_tangent,
                     law: law.clone(),
                     velocity: spec.load.velocity,
                     coupling: 1.0,
@@ -452,6 +468,9 @@ impl<'a> RveProblem<'a> {
         self.face
             .add_pattern(&self.owned, &mut rows)
             .map_err(SpecError)?;
+        if let Some(t) = self.steady.as_ref().and_then(|s| s.line_tangent.as_ref()) {
+            t.add_pattern(&self.owned, &mut rows);
+        }
         if let Some(pressure) = &self.pressure {
             // Every element couples its displacement DOFs and its pressure unknowns both ways.
             let mut volume = self.volume.clone();
@@ -676,6 +695,36 @@ impl<'a> RveProblem<'a> {
             self.fixed_force = reaction;
         }
         Ok(())
+    }
+
+    /// Steady sliding with the line-coupled tangent: adds the Jacobian's coupling along the
+    /// material lines ([`LineTangent`]) at `u`, whose steady inputs the volume pass has just
+    /// evaluated. Does nothing otherwise.
+    fn steady_line_pass(
+        &mut self,
+        u: &[f64],
+        matrix: &mut dyn MatrixInsert,
+    ) -> Result<(), EvalError> {
+        let Some(steady) = self.steady.as_mut() else {
+            return Ok(());
+        };
+        let Some(tangent) = steady.line_tangent.as_mut() else {
+            return Ok(());
+        };
+        let rve = self.rve;
+        let read_position = &self.read_position;
+        let law = SteadyViscoelastic { law: &steady.law };
+        tangent.assemble(
+            &mut self.volume,
+            &rve.space,
+            &steady.lines,
+            &law,
+            steady.velocity,
+            steady.coupling,
+            &steady.inputs,
+            &mut |ev, out| Self::gather(rve, read_position, u, &ev.control_points, out),
+            matrix,
+        )
     }
 
     /// [`Self::element_fields`] of a steady state: the steady inputs evaluated at `u`, the
@@ -1163,6 +1212,7 @@ impl NonlinearSystem for RveProblem<'_> {
     fn jacobian(&mut self, u: &[f64], j: &mut dyn MatrixInsert) -> Result<(), EvalError> {
         self.set_surface_shift()?;
         self.volume_pass(u, None, Some(&mut *j))?;
+        self.steady_line_pass(u, &mut *j)?;
         self.contact_pass(u, None, Some(&mut *j))?;
         if self.owned.contains(&self.rve.plate_dof) {
             // The plate's vertical mode is held by contact alone; when a Newton iterate lifts the

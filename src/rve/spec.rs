@@ -106,6 +106,8 @@ pub struct RveSpec {
     pub newton: NewtonTolerances,
     /// First iterate of a sliding step.
     pub predictor: scene::Predictor,
+    /// Steady sliding: the Jacobian of the Newton solve (`solver.steady_tangent`, resolved).
+    pub steady_tangent: scene::SteadyTangent,
     /// The pressure scale `G∞` (units of the contact multiplier unknowns).
     pub pressure_scale: f64,
     pub load: LoadPath,
@@ -371,7 +373,12 @@ impl RveSpec {
             ));
         }
 
-        if !transient {
+        let local_tangent = scene
+            .solver
+            .steady_tangent
+            .unwrap_or(scene::SteadyTangent::default_for(g.dim))
+            == scene::SteadyTangent::Local;
+        if !transient && local_tangent {
             let words: Vec<&str> = scene.solver.petsc_options.split_whitespace().collect();
             if words.windows(2).any(|w| w == ["-ksp_type", "preonly"]) {
                 warnings.push(
@@ -407,6 +414,10 @@ impl RveSpec {
                 max_iterations: scene.solver.max_newton as usize,
             },
             predictor: scene.solver.predictor,
+            steady_tangent: scene
+                .solver
+                .steady_tangent
+                .unwrap_or(scene::SteadyTangent::default_for(g.dim)),
             pressure_scale: scene.material.shear_modulus(),
             load,
             first_contact_margin: if contact.enforcement.is_lagrange_multiplier() {

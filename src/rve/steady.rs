@@ -106,6 +106,21 @@ impl SteadyLines {
         self.lines.len()
     }
 
+    /// Per line, the global quadrature-point indices in increasing x.
+    pub fn lines(&self) -> &[Vec<usize>] {
+        &self.lines
+    }
+
+    /// The x positions of the points of line `line`, in its order.
+    pub fn positions(&self, line: usize) -> Vec<f64> {
+        self.lines[line].iter().map(|&q| self.x[q]).collect()
+    }
+
+    /// The period along x.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
     /// The steady inputs `[H (6) | δ]` of every point (`STEADY_INPUTS` values per point, by
     /// global point index) from the isochoric stresses `s_iso` (`STEADY_INPUTS` values per
     /// point, the first 6 read), for sliding at `velocity` with the history scaled by

@@ -514,6 +514,42 @@ pub struct Solver {
     /// states in the sliding shift, `"none"` starts from the last converged state.
     #[serde(default)]
     pub predictor: Predictor,
+    /// Steady sliding (`loading.method = "steady"`): the Jacobian of its Newton solve (docs/theory.md
+    /// §16). Unset: `"line"` in 2D, `"local"` in 3D.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_tangent: Option<SteadyTangent>,
+}
+
+/// The Jacobian of the steady-sliding Newton solve.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SteadyTangent {
+    /// The exact Jacobian, with the history coupling along the material lines (a band of whole
+    /// rows of elements), factored: plain Newton.
+    Line,
+    /// The local tangent (the line inputs held fixed) as the preconditioner of Jacobian-free
+    /// Newton–Krylov.
+    Local,
+}
+
+impl SteadyTangent {
+    /// The tangent of a scene of dimension `dim` that does not choose one: the line-coupled
+    /// Jacobian in 2D, where its band is narrow and the factorization cheap, the local tangent in
+    /// 3D (docs/steady-sliding.md, the line-coupled tangent).
+    pub fn default_for(dim: u32) -> SteadyTangent {
+        if dim == 2 {
+            SteadyTangent::Line
+        } else {
+            SteadyTangent::Local
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SteadyTangent::Line => "line",
+            SteadyTangent::Local => "local",
+        }
+    }
 }
 
 /// The first Newton iterate of a sliding step.
@@ -547,6 +583,7 @@ impl Default for Solver {
             atol: Self::default_atol(),
             max_newton: Self::default_max_newton(),
             predictor: Predictor::default(),
+            steady_tangent: None,
         }
     }
 }

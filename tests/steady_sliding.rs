@@ -63,27 +63,79 @@ fn two_branches_match_linear_viscoelasticity_across_both_loss_peaks() {
     println!("{}", report.join("\n"));
 }
 
-/// Two ranks give the serial result: the lines of quadrature points cross the ranks' parts, and
-/// every rank evaluates the history of the whole RVE alike.
+/// Two ranks give the serial result with either tangent: the lines of quadrature points cross
+/// the ranks' parts, every rank evaluates the history of the whole RVE alike, and the
+/// line-coupled Jacobian's rows of another rank's DOFs reach it by off-process insertion. The
+/// two tangents reach the same state to the Newton tolerance.
 #[test]
 fn two_ranks_give_the_serial_steady_state() {
+    let mut mus = Vec::new();
+    for tangent in ["line", "local"] {
+        let text = scene(
+            SCENE,
+            &[
+                ("surface.amplitude", Set::F(0.05)),
+                ("loading.pressure", Set::F(0.5)),
+                ("discretization.elements_height", Set::I(8)),
+                ("solver.steady_tangent", Set::S(tangent)),
+            ],
+        );
+        let serial = run_scene(&format!("steady-serial-{tangent}"), &text, 1);
+        let parallel = run_scene(&format!("steady-mpi-{tangent}"), &text, 2);
+        let (a, b) = (mu(&serial), mu(&parallel));
+        println!(
+            "{tangent}: serial μ = {a:.15e}, 2 ranks μ = {b:.15e}, {} Newton, {} linear",
+            num(&serial, "solver.newton_iterations"),
+            num(&serial, "steady_solve.linear_iterations")
+        );
+        assert_eq!(serial["steady_solve"]["tangent"], tangent);
+        assert!(
+            (a / b - 1.0).abs() < 1e-10,
+            "{tangent}: serial μ = {a:e}, two ranks μ = {b:e}"
+        );
+        assert!(a > 0.0);
+        mus.push(a);
+    }
+    assert!(
+        (mus[0] / mus[1] - 1.0).abs() < 1e-7,
+        "line tangent μ = {:e}, local tangent μ = {:e}",
+        mus[0],
+        mus[1]
+    );
+}
+
+/// PETSc's `-snes_test_jacobian` (finite differences of the residual, colour-free, at every
+/// Newton iterate) agrees with the line-coupled Jacobian on a small steady scene with two
+/// branches near their loss peaks, in partial contact.
+#[test]
+fn petsc_finite_differences_agree_with_the_line_tangent() {
     let text = scene(
         SCENE,
         &[
             ("surface.amplitude", Set::F(0.05)),
-            ("loading.pressure", Set::F(0.5)),
-            ("discretization.elements_height", Set::I(8)),
+            ("loading.pressure", Set::F(0.3)),
+            ("loading.pressure_steps", Set::I(1)),
+            ("loading.velocity", Set::F(10.0)),
+            ("discretization.elements_per_wavelength", Set::I(6)),
+            ("discretization.elements_height", Set::I(3)),
+            ("material.bulk_modulus", Set::F(50.0)),
+            (
+                "material.branches",
+                Set::Branches(&[(9.0, 0.01), (4.0, 0.05)]),
+            ),
+            ("solver.steady_tangent", Set::S("line")),
         ],
     );
-    let serial = run_scene("steady-serial", &text, 1);
-    let parallel = run_scene("steady-mpi", &text, 2);
-    let (a, b) = (mu(&serial), mu(&parallel));
-    println!("serial μ = {a:.15e}, 2 ranks μ = {b:.15e}");
-    assert!(
-        (a / b - 1.0).abs() < 1e-10,
-        "serial μ = {a:e}, two ranks μ = {b:e}"
+    let (r, log) = run_scene_with("steady-test-jacobian", &text, 1, &["-snes_test_jacobian"]);
+    let ratios = snes_test_jacobian_ratios(&log);
+    assert!(!ratios.is_empty(), "no comparison printed:\n{log}");
+    let worst = ratios.iter().copied().fold(0.0, f64::max);
+    println!(
+        "{} checks, largest ||J - Jfd||/||J|| = {worst:.3e}, mu = {}",
+        ratios.len(),
+        mu(&r)
     );
-    assert!(a > 0.0);
+    assert!(worst < 1e-6, "ratios {ratios:?}");
 }
 
 /// A continuation that cannot converge stops with the parameter, how far it got and the last

@@ -119,7 +119,7 @@ fn line_tangent_matches_finite_differences_of_the_steady_residual() {
             );
             let name = format!("{dim}D {enforcement} {locking} coupling {coupling}");
             println!("{name}: {c}");
-            if !(c.relative_error <= 1e-7) {
+            if c.relative_error.is_nan() || c.relative_error > 1e-7 {
                 failures.push(format!("{name}: {c}"));
             }
         }

@@ -26,6 +26,8 @@ pub struct PointDeformation {
     pub weight: f64,
     /// `F̄` (F-bar) or `F`, 3 × 3 (plane strain: `F̄₃₃ = 1`).
     pub deformation_gradient: Matrix3<f64>,
+    /// `J = det F` of the unbarred `F`.
+    pub jacobian: f64,
     /// `∂F̄/∂u_i` for every local DOF `i = a·dim + k`, row-major 3 × 3 (`[3r + c]`).
     pub derivative: Vec<[f64; 9]>,
 }
@@ -147,6 +149,7 @@ fn deformations<const D: usize>(
         out.push(PointDeformation {
             weight: qp.weight,
             deformation_gradient: fb,
+            jacobian: js[q],
             derivative,
         });
     }

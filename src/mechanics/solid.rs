@@ -330,43 +330,11 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
             });
         }
         let element = ev.element;
-        let mut fs = Vec::with_capacity(nq);
-        let (mut volume, mut deformed) = (0.0, 0.0);
-        for q in 0..nq {
-            let qp = ev.point(q);
-            let mut f = Matrix3::<f64>::identity();
-            for a in 0..nb {
-                for i in 0..dim {
-                    for j in 0..dim {
-                        f[(i, j)] += u_local[a * dim + i] * qp.gradients[a][j];
-                    }
-                }
-            }
-            let det = f.determinant();
-            if !(det.is_finite() && det > 0.0) {
-                return Err(KernelError::NonPhysical {
-                    element,
-                    point: q,
-                    det_f: det,
-                });
-            }
-            volume += qp.weight;
-            deformed += qp.weight * det;
-            fs.push((f, det));
-        }
-        let mean_jacobian = deformed / volume;
+        let points = super::deformation::point_deformations(ev, u_local, dim, self.locking)?;
         let mut sink = vec![0.0; hlen];
         let mut out = Vec::with_capacity(nq);
-        for (q, (f, det)) in fs.into_iter().enumerate() {
-            let mut fb = f;
-            if self.locking == Locking::FBar {
-                let theta = (mean_jacobian / det).powf(1.0 / dim as f64);
-                for i in 0..dim {
-                    for j in 0..dim {
-                        fb[(i, j)] *= theta;
-                    }
-                }
-            }
+        for (q, point) in points.into_iter().enumerate() {
+            let (fb, det) = (point.deformation_gradient, point.jacobian);
             let h = &history[q * hlen..(q + 1) * hlen];
             let p = self
                 .material

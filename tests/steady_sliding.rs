@@ -164,3 +164,42 @@ fn failures_are_diagnosed() {
         "{log}"
     );
 }
+
+/// Above the size threshold (forced here with `-iterative_above 0`) a 3D steady solve with the
+/// local tangent preconditions its Jacobian-free Krylov solve by the scalable field split (GAMG on
+/// the displacement block of the nest Jacobian) instead of factoring the local tangent; it reaches
+/// the same state.
+#[test]
+fn a_large_3d_steady_solve_takes_the_scalable_preconditioner() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("contact.enforcement", Set::S("penalty")),
+            ("loading.method", Set::S("steady")),
+            ("loading.steady_shifts", Set::I(2)),
+            ("solver.petsc_options", Set::S("")),
+        ],
+        "ridges_3d.toml",
+    );
+    let (factored, log) = run_scene_with("steady-3d-factored", &scene, 1, &["-snes_view"]);
+    assert!(
+        !log.contains("type: nest"),
+        "below the threshold the local tangent is factored:\n{log}"
+    );
+    let (scalable, log) = run_scene_with(
+        "steady-3d-scalable",
+        &scene,
+        1,
+        &["-iterative_above", "0", "-snes_view"],
+    );
+    assert!(
+        log.contains("type: mffd") && log.contains("type: nest") && log.contains("fieldsplit_displacement_"),
+        "above the threshold: Jacobian-free Krylov, preconditioned by the field split on the nest:\n{log}"
+    );
+    let (m1, m2) = (mu(&factored), mu(&scalable));
+    assert!(
+        (m1 - m2).abs() <= 1e-8 * m1.abs(),
+        "μ {m2} with the scalable preconditioner against {m1} factored"
+    );
+}

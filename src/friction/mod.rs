@@ -311,9 +311,7 @@ pub fn simulate_with(
                 .into(),
         );
     }
-    if problem.is_steady() {
-        steady::solver_defaults(petsc, spec.steady_tangent)?;
-    }
+    steady_defaults(petsc, &spec, &mut problem)?;
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
     let factor = power_of_two_near_inverse(scene.force_scale());
     let owned_start = problem.owned().start;
@@ -378,6 +376,25 @@ pub fn simulate_with(
     run.load_path(problem, &mut solver, observers, start)
 }
 
+/// The steady solver's PETSc defaults for `problem` (nothing for time stepping): its tangent, its
+/// size, and whether it is a saddle point (contact multipliers or a pressure field).
+fn steady_defaults(petsc: &Petsc, spec: &RveSpec, problem: &mut RveProblem) -> Result<(), String> {
+    use crate::assembly::NonlinearSystem;
+    if !problem.is_steady() {
+        return Ok(());
+    }
+    let saddle_point = problem
+        .fields()
+        .iter()
+        .any(|f| f.name == "multiplier" || f.name == "pressure");
+    steady::solver_defaults(
+        petsc,
+        spec.steady_tangent,
+        problem.n_unknowns(),
+        saddle_point,
+    )
+}
+
 /// Sets up the solver of a scene's RVE as a run would, and runs nothing: with PETSc's `-help`
 /// among the options, PETSc prints the options of every object the run uses (SNES, KSP, PC, …).
 pub fn solver_help(petsc: &Petsc, scene: &Scene) -> Result<(), String> {
@@ -386,9 +403,7 @@ pub fn solver_help(petsc: &Petsc, scene: &Scene) -> Result<(), String> {
     let spec = RveSpec::from_scene(scene).map_err(|e| text(&e))?;
     let (rve, partition) = this_rank(&spec, rank, size)?;
     let mut problem = RveProblem::new(&rve, &spec, &partition).map_err(|e| text(&e))?;
-    if problem.is_steady() {
-        steady::solver_defaults(petsc, spec.steady_tangent)?;
-    }
+    steady_defaults(petsc, &spec, &mut problem)?;
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
     let factor = power_of_two_near_inverse(scene.force_scale());
     let owned_start = problem.owned().start;

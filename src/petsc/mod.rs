@@ -28,7 +28,9 @@ pub use error::{PetscError, Result};
 pub use mat::{Ksp, Matrix};
 pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
 pub use split::check_fields;
-pub use system::{scalable_solver_options, CooPattern, CooValues, SnesNewton, ITERATIVE_ABOVE};
+pub use system::{
+    scalable_solver_options, wants_scalable, CooPattern, CooValues, SnesNewton, ITERATIVE_ABOVE,
+};
 pub use vector::{GhostScatter, Vector};
 
 use std::ffi::{CStr, CString};
@@ -240,6 +242,23 @@ fn int_option(name: &str) -> Result<Option<i64>> {
         ))?;
     }
     Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value as i64))
+}
+
+fn string_option(name: &str) -> Result<Option<String>> {
+    let n = cstring(name)?;
+    let mut value = [0 as std::os::raw::c_char; 256];
+    let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
+    unsafe {
+        check(sys::PetscOptionsGetString(
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            n.as_ptr(),
+            value.as_mut_ptr(),
+            value.len(),
+            &mut set,
+        ))?;
+    }
+    Ok((set == sys::PetscBool_PETSC_TRUE).then(|| c_str_lossy(value.as_ptr())))
 }
 
 fn has_option(name: &str) -> Result<bool> {

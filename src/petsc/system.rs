@@ -239,16 +239,23 @@ pub fn scalable_solver_options(with_fields: bool) -> &'static str {
     }
 }
 
+/// Whether a system of `n` unknowns gets the scalable solver by default: more than
+/// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`), and neither `-ksp_type` nor `-pc_type`
+/// given.
+pub fn wants_scalable(n: usize) -> Result<bool> {
+    if super::has_option("-ksp_type")? || super::has_option("-pc_type")? {
+        return Ok(false);
+    }
+    let above = super::int_option("-iterative_above")?.map_or(ITERATIVE_ABOVE as i64, |v| v.max(0));
+    Ok(n as i64 > above)
+}
+
 /// Sets the scalable solver's options as defaults when the system has more than
 /// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
 /// chose a solver; below it, or with a chosen solver, PETSc's options stay as they are. The
 /// options stay in the database for the later solvers of the process (a sweep's runs).
 fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
-    if super::has_option("-ksp_type")? || super::has_option("-pc_type")? {
-        return Ok(false);
-    }
-    let above = super::int_option("-iterative_above")?.map_or(ITERATIVE_ABOVE as i64, |v| v.max(0));
-    if n as i64 <= above {
+    if !wants_scalable(n)? {
         return Ok(false);
     }
     for (name, value) in super::parse_options(scalable_solver_options(with_fields)) {
@@ -313,8 +320,11 @@ impl SnesNewton {
             scalable_defaults(n, !fields.is_empty())?
         };
         let x = Vector::mpi(comm, Some(pattern.len()), Some(n))?;
-        // The scalable path's field split works on the blocks of a nest, without copies of them.
-        let blocked = scalable && fields.len() > 1 && !super::has_option("-jacobian_aij")?;
+        // A field split over the system's fields (the scalable path's, or one the options chose)
+        // works on the blocks of a nest, without copies of them.
+        let field_split =
+            scalable || super::string_option("-pc_type")?.as_deref() == Some("fieldsplit");
+        let blocked = field_split && fields.len() > 1 && !super::has_option("-jacobian_aij")?;
         let (mut snes, coo, nest, sets) = if blocked {
             let layout = FieldLayout::new(&fields, owned_start..owned_start + pattern.len(), n)?;
             let (jac, sets) =

@@ -83,6 +83,11 @@ enum Command {
         /// (error_budget.spatial in result.json).
         #[arg(long)]
         error_estimate: bool,
+        /// With --target-error: also choose discretization.elements_per_wavelength (and the
+        /// height's elements) from pilot runs on the scene's mesh and coarser ones (40 % of E for
+        /// the spatial error), then the steps per period for that mesh.
+        #[arg(long)]
+        refine_mesh: bool,
     },
     /// Runs a scene over a grid of pressures and velocities (lists `a,b,c` or log ranges `start:end:count`).
     Sweep {
@@ -202,11 +207,12 @@ enum Command {
 }
 
 /// Long options of rubberfric that take no value.
-const FLAGS: [&str; 5] = [
+const FLAGS: [&str; 6] = [
     "--allow-large",
     "--default",
     "--error-estimate",
     "--help",
+    "--refine-mesh",
     "--version",
 ];
 
@@ -576,6 +582,7 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             resume,
             target_error,
             error_estimate,
+            refine_mesh,
         } => {
             record_invocation(
                 &scene,
@@ -594,11 +601,20 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             if wants_petsc_help(&petsc_options) {
                 return print_petsc_help(&scene, &petsc_options);
             }
-            let (scene, target_line) = match &target_error {
-                Some(text) => {
-                    use rubberfric::friction::target;
-                    let e = target::parse_relative(text, "--target-error")?;
-                    let (s, line) = target::apply_target(&scene, e)?;
+            let target = target_error
+                .as_deref()
+                .map(|text| rubberfric::friction::target::parse_relative(text, "--target-error"))
+                .transpose()?;
+            if refine_mesh && (target.is_none() || resume.is_some()) {
+                return Err(
+                    "--refine-mesh chooses the mesh for --target-error E: give --target-error, and \
+                     no --resume (a resumed run keeps its mesh)"
+                        .into(),
+                );
+            }
+            let (scene, target_line) = match target {
+                Some(e) => {
+                    let (s, line) = rubberfric::friction::target::apply_target(&scene, e)?;
                     (s, Some(line))
                 }
                 None => (scene, None),
@@ -619,8 +635,21 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 .set_default_options(&scene.solver.petsc_options)
                 .map_err(|e| e.to_string())?;
             let _lock = lock_output(&universe, &out)?;
-            if let (Some(line), 0) = (&target_line, petsc.rank()) {
-                println!("rubberfric: {line}");
+            let (scene, target_lines) = match (refine_mesh, target) {
+                (true, Some(e)) => {
+                    let (s, lines) =
+                        rubberfric::friction::error_estimate::refine_for_target(&petsc, &scene, e)?;
+                    if !allow_large {
+                        check_memory(&s)?;
+                    }
+                    (s, lines)
+                }
+                _ => (scene, target_line.into_iter().collect()),
+            };
+            if petsc.rank() == 0 {
+                for line in &target_lines {
+                    println!("rubberfric: {line}");
+                }
             }
             // After PETSc's initialization, which installs its own SIGTERM handler.
             rubberfric::friction::interrupt::install()?;

@@ -2,17 +2,22 @@
 //! the way it was obtained (docs/theory.md §8 and §14).
 //!
 //! - **Time integration** (`time_integration`): the relative bias of μ that Simo's recursive
-//!   update at the run's sliding time step `Δt = λ/(v·N)` causes, predicted in the linear
+//!   update at the run's sliding time step `Δt = λ/(v·N)` causes. From the run's own isochoric
+//!   stress over the last period where it was recorded ([`super::strain_spectrum`], §8.1): the
+//!   discrete-against-exact branch response per harmonic `m kv`, weighted by the dissipation the
+//!   harmonic carries. Otherwise (and always as `linear_full_contact`) predicted in the linear
 //!   full-contact regime from the integrator's discrete complex modulus (§8):
 //!   `Σ_j (k_j h_j)² Im E*[G*_Δt](k_j v) / Σ_j (k_j h_j)² Im E*[G*](k_j v) − 1` over the surface's
-//!   harmonics `h_j cos(k_j x)` (surfaces invariant in z: sinusoid, sum, ridges). A prediction, not
-//!   a measurement: at `Δt/τ ≳ 0.5` it overestimates the measured bias about fourfold (§8).
+//!   harmonics `h_j cos(k_j x)` (surfaces invariant in z: sinusoid, sum, ridges); in partial
+//!   contact that one is low by 2–2.5× (docs/error-budget.md).
 //! - **Transient** (`transient`): the distance of the last period mean from the Aitken
 //!   extrapolation of the last three period means (§14), relative; null when the means do not
 //!   approach the periodic state geometrically.
-//! - **Contact** (`contact`): 0 for Lagrange multipliers (exact constraint); for the penalty and
-//!   the augmented Lagrangian it needs a companion run at another penalty or tolerance, which a
-//!   single run does not make (null, with that reason).
+//! - **Contact** (`contact`): 0 for Lagrange multipliers (the contact conditions are rows of
+//!   Newton's system, exact by construction); for the augmented Lagrangian measured from the
+//!   run's Uzawa iterates ([`super::contact_sensitivity`]: the force per weighted penetration from
+//!   the last update of each step, applied to the penetration each step leaves); for the penalty
+//!   (no Uzawa updates) null, with that reason.
 //!
 //! The spatial error needs a companion run one level coarser and is not part of a single run.
 
@@ -21,14 +26,48 @@ use serde_json::{json, Value};
 pub use crate::rve::{linear_params, time_integration_bias};
 use crate::scene::{self, Scene};
 
+use super::contact_sensitivity::{self, StepTrace};
 use super::homogenize::steady_estimate;
+use super::strain_spectrum::spectral_bias;
 use super::RunSummary;
 
-/// One term: its relative size (of μ), or why it is not given.
+/// One term: its relative size (of μ), or why it is not given, and further numbers (an object
+/// whose keys are written beside `relative` and `how`, or null).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Term {
     pub relative: Option<f64>,
     pub how: String,
+    pub details: Value,
+}
+
+impl Term {
+    fn new(relative: Option<f64>, how: impl Into<String>) -> Term {
+        Term {
+            relative,
+            how: how.into(),
+            details: Value::Null,
+        }
+    }
+}
+
+/// What a time-stepping run recorded for its budget.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    /// The spectral energies `E_m`, `m = 0 … N/2`, of the isochoric stress over the last period
+    /// ([`super::strain_spectrum`]), or why there are none.
+    pub spectrum: Result<Vec<f64>, String>,
+    /// Augmented Lagrangian: the last Uzawa iterates of every sliding step.
+    pub contact_trace: Vec<StepTrace>,
+}
+
+impl Measured {
+    /// Nothing recorded, for the reason `why`.
+    pub fn none(why: &str) -> Measured {
+        Measured {
+            spectrum: Err(why.to_string()),
+            contact_trace: Vec::new(),
+        }
+    }
 }
 
 /// The terms of [`error_budget`].
@@ -54,7 +93,15 @@ impl ErrorBudget {
     }
 
     pub fn to_json(&self) -> Value {
-        let term = |t: &Term| json!({ "relative": t.relative, "how": t.how });
+        let term = |t: &Term| {
+            let mut v = json!({ "relative": t.relative, "how": t.how });
+            if let Value::Object(extra) = &t.details {
+                for (k, x) in extra {
+                    v[k] = x.clone();
+                }
+            }
+            v
+        };
         json!({
             "time_integration": term(&self.time_integration),
             "transient": term(&self.transient),
@@ -65,86 +112,154 @@ impl ErrorBudget {
     }
 }
 
-/// The error budget of a finished run.
+/// The error budget of a finished run, without what the run recorded (the time-integration term
+/// from the linear prediction, no measured contact term).
 pub fn error_budget(scene: &Scene, s: &RunSummary) -> ErrorBudget {
+    error_budget_with(scene, s, &Measured::none("not recorded"))
+}
+
+/// The error budget of a finished run with what it recorded (`measured`).
+pub fn error_budget_with(scene: &Scene, s: &RunSummary, measured: &Measured) -> ErrorBudget {
     let l = &scene.loading;
     let steady = l.method == scene::LoadMethod::Steady;
     let time_integration = if steady {
-        Term {
-            relative: Some(0.0),
-            how:
-                "steady sliding: the history is the exact convolution along the material lines for \
-                  stresses linear between quadrature points (docs/theory.md §16); no time step"
-                    .into(),
-        }
+        Term::new(
+            Some(0.0),
+            "steady sliding: the history is the exact convolution along the material lines for \
+             stresses linear between quadrature points (docs/theory.md §16); no time step",
+        )
     } else if l.velocity > 0.0 {
         let dt = scene.geometry.wavelength / (l.velocity * l.steps_per_period as f64);
-        match time_integration_bias(scene, dt) {
-            Ok(r) => Term {
+        let linear = time_integration_bias(scene, dt);
+        let omega = 2.0 * std::f64::consts::PI * l.velocity / scene.geometry.wavelength;
+        let params = linear_params(scene);
+        let spectral = measured.spectrum.as_ref().ok().and_then(|e| {
+            spectral_bias(&params.prony(), omega, dt, e).map(|(b, shares)| (b, shares, e.len()))
+        });
+        match (spectral, linear) {
+            (Some((b, shares, harmonics)), linear) => Term {
+                relative: Some(b),
+                how: format!(
+                    "predicted from the run's isochoric stress over the last period: the discrete \
+                     against the exact branch response of each of its {} harmonics, weighted by the \
+                     dissipation it carries ({:.1} % in the fundamental), at Δt = {dt:.4e} \
+                     (docs/theory.md §8.1)",
+                    harmonics - 1,
+                    100.0 * shares.first().copied().unwrap_or(0.0)
+                ),
+                details: json!({
+                    "linear_full_contact": linear.ok(),
+                    "dissipation_shares": shares,
+                }),
+            },
+            (None, Ok(r)) => Term {
                 relative: Some(r),
                 how: format!(
                     "predicted for the linear full-contact regime from the discrete complex modulus of \
-                     the recursive update at Δt = {dt:.4e} (docs/theory.md §8)"
+                     the recursive update at Δt = {dt:.4e} (docs/theory.md §8){}",
+                    match &measured.spectrum {
+                        Err(why) if why != "not recorded" => {
+                            format!("; no stress spectrum of the run: {why}")
+                        }
+                        _ => String::new(),
+                    }
                 ),
+                details: json!({ "linear_full_contact": r }),
             },
-            Err(why) => Term {
-                relative: None,
-                how: why,
-            },
+            (None, Err(why)) => Term::new(None, why),
         }
     } else {
-        Term {
-            relative: None,
-            how: "no sliding phase".into(),
-        }
+        Term::new(None, "no sliding phase")
     };
     let transient = match (steady_estimate(&s.periods), s.periods.last()) {
-        _ if steady => Term {
-            relative: Some(0.0),
-            how: "steady sliding: the periodic state is solved for directly".into(),
-        },
-        (Some(e), Some(last)) if last.mean != 0.0 => Term {
-            relative: Some((e.mu - last.mean) / last.mean),
-            how: format!(
+        _ if steady => Term::new(
+            Some(0.0),
+            "steady sliding: the periodic state is solved for directly",
+        ),
+        (Some(e), Some(last)) if last.mean != 0.0 => Term::new(
+            Some((e.mu - last.mean) / last.mean),
+            format!(
                 "Aitken extrapolation of the last three period means (ratio {:.3} per period)",
                 e.ratio
             ),
-        },
-        _ => Term {
-            relative: None,
-            how: "the period means do not approach the periodic state geometrically (or fewer \
-                  than three periods)"
-                .into(),
-        },
+        ),
+        _ => Term::new(
+            None,
+            "the period means do not approach the periodic state geometrically (or fewer than \
+             three periods)",
+        ),
     };
-    let contact = match scene.contact.enforcement {
-        scene::Enforcement::LagrangeMultiplier => Term {
-            relative: Some(0.0),
-            how: "Lagrange multipliers: the constraint holds to the solver tolerance".into(),
-        },
-        scene::Enforcement::AugmentedLagrangian => Term {
-            relative: None,
-            how: format!(
-                "augmented Lagrangian at contact.tolerance = {:e} (final largest penetration {:.2e} of \
-                 the amplitude): needs a companion run at another tolerance; the sensitivity of μ to \
-                 the penetration is not one number (|Δμ/μ| from 0.3 to 26 times δ/h over the scenes of \
-                 docs/contact-methods.md, about 0.3 % at 1e-3 and 0.02 % at 1e-4 on the finite-strain \
-                 benchmark)",
-                scene.contact.tolerance,
-                s.final_contact.max_penetration / scene.surface.max_height()
-            ),
-        },
-        scene::Enforcement::Penalty => Term {
-            relative: None,
-            how: "penalty: biased by the penetration; needs a companion run at another penalty \
-                  (docs/penalty-study.md)"
-                .into(),
-        },
-    };
+    let contact = contact_term(scene, s, measured);
     ErrorBudget {
         time_integration,
         transient,
         contact,
+    }
+}
+
+/// The contact-tolerance term (module docs).
+fn contact_term(scene: &Scene, s: &RunSummary, measured: &Measured) -> Term {
+    let h = scene.surface.max_height();
+    let penetration = s.final_contact.max_penetration / h;
+    match scene.contact.enforcement {
+        scene::Enforcement::LagrangeMultiplier => Term {
+            relative: Some(0.0),
+            how: format!(
+                "Lagrange multipliers: the contact conditions are rows of Newton's system, exact by \
+                 construction (remaining largest penetration {penetration:.2e} of the amplitude, \
+                 at the Newton tolerance)"
+            ),
+            details: json!({ "max_penetration_over_amplitude": penetration }),
+        },
+        scene::Enforcement::AugmentedLagrangian => {
+            let period = scene.loading.steps_per_period as usize;
+            match contact_sensitivity::estimate(&measured.contact_trace, period) {
+                Some(e) => Term {
+                    relative: Some(e.relative),
+                    how: format!(
+                        "measured: the last two Uzawa iterates of each sliding step give dF_T/dP = \
+                         {:.4e}, dF_N/dP = {:.4e} ({} pairs{}), P the weighted penetration; each step \
+                         of the last period extrapolated to P = 0 (mean P = {:.3e}; contact.tolerance = \
+                         {:e}, final largest penetration {penetration:.2e} of the amplitude)",
+                        e.slopes[0],
+                        e.slopes[1],
+                        e.pairs,
+                        if e.from_last_period {
+                            " of the last period"
+                        } else {
+                            " of the earlier periods: no update in the last"
+                        },
+                        e.mean_penetration,
+                        scene.contact.tolerance
+                    ),
+                    details: json!({
+                        "slopes": e.slopes,
+                        "pairs": e.pairs,
+                        "mean_weighted_penetration": e.mean_penetration,
+                        "max_penetration_over_amplitude": penetration,
+                    }),
+                },
+                None => Term::new(
+                    None,
+                    format!(
+                        "augmented Lagrangian at contact.tolerance = {:e} (final largest penetration \
+                         {penetration:.2e} of the amplitude): no Uzawa update of a sliding step changed \
+                         the penetration, so its effect on μ was not measured{}",
+                        scene.contact.tolerance,
+                        if measured.contact_trace.is_empty() {
+                            " (no iterates recorded)"
+                        } else {
+                            ""
+                        }
+                    ),
+                ),
+            }
+        }
+        scene::Enforcement::Penalty => Term::new(
+            None,
+            "penalty: biased by the penetration; no Uzawa update to measure the sensitivity from, \
+             needs a companion run at another penalty (docs/penalty-study.md)",
+        ),
     }
 }
 

@@ -253,7 +253,7 @@ pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Spatia
         }
         budget["dominant"] = json!(best.map(|(n, _)| n));
         let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
-        std::fs::write(&path, text + "\n")
+        crate::output::write_atomic(&path, (text + "\n").as_bytes())
             .map_err(|e| format!("--error-estimate: writing {}: {e}", path.display()))?;
         println!(
             "  spatial error: {:+.3} % ({}); extrapolated μ = {:.6e}",
@@ -263,6 +263,80 @@ pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Spatia
         );
     }
     Ok(e)
+}
+
+/// `--target-error E --refine-mesh`: pilot runs of `scene` on its own mesh and on the meshes
+/// halved once and twice (as far as [`coarser`] allows) at the steps per period chosen for its
+/// mesh, the h-convergence estimate from their μ ([`estimate`]), and the scene with the mesh
+/// ([`super::target::mesh_for_target`]) and then the steps per period chosen for `target`. Returns
+/// the scene and the lines that say what was chosen. Every rank runs the pilots.
+pub fn refine_for_target(
+    petsc: &Petsc,
+    scene: &Scene,
+    target: f64,
+) -> Result<(Scene, Vec<String>), String> {
+    use super::target::{apply_target, mesh_for_target, with_mesh, SPATIAL_SHARE};
+    let (timed, _) = apply_target(scene, target)?;
+    let mut levels = Vec::new();
+    for level in 0..=2u32 {
+        let pilot = if level == 0 {
+            let mut s = timed.clone();
+            s.output.vtk_every = 0;
+            s
+        } else {
+            match coarser(&timed, level) {
+                Ok(s) => s,
+                Err(e) if level == 1 => return Err(e.replace("--error-estimate", "--refine-mesh")),
+                Err(_) => break,
+            }
+        };
+        let n = pilot.discretization.elements_per_wavelength;
+        if petsc.rank() == 0 {
+            println!(
+                "rubberfric: --refine-mesh: pilot run at {n} elements per wavelength, {} steps per period",
+                pilot.loading.steps_per_period
+            );
+        }
+        let summary = super::simulate(petsc, &pilot, None, &mut |_| {})
+            .map_err(|e| format!("--refine-mesh: pilot run at {n} elements per wavelength: {e}"))?;
+        let last = summary
+            .periods
+            .last()
+            .ok_or("--refine-mesh: a pilot run has no period mean of μ")?;
+        levels.push(Level {
+            elements_per_wavelength: n,
+            mu: last.mean,
+        });
+    }
+    let e = estimate(&levels, scene.discretization.degree)?;
+    let choice = mesh_for_target(&e, SPATIAL_SHARE * target)?;
+    let refined = with_mesh(scene, choice.elements_per_wavelength);
+    let (chosen, steps_line) = apply_target(&refined, target)?;
+    let lines = vec![
+        format!(
+            "--refine-mesh: pilot μ = {} at n = {}: spatial error {:+.3} % at n = {} ({}); \
+             discretization.elements_per_wavelength = {} and elements_height = {} (were {} and {}) \
+             for a spatial error within {:.3} % ({:.0} % of the target): predicted {:.3} %",
+            levels
+                .iter()
+                .map(|l| format!("{:.6e}", l.mu))
+                .collect::<Vec<_>>()
+                .join(", "),
+            list(&levels),
+            100.0 * e.relative,
+            levels[0].elements_per_wavelength,
+            e.how,
+            chosen.discretization.elements_per_wavelength,
+            chosen.discretization.elements_height,
+            scene.discretization.elements_per_wavelength,
+            scene.discretization.elements_height,
+            100.0 * SPATIAL_SHARE * target,
+            100.0 * SPATIAL_SHARE,
+            100.0 * choice.predicted_spatial
+        ),
+        steps_line,
+    ];
+    Ok((chosen, lines))
 }
 
 #[cfg(test)]

@@ -9,6 +9,8 @@
 //! | [`interrupt`] | SIGINT, SIGTERM, SIGUSR1: stop after the current step with a checkpoint |
 //! | [`observe`] | observers of the converged steps: terminal progress, VTK snapshots |
 //! | [`error_budget`] | the terms of μ's error a single run can estimate (time integration, transient, contact) |
+//! | [`strain_spectrum`] | the isochoric stress of the last period per harmonic: the time-integration term |
+//! | [`contact_sensitivity`] | the Uzawa iterates of each step: the contact-tolerance term |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
 //! | [`results`] | `result.json`, `timeseries.csv`, `mu.svg` |
 //! | [`sweep`] | a scene over a grid of pressures and velocities |
@@ -22,6 +24,7 @@
 //! which keeps its absolute thresholds meaningful in any units without changing a result.
 
 pub mod checkpoint;
+pub mod contact_sensitivity;
 pub mod error_budget;
 pub mod error_estimate;
 pub mod homogenize;
@@ -31,6 +34,7 @@ pub mod results;
 pub mod schedule;
 pub mod steady;
 pub mod stepper;
+pub mod strain_spectrum;
 pub mod sweep;
 pub mod target;
 pub mod vtk;
@@ -165,13 +169,14 @@ pub fn run_scene(
         }
     }
     let vtk_dir = (scene.output.vtk_every > 0).then(|| out.join("vtk"));
-    let summary = simulate_with(petsc, scene, vtk_dir.as_deref(), control, &mut |line| {
-        if verbose {
-            println!("{line}");
-        }
-    })?;
+    let (summary, measured) =
+        simulate_measured(petsc, scene, vtk_dir.as_deref(), control, &mut |line| {
+            if verbose {
+                println!("{line}");
+            }
+        })?;
     if petsc.rank() == 0 {
-        let written = results::write_all(scene, &summary, out)
+        let written = results::write_all_with(scene, &summary, &measured, out)
             .map_err(|e| format!("writing results into {}: {e}", out.display()))?;
         let last = summary.periods.last();
         if summary.status == RunStatus::Interrupted {
@@ -223,7 +228,7 @@ pub fn run_scene(
             }
         }
         if !summary.periods.is_empty() {
-            let budget = error_budget::error_budget(scene, &summary);
+            let budget = error_budget::error_budget_with(scene, &summary, &measured);
             let show = |t: &error_budget::Term| {
                 t.relative
                     .map_or("–".to_string(), |r| format!("{:+.2} %", 100.0 * r))
@@ -234,6 +239,8 @@ pub fn run_scene(
                 show(&budget.time_integration),
                 if steady {
                     "steady solve: exact kernel"
+                } else if measured.spectrum.is_ok() {
+                    "from the run's stress spectrum"
                 } else {
                     "linear prediction"
                 },
@@ -293,6 +300,18 @@ pub fn simulate_with(
     control: &RunControl,
     progress: &mut dyn FnMut(&str),
 ) -> Result<RunSummary, String> {
+    simulate_measured(petsc, scene, vtk_dir, control, progress).map(|(s, _)| s)
+}
+
+/// [`simulate_with`], also returning what the run measured for its error budget
+/// ([`error_budget::Measured`]).
+pub fn simulate_measured(
+    petsc: &Petsc,
+    scene: &Scene,
+    vtk_dir: Option<&Path>,
+    control: &RunControl,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(RunSummary, error_budget::Measured), String> {
     let start = Instant::now();
     let text = |e: &dyn std::fmt::Display| e.to_string();
     let (rank, size) = (petsc.rank(), petsc.size());
@@ -338,7 +357,7 @@ pub fn simulate_with(
             progress,
         )?;
         summary.steady_report = Some(report);
-        return Ok(summary);
+        return Ok((summary, error_budget::Measured::none("steady sliding")));
     }
     let tty = std::io::stdout().is_terminal() && rank == 0;
     let observers = Observers {
@@ -356,6 +375,7 @@ pub fn simulate_with(
                     8 * spec.elements.get(2).copied().unwrap_or(1) + 1,
                 ],
             }),
+        spectrum: spectrum_of(scene),
     };
     let run = Run {
         scene,
@@ -428,6 +448,7 @@ pub fn simulate_in_process(
     let observers = Observers {
         progress: Progress::new(false, progress),
         snapshots: VtkSnapshots::new(None, 0),
+        spectrum: spectrum_of(scene),
     };
     let control = RunControl::default();
     let run = Run {
@@ -440,12 +461,28 @@ pub fn simulate_in_process(
         control: &control,
     };
     run.load_path(problem, &mut solver, observers, start)
+        .map(|(s, _)| s)
+}
+
+/// The record of the isochoric stress over the last sliding period of a scene's run.
+fn spectrum_of(scene: &Scene) -> strain_spectrum::StrainSpectrum {
+    let branches = match &scene.material {
+        crate::scene::Material::Viscoelastic { branches, .. } => branches.len(),
+        _ => 0,
+    };
+    let steps = if scene.loading.velocity > 0.0 {
+        scene.loading.steps_per_period as usize
+    } else {
+        0
+    };
+    strain_spectrum::StrainSpectrum::new(steps, branches)
 }
 
 /// The observers of a run.
 struct Observers<'p, 'd> {
     progress: Progress<'p>,
     snapshots: VtkSnapshots<'d>,
+    spectrum: strain_spectrum::StrainSpectrum,
 }
 
 /// What a run is about: the scene resolved, this rank's share, and the control of checkpoints
@@ -518,7 +555,7 @@ impl Run<'_> {
         solver: &mut dyn NewtonSolver,
         mut observers: Observers,
         start: Instant,
-    ) -> Result<RunSummary, String> {
+    ) -> Result<(RunSummary, error_budget::Measured), String> {
         let (spec, rve) = (self.spec, self.rve);
         // First iterate: translate the RVE down until the nodes nearest the crests are in
         // contact by the first-contact margin, so the first Jacobian is regular.
@@ -581,8 +618,11 @@ impl Run<'_> {
                             }
                         }
                         steps.push(rec);
-                        let list: [&mut dyn Observer; 2] =
-                            [&mut observers.progress, &mut observers.snapshots];
+                        let list: [&mut dyn Observer; 3] = [
+                            &mut observers.progress,
+                            &mut observers.snapshots,
+                            &mut observers.spectrum,
+                        ];
                         for o in list {
                             o.step(
                                 step,
@@ -653,6 +693,10 @@ impl Run<'_> {
         let top_reaction = stepper
             .solver
             .sum_over_ranks(stepper.problem.fixed_force().map(|f| -f));
+        let measured = error_budget::Measured {
+            spectrum: observers.spectrum.energies(&*stepper.solver),
+            contact_trace: std::mem::take(&mut stepper.contact_trace),
+        };
         let status = if interrupted {
             RunStatus::Interrupted
         } else if steady || spec.load.sliding_time_step.is_none() {
@@ -660,7 +704,7 @@ impl Run<'_> {
         } else {
             RunStatus::NotSteady
         };
-        Ok(RunSummary {
+        let summary = RunSummary {
             status,
             resumed_steps: done_before,
             steps,
@@ -680,7 +724,8 @@ impl Run<'_> {
             final_contact,
             top_reaction,
             steady_report: None,
-        })
+        };
+        Ok((summary, measured))
     }
 
     /// Puts the stepper into the state of a checkpoint: solution, history, multipliers, plate

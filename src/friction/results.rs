@@ -450,12 +450,28 @@ pub fn timeseries(scene: &Scene, s: &RunSummary) -> Csv {
 /// Writes all result files into `dir`; returns their paths. `result.json` lists them, and the
 /// VTK snapshots (`vtk/`) and checkpoint (`checkpoint/`) files the run left in `dir`.
 pub fn write_all(scene: &Scene, s: &RunSummary, dir: &Path) -> std::io::Result<Vec<String>> {
+    write_all_with(
+        scene,
+        s,
+        &super::error_budget::Measured::none("not recorded"),
+        dir,
+    )
+}
+
+/// [`write_all`] with the error budget from what the run recorded (`measured`).
+pub fn write_all_with(
+    scene: &Scene,
+    s: &RunSummary,
+    measured: &super::error_budget::Measured,
+    dir: &Path,
+) -> std::io::Result<Vec<String>> {
     let mut written = Vec::new();
     let mut files = result_files(scene);
     files.extend(files_below(dir, "vtk"));
     files.extend(files_below(dir, "checkpoint"));
-    let json =
-        serde_json::to_string_pretty(&run_result(scene, s, files)).expect("result JSON serializes");
+    let mut result = run_result(scene, s, files);
+    result.error_budget = super::error_budget::error_budget_with(scene, s, measured).to_json();
+    let json = serde_json::to_string_pretty(&result).expect("result JSON serializes");
     let p = dir.join("result.json");
     write_atomic(&p, json.as_bytes())?;
     written.push(p.display().to_string());

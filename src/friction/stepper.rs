@@ -25,6 +25,7 @@ use crate::assembly::{NewtonSolver, SolveReport};
 use crate::contact::Ncp;
 use crate::rve::{ContactSummary, RveProblem, RveSpec, StepState};
 
+use super::contact_sensitivity::{StepTrace, UzawaIterate};
 use super::schedule::{Phase, Step};
 
 /// One converged output step.
@@ -67,6 +68,11 @@ pub struct Stepper<'a, 's> {
     /// The owned solution increment of the last converged sliding (sub-)step and its shift
     /// increment, for the secant predictor.
     last_increment: Option<(Vec<f64>, f64)>,
+    /// Augmented Lagrangian: the last two Uzawa iterates of the current solve.
+    iterates: Vec<UzawaIterate>,
+    /// Augmented Lagrangian: the final Uzawa iterates of every sliding step of this run
+    /// (`friction::contact_sensitivity`).
+    pub contact_trace: Vec<StepTrace>,
 }
 
 fn text(e: impl std::fmt::Display) -> String {
@@ -91,6 +97,8 @@ impl<'a, 's> Stepper<'a, 's> {
                 dt: 0.0,
             },
             last_increment: None,
+            iterates: Vec::new(),
+            contact_trace: Vec::new(),
         }
     }
 
@@ -224,6 +232,15 @@ impl<'a, 's> Stepper<'a, 's> {
                 };
                 self.problem.commit_history();
                 done = s;
+                if done >= 1.0 - 1e-12 && step.phase == Phase::Sliding {
+                    if let Some(&last) = self.iterates.last() {
+                        let n = self.iterates.len();
+                        self.contact_trace.push(StepTrace {
+                            last,
+                            previous: (n > 1).then(|| self.iterates[n - 2]),
+                        });
+                    }
+                }
                 if done >= 1.0 - 1e-12 {
                     // The step's forces at the state the slip rate of this sub-step describes
                     // (before the friction's previous state moves on to it).
@@ -299,6 +316,7 @@ impl<'a, 's> Stepper<'a, 's> {
         newton: &mut usize,
     ) -> Result<(bool, SolveReport), String> {
         let max_uzawa = self.spec.contact.max_uzawa_iterations;
+        self.iterates.clear();
         let mut outcome = self.solve(where_)?;
         *newton += outcome.iterations;
         if !(outcome.converged && self.spec.is_augmented_lagrangian()) {
@@ -306,6 +324,7 @@ impl<'a, 's> Stepper<'a, 's> {
         }
         let mut satisfied = false;
         for _ in 0..max_uzawa {
+            self.record_iterate(where_)?;
             let u = self.values()?;
             match self.problem.uzawa_step(&u) {
                 Ok(true) => {
@@ -328,6 +347,7 @@ impl<'a, 's> Stepper<'a, 's> {
             let c = self
                 .contact_summary()
                 .map_err(|e| format!("{where_}: Uzawa check: {e}"))?;
+            self.push_iterate(&c);
             if !c.constraint_satisfied {
                 let tol = self.spec.contact.gap_tolerance;
                 let eps = self.spec.penalty_stiffness();
@@ -343,6 +363,26 @@ impl<'a, 's> Stepper<'a, 's> {
             }
         }
         Ok((outcome.converged, outcome))
+    }
+
+    /// Records the Uzawa iterate at the current (converged) state.
+    fn record_iterate(&mut self, where_: &str) -> Result<(), String> {
+        let c = self
+            .contact_summary()
+            .map_err(|e| format!("{where_}: contact forces of an Uzawa iterate: {e}"))?;
+        self.push_iterate(&c);
+        Ok(())
+    }
+
+    /// Keeps the iterate of the contact pass `c` (the last two are kept).
+    fn push_iterate(&mut self, c: &ContactSummary) {
+        if self.iterates.len() == 2 {
+            self.iterates.remove(0);
+        }
+        self.iterates.push(UzawaIterate {
+            force: [c.force[0], c.force[1]],
+            penetration: self.problem.weighted_penetration(),
+        });
     }
 
     fn divergence_message(

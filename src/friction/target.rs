@@ -15,12 +15,34 @@
 //! `|bias(N)| ≤ E` is found by doubling and then bisection. The choice never goes below the
 //! element passing rule `N ≥ 2 × elements_per_wavelength` (the contact ripple, README) nor below
 //! the scene's own `N` when that already meets the target with a larger value than the rule.
+//!
+//! **The mesh** (`--target-error E --refine-mesh`, [`mesh_for_target`]): the spatial term gets
+//! [`SPATIAL_SHARE`] of `E` (the last tenth is left for the transient and contact terms). Pilot
+//! runs on the scene's mesh and on meshes halved once and twice (at the time step chosen for
+//! the scene's mesh, so that the time-integration error is common to all levels) give the
+//! h-convergence model `μ(n) = μ∞ + C n^{−q}` of `--error-estimate`
+//! ([`super::error_estimate::estimate`]: the observed order capped at degree + 1, else the
+//! assumed order 2), and the chosen `n` is the fewest elements per wavelength with
+//! `|C| n^{−q} ≤ SPATIAL_SHARE·E·|μ∞|`, rounded up to an even number, never below 8. The estimate
+//! overstates the spatial error 3–15× on the README scenes (docs/error-budget.md), which is the
+//! safety factor: no further one is applied. The height keeps the scene's aspect
+//! (`elements_height` scaled by the same factor, rounded up), the grading stays, and the steps
+//! per period are then chosen for the new mesh as above (the rule `N ≥ 2n` moves with it).
 
 use crate::rve::time_integration_bias;
 use crate::scene::Scene;
 
 /// The part of `--target-error` given to the predicted time-integration bias.
 pub const TIME_INTEGRATION_SHARE: f64 = 0.5;
+
+/// The part of `--target-error` given to the spatial error by `--refine-mesh`.
+pub const SPATIAL_SHARE: f64 = 0.4;
+
+/// Fewest elements per wavelength `--refine-mesh` chooses.
+pub const MIN_REFINED_ELEMENTS: u32 = 8;
+
+/// Most elements per wavelength `--refine-mesh` may choose.
+pub const MAX_REFINED_ELEMENTS: u32 = 4096;
 
 /// Largest number of steps per period `--target-error` may choose.
 pub const MAX_STEPS_PER_PERIOD: u64 = 1 << 22;
@@ -137,6 +159,67 @@ pub fn apply_target(scene: &Scene, target: f64) -> Result<(Scene, String), Strin
     Ok((s, line))
 }
 
+/// The elements per wavelength chosen for a spatial error within `share` (relative) from an
+/// h-convergence estimate (module docs), and the predicted spatial error at that mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshChoice {
+    pub elements_per_wavelength: u32,
+    pub predicted_spatial: f64,
+}
+
+/// The fewest elements per wavelength (even, at least [`MIN_REFINED_ELEMENTS`]) whose spatial
+/// error by the model `μ(n) = μ∞ + C n^{−q}` of `estimate` is within `share` of `|μ∞|`.
+pub fn mesh_for_target(
+    estimate: &super::error_estimate::SpatialEstimate,
+    share: f64,
+) -> Result<MeshChoice, String> {
+    let l0 = estimate
+        .levels
+        .first()
+        .ok_or("--refine-mesh: the estimate has no levels")?;
+    let n0 = l0.elements_per_wavelength as f64;
+    let q = estimate.order_used;
+    let mu_inf = estimate.extrapolated_mu;
+    // C n0^{-q} = μ0 − μ∞.
+    let c = (l0.mu - mu_inf) * n0.powf(q);
+    let error = |n: f64| (c * n.powf(-q) / mu_inf).abs();
+    if !(share > 0.0 && error(n0).is_finite() && q > 0.0) {
+        return Err(format!(
+            "--refine-mesh: no h-convergence model from the levels ({})",
+            estimate.how
+        ));
+    }
+    let needed = (error(n0) / share).powf(1.0 / q) * n0;
+    let mut n = (needed.ceil() as u32).max(MIN_REFINED_ELEMENTS);
+    n += n % 2;
+    if n > MAX_REFINED_ELEMENTS {
+        return Err(format!(
+            "--refine-mesh: {n} elements per wavelength would be needed for a spatial error within \
+             {:.3} % (estimated {:+.3} % at {n0})",
+            100.0 * share,
+            100.0 * error(n0)
+        ));
+    }
+    Ok(MeshChoice {
+        elements_per_wavelength: n,
+        predicted_spatial: error(n as f64),
+    })
+}
+
+/// `scene` on `n` elements per wavelength, the height (and the width in 3D) refined by the same
+/// factor (rounded up, at least the degree + 1 across the width).
+pub fn with_mesh(scene: &Scene, n: u32) -> Scene {
+    let d = &scene.discretization;
+    let f = n as f64 / d.elements_per_wavelength as f64;
+    let mut s = scene.clone();
+    s.discretization.elements_per_wavelength = n;
+    s.discretization.elements_height = ((d.elements_height as f64 * f).ceil() as u32).max(1);
+    if let Some(w) = d.elements_width {
+        s.discretization.elements_width = Some(((w as f64 * f).ceil() as u32).max(d.degree + 1));
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,6 +301,51 @@ mod tests {
         };
         let e = steps_for_target(&s, 0.01).unwrap_err();
         assert!(e.contains("--target-error") && e.contains("elastic"), "{e}");
+    }
+
+    #[test]
+    fn the_mesh_is_the_fewest_elements_that_meet_the_spatial_share() {
+        use super::super::error_estimate::{estimate, Level};
+        // μ(n) = 0.05 (1 + 4 n⁻²): 1 % at n = 20.
+        let mu = |n: f64| 0.05 * (1.0 + 4.0 * n.powi(-2));
+        let levels: Vec<Level> = [32u32, 16, 8]
+            .iter()
+            .map(|&n| Level {
+                elements_per_wavelength: n,
+                mu: mu(n as f64),
+            })
+            .collect();
+        let e = estimate(&levels, 2).unwrap();
+        let c = mesh_for_target(&e, 0.01).unwrap();
+        assert_eq!(c.elements_per_wavelength, 20);
+        assert!((c.predicted_spatial - 0.01).abs() < 1e-9, "{c:?}");
+        // 0.25 %: n = 40; a coarse target keeps at least 8 elements.
+        assert_eq!(
+            mesh_for_target(&e, 0.0025).unwrap().elements_per_wavelength,
+            40
+        );
+        assert_eq!(mesh_for_target(&e, 0.5).unwrap().elements_per_wavelength, 8);
+        // Odd counts are rounded up to even ones: 4.1·n⁻² within 1 % needs 20.25 → 22.
+        let odd: Vec<Level> = [32u32, 16, 8]
+            .iter()
+            .map(|&n| Level {
+                elements_per_wavelength: n,
+                mu: 0.05 * (1.0 + 4.1 * (n as f64).powi(-2)),
+            })
+            .collect();
+        let c = mesh_for_target(&estimate(&odd, 2).unwrap(), 0.01).unwrap();
+        assert_eq!(c.elements_per_wavelength, 22);
+        assert!(mesh_for_target(&e, 1e-12).is_err());
+    }
+
+    #[test]
+    fn a_refined_mesh_keeps_the_aspect() {
+        let s = scene("{ modulus = 1.0, relaxation_time = 1.0 }", 1.0);
+        let r = with_mesh(&s, 20);
+        assert_eq!(r.discretization.elements_per_wavelength, 20);
+        assert_eq!(r.discretization.elements_height, 10);
+        assert_eq!(r.discretization.grading, s.discretization.grading);
+        assert_eq!(r.loading, s.loading);
     }
 
     #[test]

@@ -945,6 +945,16 @@ impl<'a> RveProblem<'a> {
             })
     }
 
+    /// The weighted penetration `Σ_A ⟨−g̃_A⟩` over the active slave nodes at the state of the
+    /// last contact pass (an area in 2D, a volume in 3D; `friction::contact_sensitivity`).
+    pub fn weighted_penetration(&self) -> f64 {
+        let mortar = self.face.mortar();
+        (0..mortar.n_nodes())
+            .filter(|&a| mortar.is_active(a))
+            .map(|a| (-mortar.weighted_gaps()[a]).max(0.0))
+            .sum()
+    }
+
     /// Augmented Lagrangian: one Uzawa update of the multipliers at the converged state `u`;
     /// returns whether the constraint conditions already held before the update (then nothing
     /// changes).

@@ -664,6 +664,7 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 out: Some(out.clone()),
                 resume,
                 interruptible: true,
+                continue_sliding: false,
             };
             let status = rubberfric::friction::run_scene(&petsc, &scene, &out, &control)?;
             if error_estimate && status != rubberfric::friction::RunStatus::Interrupted {

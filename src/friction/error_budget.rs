@@ -14,10 +14,10 @@
 //!   extrapolation of the last three period means (§14), relative; null when the means do not
 //!   approach the periodic state geometrically.
 //! - **Contact** (`contact`): 0 for Lagrange multipliers (the contact conditions are rows of
-//!   Newton's system, exact by construction); for the augmented Lagrangian measured from the
-//!   run's Uzawa iterates ([`super::contact_sensitivity`]: the force per weighted penetration from
-//!   the last update of each step, applied to the penetration each step leaves); for the penalty
-//!   (no Uzawa updates) null, with that reason.
+//!   Newton's system, exact by construction); for the augmented Lagrangian null with the run's
+//!   weighted penetration, measured by `--error-estimate` ([`super::contact_sensitivity`]: the
+//!   last state continued at a tenth of the tolerance, the difference extrapolated linearly in
+//!   the penetration); for the penalty null, with the reason.
 //!
 //! The spatial error needs a companion run one level coarser and is not part of a single run.
 
@@ -26,7 +26,7 @@ use serde_json::{json, Value};
 pub use crate::rve::{linear_params, time_integration_bias};
 use crate::scene::{self, Scene};
 
-use super::contact_sensitivity::{self, StepTrace};
+use super::contact_sensitivity::{self, UzawaIterate};
 use super::homogenize::steady_estimate;
 use super::strain_spectrum::spectral_bias;
 use super::RunSummary;
@@ -56,8 +56,8 @@ pub struct Measured {
     /// The spectral energies `E_m`, `m = 0 … N/2`, of the isochoric stress over the last period
     /// ([`super::strain_spectrum`]), or why there are none.
     pub spectrum: Result<Vec<f64>, String>,
-    /// Augmented Lagrangian: the last Uzawa iterates of every sliding step.
-    pub contact_trace: Vec<StepTrace>,
+    /// Augmented Lagrangian: the final Uzawa iterate of every sliding step.
+    pub contact_trace: Vec<UzawaIterate>,
 }
 
 impl Measured {
@@ -213,46 +213,21 @@ fn contact_term(scene: &Scene, s: &RunSummary, measured: &Measured) -> Term {
         },
         scene::Enforcement::AugmentedLagrangian => {
             let period = scene.loading.steps_per_period as usize;
-            match contact_sensitivity::estimate(&measured.contact_trace, period) {
-                Some(e) => Term {
-                    relative: Some(e.relative),
-                    how: format!(
-                        "measured: the last two Uzawa iterates of each sliding step give dF_T/dP = \
-                         {:.4e}, dF_N/dP = {:.4e} ({} pairs{}), P the weighted penetration; each step \
-                         of the last period extrapolated to P = 0 (mean P = {:.3e}; contact.tolerance = \
-                         {:e}, final largest penetration {penetration:.2e} of the amplitude)",
-                        e.slopes[0],
-                        e.slopes[1],
-                        e.pairs,
-                        if e.from_last_period {
-                            " of the last period"
-                        } else {
-                            " of the earlier periods: no update in the last"
-                        },
-                        e.mean_penetration,
-                        scene.contact.tolerance
-                    ),
-                    details: json!({
-                        "slopes": e.slopes,
-                        "pairs": e.pairs,
-                        "mean_weighted_penetration": e.mean_penetration,
-                        "max_penetration_over_amplitude": penetration,
-                    }),
-                },
-                None => Term::new(
-                    None,
-                    format!(
-                        "augmented Lagrangian at contact.tolerance = {:e} (final largest penetration \
-                         {penetration:.2e} of the amplitude): no Uzawa update of a sliding step changed \
-                         the penetration, so its effect on μ was not measured{}",
-                        scene.contact.tolerance,
-                        if measured.contact_trace.is_empty() {
-                            " (no iterates recorded)"
-                        } else {
-                            ""
-                        }
-                    ),
+            let p = contact_sensitivity::mean_penetration(&measured.contact_trace, period);
+            Term {
+                relative: None,
+                how: format!(
+                    "augmented Lagrangian at contact.tolerance = {:e} (final largest penetration \
+                     {penetration:.2e} of the amplitude{}): measured by --error-estimate (the last \
+                     state continued at a tenth of the tolerance)",
+                    scene.contact.tolerance,
+                    p.map(|p| format!(", mean weighted penetration {p:.3e} over the last period"))
+                        .unwrap_or_default()
                 ),
+                details: json!({
+                    "mean_weighted_penetration": p,
+                    "max_penetration_over_amplitude": penetration,
+                }),
             }
         }
         scene::Enforcement::Penalty => Term::new(

@@ -192,17 +192,144 @@ fn list(levels: &[Level]) -> String {
         .join(", ")
 }
 
-/// Runs the coarser companions of `scene` (one and, where the mesh allows, two levels), reads the
-/// run's μ from `out/result.json`, writes the estimate into its `error_budget` and returns it.
-/// Every rank runs the companions; rank 0 writes.
-pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<SpatialEstimate, String> {
+/// Reads `out/result.json`.
+fn read_result(out: &Path) -> Result<Value, String> {
     let path = out.join("result.json");
-    let read = || -> Result<Value, String> {
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("--error-estimate: reading {}: {e}", path.display()))?;
-        serde_json::from_str(&text)
-            .map_err(|e| format!("--error-estimate: {}: {e}", path.display()))
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("--error-estimate: reading {}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("--error-estimate: {}: {e}", path.display()))
+}
+
+/// The period mean of μ a run approaches: the Aitken extrapolation of its last three period
+/// means where they approach it geometrically, else the last period mean.
+fn limit_of(periods: &[super::homogenize::PeriodStats]) -> Option<f64> {
+    super::homogenize::steady_estimate(periods)
+        .map(|e| e.mu)
+        .or_else(|| periods.last().map(|p| p.mean))
+}
+
+/// Augmented Lagrangian: the contact-tolerance term measured by continuing the run's last state
+/// (its checkpoint in `out`) for [`CONTINUATION_PERIODS`] periods at a tenth of the tolerance
+/// ([`super::contact_sensitivity`]), as the JSON of `error_budget.contact`. Every rank runs it.
+pub fn contact_continuation(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Value, String> {
+    use super::contact_sensitivity::{
+        extrapolate, mean_penetration, CONTINUATION_PERIODS, TIGHTENING,
     };
+    let doc = read_result(out)?;
+    let done = doc["mu"]["periods"].as_array().map_or(0, |p| p.len()) as u32;
+    let p_loose = doc["error_budget"]["contact"]["mean_weighted_penetration"].as_f64();
+    let mu_of = |v: &Value| v.as_f64();
+    let loose: Vec<super::homogenize::PeriodStats> = doc["mu"]["periods"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(mu_of)
+        .map(|mean| super::homogenize::PeriodStats {
+            mean,
+            min: mean,
+            max: mean,
+            mean_tangential_force: mean,
+            mean_normal_force: 1.0,
+            mean_interface_force: 0.0,
+        })
+        .collect();
+    let (Some(p_loose), Some(mu_loose)) = (p_loose, limit_of(&loose)) else {
+        return Err("--error-estimate: the run has no sliding period with Uzawa iterates".into());
+    };
+    let mut tight = scene.clone();
+    tight.contact.tolerance /= TIGHTENING;
+    tight.contact.max_uzawa = (2 * tight.contact.max_uzawa).max(40);
+    tight.loading.sliding_periods = done + CONTINUATION_PERIODS;
+    tight.loading.steady_tolerance = 1e-14;
+    tight.loading.steady_tolerance_absolute = None;
+    tight.output.vtk_every = 0;
+    if petsc.rank() == 0 {
+        println!(
+            "error estimate: the last state continued for {CONTINUATION_PERIODS} periods at \
+             contact.tolerance = {:e}",
+            tight.contact.tolerance
+        );
+    }
+    let control = super::RunControl {
+        resume: Some(out.to_path_buf()),
+        continue_sliding: true,
+        ..Default::default()
+    };
+    let (summary, measured) = super::simulate_measured(petsc, &tight, None, &control, &mut |_| {})
+        .map_err(|e| format!("--error-estimate: contact continuation: {e}"))?;
+    let new = &summary.periods[(done as usize).min(summary.periods.len())..];
+    let period = scene.loading.steps_per_period as usize;
+    let (Some(mu_tight), Some(p_tight)) = (
+        limit_of(new),
+        mean_penetration(&measured.contact_trace, period),
+    ) else {
+        return Err("--error-estimate: the contact continuation ran no sliding period".into());
+    };
+    let relative = extrapolate(mu_loose, p_loose, mu_tight, p_tight);
+    Ok(json!({
+        "relative": relative,
+        "how": format!(
+            "measured: the last state continued for {CONTINUATION_PERIODS} periods at contact.tolerance \
+             = {:e}: μ = {mu_tight:.6e} with mean weighted penetration {p_tight:.3e}, against μ = \
+             {mu_loose:.6e} and {p_loose:.3e} of the run (each the Aitken limit of its period means \
+             where it exists), extrapolated linearly in the penetration{}",
+            tight.contact.tolerance,
+            if relative.is_none() { ": the penetration did not fall, no estimate" } else { "" }
+        ),
+        "mean_weighted_penetration": p_loose,
+        "tight": {
+            "tolerance": tight.contact.tolerance,
+            "mu": mu_tight,
+            "mean_weighted_penetration": p_tight,
+            "periods": new.iter().map(|p| p.mean).collect::<Vec<_>>(),
+            "newton_iterations": summary.newton_iterations,
+        },
+    }))
+}
+
+/// Writes `doc` into `out/result.json` atomically, with `error_budget.dominant` recomputed over
+/// all the terms that have a size.
+fn write_budget(out: &Path, mut doc: Value) -> Result<(), String> {
+    let path = out.join("result.json");
+    let budget = &mut doc["error_budget"];
+    let mut best: Option<(String, f64)> = None;
+    for name in ["time_integration", "transient", "contact", "spatial"] {
+        if let Some(r) = budget[name]["relative"].as_f64() {
+            if best.as_ref().map_or(true, |(_, b)| r.abs() > b.abs()) {
+                best = Some((name.to_string(), r));
+            }
+        }
+    }
+    budget["dominant"] = json!(best.map(|(n, _)| n));
+    let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
+    crate::output::write_atomic(&path, (text + "\n").as_bytes())
+        .map_err(|e| format!("--error-estimate: writing {}: {e}", path.display()))
+}
+
+/// Runs the coarser companions of `scene` (one and, where the mesh allows, two levels), reads the
+/// run's μ from `out/result.json`, writes the estimate into its `error_budget` and returns it;
+/// with the augmented Lagrangian it first measures the contact term
+/// ([`contact_continuation`]). Every rank runs the companions; rank 0 writes.
+pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<SpatialEstimate, String> {
+    if scene.contact.enforcement == crate::scene::Enforcement::AugmentedLagrangian
+        && scene.loading.method != crate::scene::LoadMethod::Steady
+    {
+        let term = contact_continuation(petsc, scene, out);
+        if petsc.rank() == 0 {
+            let mut doc = read_result(out)?;
+            let term = term.unwrap_or_else(|why| json!({ "relative": null, "how": why }));
+            println!(
+                "  contact error: {} ({})",
+                term["relative"]
+                    .as_f64()
+                    .map_or("–".into(), |r| format!("{:+.3} %", 100.0 * r)),
+                term["how"].as_str().unwrap_or("")
+            );
+            doc["error_budget"]["contact"] = term;
+            write_budget(out, doc)?;
+        }
+    }
+    let read = || read_result(out);
     let mu0 = read()?["mu"]["mean"].as_f64().ok_or_else(|| {
         "--error-estimate: the run has no period mean of μ (no sliding phase, or interrupted)"
             .to_string()
@@ -240,21 +367,8 @@ pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Spatia
     let e = estimate(&levels, scene.discretization.degree)?;
     if petsc.rank() == 0 {
         let mut doc = read()?;
-        let budget = &mut doc["error_budget"];
-        budget["spatial"] = e.to_json();
-        // The dominant term among all that have a size, the spatial one included.
-        let mut best: Option<(String, f64)> = None;
-        for name in ["time_integration", "transient", "contact", "spatial"] {
-            if let Some(r) = budget[name]["relative"].as_f64() {
-                if best.as_ref().map_or(true, |(_, b)| r.abs() > b.abs()) {
-                    best = Some((name.to_string(), r));
-                }
-            }
-        }
-        budget["dominant"] = json!(best.map(|(n, _)| n));
-        let text = serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?;
-        crate::output::write_atomic(&path, (text + "\n").as_bytes())
-            .map_err(|e| format!("--error-estimate: writing {}: {e}", path.display()))?;
+        doc["error_budget"]["spatial"] = e.to_json();
+        write_budget(out, doc)?;
         println!(
             "  spatial error: {:+.3} % ({}); extrapolated μ = {:.6e}",
             100.0 * e.relative,

@@ -92,6 +92,9 @@ pub struct RunControl {
     pub resume: Option<PathBuf>,
     /// Stop after the step during which SIGINT, SIGTERM or SIGUSR1 arrived ([`interrupt`]).
     pub interruptible: bool,
+    /// With `resume`: go on sliding even when the checkpoint's run had reached its steady state
+    /// (to the scene's `loading.sliding_periods`; `--error-estimate`'s contact continuation).
+    pub continue_sliding: bool,
 }
 
 impl RunControl {
@@ -589,6 +592,7 @@ impl Run<'_> {
             observers.snapshots.resume(&state.steps, self.rank == 0);
             (steps, periods, steady, wall_before) =
                 (state.steps, state.periods, state.steady, state.wall_s);
+            steady &= !self.control.continue_sliding;
             observers.progress.resumed(steps.len(), periods.len());
         }
 

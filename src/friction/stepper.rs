@@ -25,7 +25,7 @@ use crate::assembly::{NewtonSolver, SolveReport};
 use crate::contact::Ncp;
 use crate::rve::{ContactSummary, RveProblem, RveSpec, StepState};
 
-use super::contact_sensitivity::{StepTrace, UzawaIterate};
+use super::contact_sensitivity::UzawaIterate;
 use super::schedule::{Phase, Step};
 
 /// One converged output step.
@@ -68,11 +68,11 @@ pub struct Stepper<'a, 's> {
     /// The owned solution increment of the last converged sliding (sub-)step and its shift
     /// increment, for the secant predictor.
     last_increment: Option<(Vec<f64>, f64)>,
-    /// Augmented Lagrangian: the last two Uzawa iterates of the current solve.
-    iterates: Vec<UzawaIterate>,
-    /// Augmented Lagrangian: the final Uzawa iterates of every sliding step of this run
+    /// Augmented Lagrangian: the last Uzawa iterate of the current solve.
+    iterate: Option<UzawaIterate>,
+    /// Augmented Lagrangian: the final Uzawa iterate of every sliding step of this run
     /// (`friction::contact_sensitivity`).
-    pub contact_trace: Vec<StepTrace>,
+    pub contact_trace: Vec<UzawaIterate>,
 }
 
 fn text(e: impl std::fmt::Display) -> String {
@@ -97,7 +97,7 @@ impl<'a, 's> Stepper<'a, 's> {
                 dt: 0.0,
             },
             last_increment: None,
-            iterates: Vec::new(),
+            iterate: None,
             contact_trace: Vec::new(),
         }
     }
@@ -233,12 +233,8 @@ impl<'a, 's> Stepper<'a, 's> {
                 self.problem.commit_history();
                 done = s;
                 if done >= 1.0 - 1e-12 && step.phase == Phase::Sliding {
-                    if let Some(&last) = self.iterates.last() {
-                        let n = self.iterates.len();
-                        self.contact_trace.push(StepTrace {
-                            last,
-                            previous: (n > 1).then(|| self.iterates[n - 2]),
-                        });
+                    if let Some(last) = self.iterate {
+                        self.contact_trace.push(last);
                     }
                 }
                 if done >= 1.0 - 1e-12 {
@@ -316,7 +312,7 @@ impl<'a, 's> Stepper<'a, 's> {
         newton: &mut usize,
     ) -> Result<(bool, SolveReport), String> {
         let max_uzawa = self.spec.contact.max_uzawa_iterations;
-        self.iterates.clear();
+        self.iterate = None;
         let mut outcome = self.solve(where_)?;
         *newton += outcome.iterations;
         if !(outcome.converged && self.spec.is_augmented_lagrangian()) {
@@ -374,12 +370,9 @@ impl<'a, 's> Stepper<'a, 's> {
         Ok(())
     }
 
-    /// Keeps the iterate of the contact pass `c` (the last two are kept).
+    /// Keeps the iterate of the contact pass `c`.
     fn push_iterate(&mut self, c: &ContactSummary) {
-        if self.iterates.len() == 2 {
-            self.iterates.remove(0);
-        }
-        self.iterates.push(UzawaIterate {
+        self.iterate = Some(UzawaIterate {
             force: [c.force[0], c.force[1]],
             penetration: self.problem.weighted_penetration(),
         });

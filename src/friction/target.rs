@@ -14,7 +14,9 @@
 //! every branch (`Δt ≪ τ_i`), and does not grow with `N` before, so the smallest `N` with
 //! `|bias(N)| ≤ E` is found by doubling and then bisection. The choice never goes below the
 //! element passing rule `N ≥ 2 × elements_per_wavelength` (the contact ripple, README) nor below
-//! the scene's own `N` when that already meets the target with a larger value than the rule.
+//! the scene's own `N` when that already meets the target with a larger value than the rule, and
+//! it is raised to the next `N` that does not alias the ripple into the period mean below its
+//! 16th harmonic ([`unaliased_steps`]).
 //!
 //! **The mesh** (`--target-error E --refine-mesh`, [`mesh_for_target`]): the spatial term gets
 //! [`SPATIAL_SHARE`] of `E` (the last tenth is left for the transient and contact terms). Pilot
@@ -46,6 +48,29 @@ pub const MAX_REFINED_ELEMENTS: u32 = 4096;
 
 /// Largest number of steps per period `--target-error` may choose.
 pub const MAX_STEPS_PER_PERIOD: u64 = 1 << 22;
+
+/// The harmonic of the element-passing ripple below which the steps must not alias it.
+pub const UNALIASED_HARMONIC: u64 = 16;
+
+/// The fewest steps per period `≥ steps` at which the element-passing ripple (`elements` per
+/// period) aliases to the period mean only in its harmonic `N/gcd(N, elements) ≥`
+/// [`UNALIASED_HARMONIC`]. At `N = 2 × elements` the steps meet every element at the same two
+/// phases and the ripple's second harmonic enters μ: −0.15 % on the default scene (48 steps on
+/// 24 elements), and on the finite-strain benchmark (24 and 96 steps on 16 elements) μ differs
+/// from 25 and 100 steps by 0.2–0.4 % (docs/error-budget.md).
+pub fn unaliased_steps(steps: u64, elements: u64) -> u64 {
+    let gcd = |mut a: u64, mut b: u64| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    let mut n = steps.max(1);
+    while elements > 0 && n / gcd(n, elements) < UNALIASED_HARMONIC {
+        n += 1;
+    }
+    n
+}
 
 /// The steps per period chosen for a target and why.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,8 +147,9 @@ pub fn steps_for_target(scene: &Scene, target: f64) -> Result<StepsChoice, Strin
         }
     }
     let needed = hi;
-    let rule = 2 * scene.discretization.elements_per_wavelength as u64;
-    let chosen = needed.max(rule);
+    let elements = scene.discretization.elements_per_wavelength as u64;
+    let rule = 2 * elements;
+    let chosen = unaliased_steps(needed.max(rule), elements);
     let steps_per_period = u32::try_from(chosen)
         .map_err(|_| format!("--target-error: {chosen} steps per period do not fit the scene"))?;
     Ok(StepsChoice {
@@ -150,7 +176,8 @@ pub fn apply_target(scene: &Scene, target: f64) -> Result<(Scene, String), Strin
         100.0 * TIME_INTEGRATION_SHARE * target,
         choice.needed_for_target,
         if choice.steps_per_period > choice.needed_for_target {
-            ", raised to 2 × elements_per_wavelength"
+            ", raised to 2 × elements_per_wavelength and to steps that do not alias the element \
+             passing ripple"
         } else {
             ""
         },
@@ -249,7 +276,7 @@ mod tests {
             let b = |n: u64| time_integration_bias(&s, time_step(&s, n)).unwrap();
             assert!(b(n).abs() <= target, "{n}: {}", b(n));
             assert!(b(n - 1).abs() > target, "{} already meets {target}", n - 1);
-            assert_eq!(c.steps_per_period as u64, n.max(16));
+            assert_eq!(c.steps_per_period as u64, unaliased_steps(n.max(16), 8));
             assert!(c.predicted_bias.abs() <= target);
         }
         // A tighter target needs more steps.
@@ -264,9 +291,10 @@ mod tests {
         let s = scene("{ modulus = 1.0, relaxation_time = 100.0 }", 1.0);
         let c = steps_for_target(&s, 0.05).unwrap();
         assert!(c.needed_for_target < 16, "{c:?}");
-        assert_eq!(c.steps_per_period, 16);
+        // 16 steps on 8 elements alias the ripple's second harmonic: 17 do not.
+        assert_eq!(c.steps_per_period, 17);
         let (t, line) = apply_target(&s, 0.1).unwrap();
-        assert_eq!(t.loading.steps_per_period, 16);
+        assert_eq!(t.loading.steps_per_period, 17);
         assert!(
             line.contains("raised to 2 × elements_per_wavelength"),
             "{line}"
@@ -336,6 +364,25 @@ mod tests {
         let c = mesh_for_target(&estimate(&odd, 2).unwrap(), 0.01).unwrap();
         assert_eq!(c.elements_per_wavelength, 22);
         assert!(mesh_for_target(&e, 1e-12).is_err());
+    }
+
+    #[test]
+    fn the_steps_do_not_alias_the_element_passing_ripple() {
+        assert_eq!(unaliased_steps(48, 24), 49);
+        assert_eq!(unaliased_steps(24, 16), 25);
+        assert_eq!(unaliased_steps(50, 24), 50);
+        assert_eq!(unaliased_steps(96, 16), 97);
+        for (n, e) in [(48u64, 24u64), (33, 16), (64, 32), (7, 0)] {
+            let u = unaliased_steps(n, e);
+            assert!(u >= n);
+            if e > 0 {
+                let g = (1..=u.min(e))
+                    .rev()
+                    .find(|d| u % d == 0 && e % d == 0)
+                    .unwrap();
+                assert!(u / g >= UNALIASED_HARMONIC, "{n}, {e} → {u}");
+            }
+        }
     }
 
     #[test]

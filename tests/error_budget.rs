@@ -1,0 +1,119 @@
+//! The error budget of a run (`result.json` `error_budget`, docs/theory.md §8.1 and §10.4) on
+//! real runs: the time-integration term from the run's stress spectrum reduces to the linear
+//! full-contact prediction in full contact and exceeds it in partial contact; the contact term
+//! is zero with Lagrange multipliers, and with the augmented Lagrangian `--error-estimate`
+//! measures it within a factor 2 of μ against Lagrange multipliers.
+
+mod support;
+
+use support::{num, run_scene, run_scene_with, scene, Set};
+
+/// The small-amplitude full-contact scene (8 × 8 elements) with Lagrange multipliers at
+/// vτ/λ = 1, 16 steps per period.
+fn full_contact() -> String {
+    scene(
+        "friction_small_amplitude.toml",
+        &[
+            ("contact.enforcement", Set::S("lagrange_multiplier")),
+            ("loading.velocity", Set::F(100.0)),
+            ("loading.steps_per_period", Set::I(16)),
+            ("loading.sliding_periods", Set::I(4)),
+        ],
+    )
+}
+
+#[test]
+fn in_full_contact_the_spectrum_prediction_is_the_linear_one() {
+    let r = run_scene("budget-full-contact", &full_contact(), 1);
+    let b = num(&r, "error_budget.time_integration.relative");
+    let linear = num(&r, "error_budget.time_integration.linear_full_contact");
+    let fundamental = r["error_budget"]["time_integration"]["dissipation_shares"][0]
+        .as_f64()
+        .expect("the dissipation shares");
+    // docs/time-step-bias.md: −1.30 % predicted and measured at N = 16.
+    assert!((linear + 0.0130).abs() < 0.0005, "linear {linear}");
+    assert!((b - linear).abs() < 0.01 * linear.abs(), "{b} vs {linear}");
+    assert!(
+        fundamental > 0.999,
+        "share of the fundamental {fundamental}"
+    );
+    assert_eq!(num(&r, "error_budget.contact.relative"), 0.0);
+    assert!(num(&r, "error_budget.contact.max_penetration_over_amplitude") < 1e-8);
+}
+
+#[test]
+fn in_partial_contact_the_harmonics_raise_the_predicted_bias() {
+    // The default scene's rubber and surface, coarser (12 × 6 elements, 24 steps per period).
+    let text = scene(
+        "friction_small_amplitude.toml",
+        &[
+            ("contact.enforcement", Set::S("lagrange_multiplier")),
+            ("surface.amplitude", Set::F(0.05)),
+            ("geometry.height", Set::F(1.0)),
+            ("discretization.elements_per_wavelength", Set::I(12)),
+            ("discretization.elements_height", Set::I(6)),
+            ("material.bulk_modulus", Set::F(100.0)),
+            ("loading.pressure", Set::F(0.5)),
+            ("loading.velocity", Set::F(15.915494309189533)),
+            ("loading.steps_per_period", Set::I(24)),
+            ("loading.sliding_periods", Set::I(3)),
+        ],
+    );
+    let r = run_scene("budget-partial-contact", &text, 1);
+    let b = num(&r, "error_budget.time_integration.relative");
+    let linear = num(&r, "error_budget.time_integration.linear_full_contact");
+    let fundamental = r["error_budget"]["time_integration"]["dissipation_shares"][0]
+        .as_f64()
+        .expect("the dissipation shares");
+    assert!(num(&r, "contact.fraction") < 0.5, "partial contact");
+    assert!(b < 0.0 && b.abs() > 1.8 * linear.abs(), "{b} vs {linear}");
+    assert!(fundamental < 0.8, "share of the fundamental {fundamental}");
+}
+
+#[test]
+fn the_augmented_lagrangian_term_is_measured_within_a_factor_two() {
+    // The coarse partial-contact scene with the augmented Lagrangian at tolerance 1e-3, against
+    // the same with Lagrange multipliers (the exact constraint).
+    let base = |enforcement: &'static str| {
+        scene(
+            "friction_small_amplitude.toml",
+            &[
+                ("contact.enforcement", Set::S(enforcement)),
+                ("contact.penalty", Set::F(1000.0)),
+                ("contact.tolerance", Set::F(1e-3)),
+                ("surface.amplitude", Set::F(0.05)),
+                ("geometry.height", Set::F(1.0)),
+                ("discretization.elements_per_wavelength", Set::I(16)),
+                ("discretization.elements_height", Set::I(6)),
+                ("material.bulk_modulus", Set::F(100.0)),
+                ("loading.pressure", Set::F(0.5)),
+                ("loading.velocity", Set::F(15.915494309189533)),
+                ("loading.steps_per_period", Set::I(33)),
+                ("loading.sliding_periods", Set::I(6)),
+                ("loading.steady_tolerance", Set::F(1e-9)),
+            ],
+        )
+    };
+    let (al, log) = run_scene_with(
+        "budget-contact-al",
+        &base("augmented_lagrangian"),
+        1,
+        &["--error-estimate"],
+    );
+    let lm = run_scene("budget-contact-lm", &base("lagrange_multiplier"), 1);
+    let limit = |r: &serde_json::Value| {
+        support::try_num(r, "mu.steady_estimate").unwrap_or_else(|| support::mu(r))
+    };
+    let measured = limit(&al) / limit(&lm) - 1.0;
+    let predicted = num(&al, "error_budget.contact.relative");
+    assert!(
+        log.contains("contact error"),
+        "the continuation ran:\n{log}"
+    );
+    assert!(
+        predicted * measured > 0.0
+            && predicted.abs() <= 2.0 * measured.abs()
+            && measured.abs() <= 2.0 * predicted.abs(),
+        "predicted {predicted:e}, measured {measured:e}"
+    );
+}

@@ -9,7 +9,7 @@
 //! **Measurement** (`--error-estimate`, [`super::error_estimate`]): the run's last state is
 //! continued for [`CONTINUATION_PERIODS`] periods at a tenth of the tolerance. With the period
 //! means of the run (`μ_δ`, mean penetration `P_δ` over its last period) and of the
-//! continuation (`μ_δ/10`, `P_δ/10`), each extrapolated over its last three periods (Aitken, §14)
+//! continuation (`μ_δ/10`, `P_δ/10`; for the penalty, ten times the penalty), each extrapolated over its last three periods (Aitken, §14)
 //! where they approach a limit geometrically, the error of the run linear in `P` is
 //!
 //! ```text

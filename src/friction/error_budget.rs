@@ -17,7 +17,7 @@
 //!   Newton's system, exact by construction); for the augmented Lagrangian null with the run's
 //!   weighted penetration, measured by `--error-estimate` ([`super::contact_sensitivity`]: the
 //!   last state continued at a tenth of the tolerance, the difference extrapolated linearly in
-//!   the penetration); for the penalty null, with the reason.
+//!   the penetration); the penalty likewise, continued at ten times the penalty.
 //!
 //! The spatial error needs a companion run one level coarser and is not part of a single run.
 
@@ -211,18 +211,27 @@ fn contact_term(scene: &Scene, s: &RunSummary, measured: &Measured) -> Term {
             ),
             details: json!({ "max_penetration_over_amplitude": penetration }),
         },
-        scene::Enforcement::AugmentedLagrangian => {
+        scene::Enforcement::AugmentedLagrangian | scene::Enforcement::Penalty => {
             let period = scene.loading.steps_per_period as usize;
             let p = contact_sensitivity::mean_penetration(&measured.contact_trace, period);
+            let al = scene.contact.enforcement == scene::Enforcement::AugmentedLagrangian;
             Term {
                 relative: None,
                 how: format!(
-                    "augmented Lagrangian at contact.tolerance = {:e} (final largest penetration \
-                     {penetration:.2e} of the amplitude{}): measured by --error-estimate (the last \
-                     state continued at a tenth of the tolerance)",
-                    scene.contact.tolerance,
+                    "{} (final largest penetration {penetration:.2e} of the amplitude{}): measured \
+                     by --error-estimate (the last state continued {})",
+                    if al {
+                        format!("augmented Lagrangian at contact.tolerance = {:e}", scene.contact.tolerance)
+                    } else {
+                        format!("penalty {:e}", scene.contact.penalty)
+                    },
                     p.map(|p| format!(", mean weighted penetration {p:.3e} over the last period"))
-                        .unwrap_or_default()
+                        .unwrap_or_default(),
+                    if al {
+                        "at a tenth of the tolerance"
+                    } else {
+                        "at ten times the penalty"
+                    }
                 ),
                 details: json!({
                     "mean_weighted_penetration": p,
@@ -230,11 +239,6 @@ fn contact_term(scene: &Scene, s: &RunSummary, measured: &Measured) -> Term {
                 }),
             }
         }
-        scene::Enforcement::Penalty => Term::new(
-            None,
-            "penalty: biased by the penetration; no Uzawa update to measure the sensitivity from, \
-             needs a companion run at another penalty (docs/penalty-study.md)",
-        ),
     }
 }
 

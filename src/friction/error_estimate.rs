@@ -208,9 +208,9 @@ fn limit_of(periods: &[super::homogenize::PeriodStats]) -> Option<f64> {
         .or_else(|| periods.last().map(|p| p.mean))
 }
 
-/// Augmented Lagrangian: the contact-tolerance term measured by continuing the run's last state
-/// (its checkpoint in `out`) for [`CONTINUATION_PERIODS`] periods at a tenth of the tolerance
-/// ([`super::contact_sensitivity`]), as the JSON of `error_budget.contact`. Every rank runs it.
+/// Augmented Lagrangian (penalty): the contact-tolerance term measured by continuing the run's
+/// last state (its checkpoint in `out`) for [`CONTINUATION_PERIODS`] periods at a tenth of the
+/// tolerance (ten times the penalty; [`super::contact_sensitivity`]), as the JSON of `error_budget.contact`. Every rank runs it.
 pub fn contact_continuation(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Value, String> {
     use super::contact_sensitivity::{
         extrapolate, mean_penetration, CONTINUATION_PERIODS, TIGHTENING,
@@ -236,8 +236,18 @@ pub fn contact_continuation(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<
     let (Some(p_loose), Some(mu_loose)) = (p_loose, limit_of(&loose)) else {
         return Err("--error-estimate: the run has no sliding period with Uzawa iterates".into());
     };
+    let penalty = scene.contact.enforcement == crate::scene::Enforcement::Penalty;
     let mut tight = scene.clone();
-    tight.contact.tolerance /= TIGHTENING;
+    if penalty {
+        tight.contact.penalty *= TIGHTENING;
+    } else {
+        tight.contact.tolerance /= TIGHTENING;
+    }
+    let tightened = if penalty {
+        format!("contact.penalty = {:e}", tight.contact.penalty)
+    } else {
+        format!("contact.tolerance = {:e}", tight.contact.tolerance)
+    };
     tight.contact.max_uzawa = (2 * tight.contact.max_uzawa).max(40);
     tight.loading.sliding_periods = done + CONTINUATION_PERIODS;
     tight.loading.steady_tolerance = 1e-14;
@@ -246,8 +256,7 @@ pub fn contact_continuation(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<
     if petsc.rank() == 0 {
         println!(
             "error estimate: the last state continued for {CONTINUATION_PERIODS} periods at \
-             contact.tolerance = {:e}",
-            tight.contact.tolerance
+             {tightened}"
         );
     }
     let control = super::RunControl {
@@ -269,16 +278,16 @@ pub fn contact_continuation(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<
     Ok(json!({
         "relative": relative,
         "how": format!(
-            "measured: the last state continued for {CONTINUATION_PERIODS} periods at contact.tolerance \
-             = {:e}: μ = {mu_tight:.6e} with mean weighted penetration {p_tight:.3e}, against μ = \
+            "measured: the last state continued for {CONTINUATION_PERIODS} periods at {tightened}: \
+             μ = {mu_tight:.6e} with mean weighted penetration {p_tight:.3e}, against μ = \
              {mu_loose:.6e} and {p_loose:.3e} of the run (each the Aitken limit of its period means \
              where it exists), extrapolated linearly in the penetration{}",
-            tight.contact.tolerance,
             if relative.is_none() { ": the penetration did not fall, no estimate" } else { "" }
         ),
         "mean_weighted_penetration": p_loose,
         "tight": {
             "tolerance": tight.contact.tolerance,
+            "penalty": tight.contact.penalty,
             "mu": mu_tight,
             "mean_weighted_penetration": p_tight,
             "periods": new.iter().map(|p| p.mean).collect::<Vec<_>>(),
@@ -311,7 +320,7 @@ fn write_budget(out: &Path, mut doc: Value) -> Result<(), String> {
 /// with the augmented Lagrangian it first measures the contact term
 /// ([`contact_continuation`]). Every rank runs the companions; rank 0 writes.
 pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<SpatialEstimate, String> {
-    if scene.contact.enforcement == crate::scene::Enforcement::AugmentedLagrangian
+    if scene.contact.enforcement != crate::scene::Enforcement::LagrangeMultiplier
         && scene.loading.method != crate::scene::LoadMethod::Steady
     {
         let term = contact_continuation(petsc, scene, out);

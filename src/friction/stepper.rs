@@ -316,6 +316,15 @@ impl<'a, 's> Stepper<'a, 's> {
         let mut outcome = self.solve(where_)?;
         *newton += outcome.iterations;
         if !(outcome.converged && self.spec.is_augmented_lagrangian()) {
+            if outcome.converged
+                && matches!(
+                    self.spec.contact.enforcement,
+                    crate::contact::Enforcement::Penalty { .. }
+                )
+            {
+                // The penalty's penetration, for the contact term of the error budget.
+                self.record_iterate(where_)?;
+            }
             return Ok((outcome.converged, outcome));
         }
         let mut satisfied = false;

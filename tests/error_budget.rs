@@ -71,15 +71,16 @@ fn in_partial_contact_the_harmonics_raise_the_predicted_bias() {
 }
 
 #[test]
-fn the_augmented_lagrangian_term_is_measured_within_a_factor_two() {
-    // The coarse partial-contact scene with the augmented Lagrangian at tolerance 1e-3, against
-    // the same with Lagrange multipliers (the exact constraint).
-    let base = |enforcement: &'static str| {
+fn the_augmented_lagrangian_and_penalty_terms_are_measured_within_a_factor_two() {
+    // The coarse partial-contact scene with the augmented Lagrangian at tolerance 1e-3 (penalty
+    // 1e3) and with the penalty 1e4, against the same with Lagrange multipliers (the exact
+    // constraint).
+    let base = |enforcement: &'static str, penalty: f64| {
         scene(
             "friction_small_amplitude.toml",
             &[
                 ("contact.enforcement", Set::S(enforcement)),
-                ("contact.penalty", Set::F(1000.0)),
+                ("contact.penalty", Set::F(penalty)),
                 ("contact.tolerance", Set::F(1e-3)),
                 ("surface.amplitude", Set::F(0.05)),
                 ("geometry.height", Set::F(1.0)),
@@ -94,26 +95,27 @@ fn the_augmented_lagrangian_term_is_measured_within_a_factor_two() {
             ],
         )
     };
-    let (al, log) = run_scene_with(
-        "budget-contact-al",
-        &base("augmented_lagrangian"),
-        1,
-        &["--error-estimate"],
-    );
-    let lm = run_scene("budget-contact-lm", &base("lagrange_multiplier"), 1);
+    let lm = run_scene("budget-contact-lm", &base("lagrange_multiplier", 1000.0), 1);
     let limit = |r: &serde_json::Value| {
         support::try_num(r, "mu.steady_estimate").unwrap_or_else(|| support::mu(r))
     };
-    let measured = limit(&al) / limit(&lm) - 1.0;
-    let predicted = num(&al, "error_budget.contact.relative");
-    assert!(
-        log.contains("contact error"),
-        "the continuation ran:\n{log}"
-    );
-    assert!(
-        predicted * measured > 0.0
-            && predicted.abs() <= 2.0 * measured.abs()
-            && measured.abs() <= 2.0 * predicted.abs(),
-        "predicted {predicted:e}, measured {measured:e}"
-    );
+    // Measured on this scene: −0.31 % against −0.26 %, and −1.82 % against −1.76 %.
+    for (name, enforcement, penalty) in [
+        ("budget-contact-al", "augmented_lagrangian", 1000.0),
+        ("budget-contact-penalty", "penalty", 1e4),
+    ] {
+        let (r, log) = run_scene_with(name, &base(enforcement, penalty), 1, &["--error-estimate"]);
+        let measured = limit(&r) / limit(&lm) - 1.0;
+        let predicted = num(&r, "error_budget.contact.relative");
+        assert!(
+            log.contains("contact error"),
+            "{name}: the continuation ran:\n{log}"
+        );
+        assert!(
+            predicted * measured > 0.0
+                && predicted.abs() <= 2.0 * measured.abs()
+                && measured.abs() <= 2.0 * predicted.abs(),
+            "{name}: predicted {predicted:e}, measured {measured:e}"
+        );
+    }
 }

@@ -1,8 +1,8 @@
 //! The error budget of a run (`result.json` `error_budget`, docs/theory.md §8.1 and §10.4) on
 //! real runs: the time-integration term from the run's stress spectrum reduces to the linear
 //! full-contact prediction in full contact and exceeds it in partial contact; the contact term
-//! is zero with Lagrange multipliers, and with the augmented Lagrangian `--error-estimate`
-//! measures it within a factor 2 of μ against Lagrange multipliers.
+//! is zero with Lagrange multipliers, and with the augmented Lagrangian and the penalty
+//! `--error-estimate` measures it within a factor 2 of μ against Lagrange multipliers.
 
 mod support;
 

@@ -56,6 +56,9 @@ pub struct RunState {
     pub increment: Option<(Vec<f64>, f64)>,
     /// Wall time of the run so far.
     pub wall_s: f64,
+    /// This rank's record of `S_iso` over the last sliding steps (`friction::strain_spectrum`;
+    /// empty in checkpoints written before it was kept).
+    pub stress_window: Vec<f64>,
 }
 
 /// The checkpoint folder of an output folder.
@@ -293,6 +296,7 @@ pub fn write_share(
     s.put("fixed_force", state.fixed_force.to_vec());
     s.put("history", state.history.clone());
     s.put("multipliers", state.multipliers.clone());
+    s.put("stress_window", state.stress_window.clone());
     if rank == 0 {
         s.put("solution", state.solution.clone());
         s.put(
@@ -550,6 +554,10 @@ pub fn read(out: &Path, rank: usize, ranks: usize, unknowns: usize) -> Result<Ru
         },
         increment: increment.split_first().map(|(ds, du)| (du.to_vec(), *ds)),
         wall_s: stepper[10],
+        stress_window: own
+            .get("stress_window", &own_path)
+            .map(|w| w.to_vec())
+            .unwrap_or_default(),
     })
 }
 

@@ -204,11 +204,10 @@ fn contact_term(scene: &Scene, s: &RunSummary, measured: &Measured) -> Term {
     match scene.contact.enforcement {
         scene::Enforcement::LagrangeMultiplier => Term {
             relative: Some(0.0),
-            how: format!(
-                "Lagrange multipliers: the contact conditions are rows of Newton's system, exact by \
-                 construction (remaining largest penetration {penetration:.2e} of the amplitude, \
-                 at the Newton tolerance)"
-            ),
+            how: "Lagrange multipliers: the contact conditions are rows of Newton's system, exact \
+                  by construction (the remaining largest penetration, at the Newton tolerance, is \
+                  max_penetration_over_amplitude)"
+                .into(),
             details: json!({ "max_penetration_over_amplitude": penetration }),
         },
         scene::Enforcement::AugmentedLagrangian | scene::Enforcement::Penalty => {

@@ -582,7 +582,12 @@ impl Run<'_> {
         let mut wall_before = 0.0;
         let (mut steps, mut periods, mut steady) = (Vec::new(), Vec::new(), false);
         if let Some(state) = resumed {
-            let restored = self.restore(&mut stepper, &state);
+            let restored = self.restore(&mut stepper, &state).and_then(|()| {
+                observers
+                    .spectrum
+                    .restore_window(&state.stress_window, &stepper.problem)
+                    .map_err(|e| format!("--resume: {e}"))
+            });
             agreed(&*stepper.solver, restored, "restoring the checkpoint")?;
             // The contact state at the converged solution, as the step that wrote the checkpoint
             // left it (collective).
@@ -673,7 +678,16 @@ impl Run<'_> {
                     let due = every > 0 && index % every == 0;
                     if let (Some(out), true) = (&self.control.out, due || interrupted || steady) {
                         let wall_s = wall_before + start.elapsed().as_secs_f64();
-                        self.checkpoint(out, &mut stepper, &steps, &periods, steady, wall_s)?;
+                        let window = observers.spectrum.window_values();
+                        self.checkpoint(
+                            out,
+                            &mut stepper,
+                            &steps,
+                            &periods,
+                            steady,
+                            wall_s,
+                            window,
+                        )?;
                     }
                     if interrupted || steady {
                         break 'stages;
@@ -775,6 +789,7 @@ impl Run<'_> {
         periods: &[PeriodStats],
         steady: bool,
         wall_s: f64,
+        stress_window: Vec<f64>,
     ) -> Result<(), String> {
         let solution = stepper.solver.gather_on_root()?.unwrap_or_default();
         let problem = &stepper.problem;
@@ -793,6 +808,7 @@ impl Run<'_> {
             totals: stepper.totals,
             increment: stepper.carried_increment(),
             wall_s,
+            stress_window,
         };
         let unknowns = crate::assembly::NonlinearSystem::n_unknowns(problem);
         let written = checkpoint::write_share(

@@ -97,7 +97,37 @@ impl StrainSpectrum {
         Ok(total)
     }
 
-    fn record(&mut self, problem: &RveProblem) -> Result<(), String> {
+    /// The record as one array (the snapshots in order), for a checkpoint.
+    pub fn window_values(&self) -> Vec<f64> {
+        self.window.iter().flatten().copied().collect()
+    }
+
+    /// Restores the record of a checkpoint ([`Self::window_values`]) for `problem`'s points.
+    pub fn restore_window(&mut self, values: &[f64], problem: &RveProblem) -> Result<(), String> {
+        self.window.clear();
+        let Some(points) = self.points(problem)? else {
+            return Ok(());
+        };
+        if points == 0 || values.len() % (6 * points) != 0 {
+            return Err(format!(
+                "the checkpoint's stress record ({} values) is not whole snapshots of {points} points",
+                values.len()
+            ));
+        }
+        self.window
+            .extend(values.chunks_exact(6 * points).map(|s| s.to_vec()));
+        while self.window.len() > self.steps_per_period {
+            self.window.pop_front();
+        }
+        Ok(())
+    }
+
+    /// The number of points of `problem` with the quadrature weights built, or `None` (and the
+    /// reason kept) when nothing is recorded.
+    fn points(&mut self, problem: &RveProblem) -> Result<Option<usize>, String> {
+        if self.skipped.is_some() {
+            return Ok(None);
+        }
         let per_point = 6 * self.branches + 6;
         let history = problem.history();
         if history.len() % per_point != 0 {
@@ -105,7 +135,7 @@ impl StrainSpectrum {
                 "the history ({} values) is not {per_point} values per point",
                 history.len()
             ));
-            return Ok(());
+            return Ok(None);
         }
         let points = history.len() / per_point;
         if points * 6 * self.steps_per_period > MAX_VALUES {
@@ -113,7 +143,7 @@ impl StrainSpectrum {
                 "{points} points × 6 × {} steps exceed the record's {MAX_VALUES} values",
                 self.steps_per_period
             ));
-            return Ok(());
+            return Ok(None);
         }
         if self.weights.is_empty() {
             let rve = problem.rve();
@@ -128,9 +158,18 @@ impl StrainSpectrum {
                     "{} quadrature points against {points} history points",
                     self.weights.len()
                 ));
-                return Ok(());
+                return Ok(None);
             }
         }
+        Ok(Some(points))
+    }
+
+    fn record(&mut self, problem: &RveProblem) -> Result<(), String> {
+        let Some(points) = self.points(problem)? else {
+            return Ok(());
+        };
+        let per_point = 6 * self.branches + 6;
+        let history = problem.history();
         let mut s = if self.window.len() == self.steps_per_period {
             self.window.pop_front().expect("a full window")
         } else {

@@ -488,6 +488,16 @@ struct Observers<'p, 'd> {
     spectrum: strain_spectrum::StrainSpectrum,
 }
 
+/// What a run has recorded up to a checkpoint.
+struct SoFar<'s> {
+    steps: &'s [StepRecord],
+    periods: &'s [PeriodStats],
+    steady: bool,
+    wall_s: f64,
+    /// This rank's stress record of the spectrum term.
+    stress_window: Vec<f64>,
+}
+
 /// What a run is about: the scene resolved, this rank's share, and the control of checkpoints
 /// and interruption.
 struct Run<'r> {
@@ -678,16 +688,14 @@ impl Run<'_> {
                     let due = every > 0 && index % every == 0;
                     if let (Some(out), true) = (&self.control.out, due || interrupted || steady) {
                         let wall_s = wall_before + start.elapsed().as_secs_f64();
-                        let window = observers.spectrum.window_values();
-                        self.checkpoint(
-                            out,
-                            &mut stepper,
-                            &steps,
-                            &periods,
+                        let so_far = SoFar {
+                            steps: &steps,
+                            periods: &periods,
                             steady,
                             wall_s,
-                            window,
-                        )?;
+                            stress_window: observers.spectrum.window_values(),
+                        };
+                        self.checkpoint(out, &mut stepper, so_far)?;
                     }
                     if interrupted || steady {
                         break 'stages;
@@ -780,17 +788,15 @@ impl Run<'_> {
         Ok(())
     }
 
-    /// Writes a checkpoint after the last of `steps` (collective: every rank its share).
-    fn checkpoint(
-        &self,
-        out: &Path,
-        stepper: &mut Stepper,
-        steps: &[StepRecord],
-        periods: &[PeriodStats],
-        steady: bool,
-        wall_s: f64,
-        stress_window: Vec<f64>,
-    ) -> Result<(), String> {
+    /// Writes a checkpoint after the last of `so_far.steps` (collective: every rank its share).
+    fn checkpoint(&self, out: &Path, stepper: &mut Stepper, so_far: SoFar) -> Result<(), String> {
+        let SoFar {
+            steps,
+            periods,
+            steady,
+            wall_s,
+            stress_window,
+        } = so_far;
         let solution = stepper.solver.gather_on_root()?.unwrap_or_default();
         let problem = &stepper.problem;
         let root = self.rank == 0;

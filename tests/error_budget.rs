@@ -22,6 +22,21 @@ fn full_contact() -> String {
     )
 }
 
+/// The default scene's rubber, surface and load (partial contact), coarser and in plane strain
+/// over H = λ, with `extra` keys set.
+fn partial_contact(extra: &[(&str, Set)]) -> String {
+    let mut sets = vec![
+        ("surface.amplitude", Set::F(0.05)),
+        ("geometry.height", Set::F(1.0)),
+        ("discretization.elements_height", Set::I(6)),
+        ("material.bulk_modulus", Set::F(100.0)),
+        ("loading.pressure", Set::F(0.5)),
+        ("loading.velocity", Set::F(15.915494309189533)),
+    ];
+    sets.extend_from_slice(extra);
+    scene("friction_small_amplitude.toml", &sets)
+}
+
 #[test]
 fn in_full_contact_the_spectrum_prediction_is_the_linear_one() {
     let r = run_scene("budget-full-contact", &full_contact(), 1);
@@ -43,22 +58,13 @@ fn in_full_contact_the_spectrum_prediction_is_the_linear_one() {
 
 #[test]
 fn in_partial_contact_the_harmonics_raise_the_predicted_bias() {
-    // The default scene's rubber and surface, coarser (12 × 6 elements, 24 steps per period).
-    let text = scene(
-        "friction_small_amplitude.toml",
-        &[
-            ("contact.enforcement", Set::S("lagrange_multiplier")),
-            ("surface.amplitude", Set::F(0.05)),
-            ("geometry.height", Set::F(1.0)),
-            ("discretization.elements_per_wavelength", Set::I(12)),
-            ("discretization.elements_height", Set::I(6)),
-            ("material.bulk_modulus", Set::F(100.0)),
-            ("loading.pressure", Set::F(0.5)),
-            ("loading.velocity", Set::F(15.915494309189533)),
-            ("loading.steps_per_period", Set::I(24)),
-            ("loading.sliding_periods", Set::I(3)),
-        ],
-    );
+    // 12 × 6 elements, 24 steps per period.
+    let text = partial_contact(&[
+        ("contact.enforcement", Set::S("lagrange_multiplier")),
+        ("discretization.elements_per_wavelength", Set::I(12)),
+        ("loading.steps_per_period", Set::I(24)),
+        ("loading.sliding_periods", Set::I(3)),
+    ]);
     let r = run_scene("budget-partial-contact", &text, 1);
     let b = num(&r, "error_budget.time_integration.relative");
     let linear = num(&r, "error_budget.time_integration.linear_full_contact");
@@ -76,24 +82,15 @@ fn the_augmented_lagrangian_and_penalty_terms_are_measured_within_a_factor_two()
     // 1e3) and with the penalty 1e4, against the same with Lagrange multipliers (the exact
     // constraint).
     let base = |enforcement: &'static str, penalty: f64| {
-        scene(
-            "friction_small_amplitude.toml",
-            &[
-                ("contact.enforcement", Set::S(enforcement)),
-                ("contact.penalty", Set::F(penalty)),
-                ("contact.tolerance", Set::F(1e-3)),
-                ("surface.amplitude", Set::F(0.05)),
-                ("geometry.height", Set::F(1.0)),
-                ("discretization.elements_per_wavelength", Set::I(16)),
-                ("discretization.elements_height", Set::I(6)),
-                ("material.bulk_modulus", Set::F(100.0)),
-                ("loading.pressure", Set::F(0.5)),
-                ("loading.velocity", Set::F(15.915494309189533)),
-                ("loading.steps_per_period", Set::I(33)),
-                ("loading.sliding_periods", Set::I(6)),
-                ("loading.steady_tolerance", Set::F(1e-9)),
-            ],
-        )
+        partial_contact(&[
+            ("contact.enforcement", Set::S(enforcement)),
+            ("contact.penalty", Set::F(penalty)),
+            ("contact.tolerance", Set::F(1e-3)),
+            ("discretization.elements_per_wavelength", Set::I(16)),
+            ("loading.steps_per_period", Set::I(33)),
+            ("loading.sliding_periods", Set::I(6)),
+            ("loading.steady_tolerance", Set::F(1e-9)),
+        ])
     };
     let lm = run_scene("budget-contact-lm", &base("lagrange_multiplier", 1000.0), 1);
     let limit = |r: &serde_json::Value| {

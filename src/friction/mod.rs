@@ -10,6 +10,8 @@
 //! | [`observe`] | observers of the converged steps: terminal progress, VTK snapshots |
 //! | [`profile`] | the contact pressure and gap along the face in the surface frame (`contact_profile.csv`) |
 //! | [`error_budget`] | the terms of μ's error a single run can estimate (time integration, transient, contact) |
+//! | [`strain_spectrum`] | the isochoric stress of the last period per harmonic: the time-integration term |
+//! | [`contact_sensitivity`] | the Uzawa iterates of each step: the contact-tolerance term |
 //! | [`homogenize`] | `μ = ⟨F_T⟩/⟨F_N⟩` per period, steady-state detection and estimate |
 //! | [`results`] | `result.json`, `timeseries.csv`, `contact_profile.csv`, `mu.svg` |
 //! | [`sweep`] | a scene over a grid of pressures and velocities |
@@ -23,6 +25,7 @@
 //! which keeps its absolute thresholds meaningful in any units without changing a result.
 
 pub mod checkpoint;
+pub mod contact_sensitivity;
 pub mod error_budget;
 pub mod error_estimate;
 pub mod homogenize;
@@ -33,6 +36,7 @@ pub mod results;
 pub mod schedule;
 pub mod steady;
 pub mod stepper;
+pub mod strain_spectrum;
 pub mod sweep;
 pub mod target;
 pub mod vtk;
@@ -90,6 +94,9 @@ pub struct RunControl {
     pub resume: Option<PathBuf>,
     /// Stop after the step during which SIGINT, SIGTERM or SIGUSR1 arrived ([`interrupt`]).
     pub interruptible: bool,
+    /// With `resume`: go on sliding even when the checkpoint's run had reached its steady state
+    /// (to the scene's `loading.sliding_periods`; `--error-estimate`'s contact continuation).
+    pub continue_sliding: bool,
 }
 
 impl RunControl {
@@ -170,13 +177,14 @@ pub fn run_scene(
         }
     }
     let vtk_dir = (scene.output.vtk_every > 0).then(|| out.join("vtk"));
-    let summary = simulate_with(petsc, scene, vtk_dir.as_deref(), control, &mut |line| {
-        if verbose {
-            println!("{line}");
-        }
-    })?;
+    let (summary, measured) =
+        simulate_measured(petsc, scene, vtk_dir.as_deref(), control, &mut |line| {
+            if verbose {
+                println!("{line}");
+            }
+        })?;
     if petsc.rank() == 0 {
-        let written = results::write_all(scene, &summary, out)
+        let written = results::write_all_with(scene, &summary, &measured, out)
             .map_err(|e| format!("writing results into {}: {e}", out.display()))?;
         let last = summary.periods.last();
         if summary.status == RunStatus::Interrupted {
@@ -228,7 +236,7 @@ pub fn run_scene(
             }
         }
         if !summary.periods.is_empty() {
-            let budget = error_budget::error_budget(scene, &summary);
+            let budget = error_budget::error_budget_with(scene, &summary, &measured);
             let show = |t: &error_budget::Term| {
                 t.relative
                     .map_or("–".to_string(), |r| format!("{:+.2} %", 100.0 * r))
@@ -239,6 +247,8 @@ pub fn run_scene(
                 show(&budget.time_integration),
                 if steady {
                     "steady solve: exact kernel"
+                } else if measured.spectrum.is_ok() {
+                    "from the run's stress spectrum"
                 } else {
                     "linear prediction"
                 },
@@ -298,6 +308,18 @@ pub fn simulate_with(
     control: &RunControl,
     progress: &mut dyn FnMut(&str),
 ) -> Result<RunSummary, String> {
+    simulate_measured(petsc, scene, vtk_dir, control, progress).map(|(s, _)| s)
+}
+
+/// [`simulate_with`], also returning what the run measured for its error budget
+/// ([`error_budget::Measured`]).
+pub fn simulate_measured(
+    petsc: &Petsc,
+    scene: &Scene,
+    vtk_dir: Option<&Path>,
+    control: &RunControl,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(RunSummary, error_budget::Measured), String> {
     let start = Instant::now();
     let text = |e: &dyn std::fmt::Display| e.to_string();
     let (rank, size) = (petsc.rank(), petsc.size());
@@ -344,7 +366,7 @@ pub fn simulate_with(
             progress,
         )?;
         summary.steady_report = Some(report);
-        return Ok(summary);
+        return Ok((summary, error_budget::Measured::none("steady sliding")));
     }
     let tty = std::io::stdout().is_terminal() && rank == 0;
     let observers = Observers {
@@ -362,6 +384,7 @@ pub fn simulate_with(
                     8 * spec.elements.get(2).copied().unwrap_or(1) + 1,
                 ],
             }),
+        spectrum: spectrum_of(scene),
     };
     let run = Run {
         scene,
@@ -451,6 +474,7 @@ pub fn simulate_in_process(
     let observers = Observers {
         progress: Progress::new(false, progress),
         snapshots: VtkSnapshots::new(None, 0),
+        spectrum: spectrum_of(scene),
     };
     let control = RunControl::default();
     let run = Run {
@@ -463,12 +487,38 @@ pub fn simulate_in_process(
         control: &control,
     };
     run.load_path(problem, &mut solver, observers, start)
+        .map(|(s, _)| s)
+}
+
+/// The record of the isochoric stress over the last sliding period of a scene's run.
+fn spectrum_of(scene: &Scene) -> strain_spectrum::StrainSpectrum {
+    let branches = match &scene.material {
+        crate::scene::Material::Viscoelastic { branches, .. } => branches.len(),
+        _ => 0,
+    };
+    let steps = if scene.loading.velocity > 0.0 {
+        scene.loading.steps_per_period as usize
+    } else {
+        0
+    };
+    strain_spectrum::StrainSpectrum::new(steps, branches)
 }
 
 /// The observers of a run.
 struct Observers<'p, 'd> {
     progress: Progress<'p>,
     snapshots: VtkSnapshots<'d>,
+    spectrum: strain_spectrum::StrainSpectrum,
+}
+
+/// What a run has recorded up to a checkpoint.
+struct SoFar<'s> {
+    steps: &'s [StepRecord],
+    periods: &'s [PeriodStats],
+    steady: bool,
+    wall_s: f64,
+    /// This rank's stress record of the spectrum term.
+    stress_window: Vec<f64>,
 }
 
 /// What a run is about: the scene resolved, this rank's share, and the control of checkpoints
@@ -541,7 +591,7 @@ impl Run<'_> {
         solver: &mut dyn NewtonSolver,
         mut observers: Observers,
         start: Instant,
-    ) -> Result<RunSummary, String> {
+    ) -> Result<(RunSummary, error_budget::Measured), String> {
         let (spec, rve) = (self.spec, self.rve);
         // First iterate: translate the RVE down until the nodes nearest the crests are in
         // contact by the first-contact margin, so the first Jacobian is regular.
@@ -565,7 +615,12 @@ impl Run<'_> {
         let mut wall_before = 0.0;
         let (mut steps, mut periods, mut steady) = (Vec::new(), Vec::new(), false);
         if let Some(state) = resumed {
-            let restored = self.restore(&mut stepper, &state);
+            let restored = self.restore(&mut stepper, &state).and_then(|()| {
+                observers
+                    .spectrum
+                    .restore_window(&state.stress_window, &stepper.problem)
+                    .map_err(|e| format!("--resume: {e}"))
+            });
             agreed(&*stepper.solver, restored, "restoring the checkpoint")?;
             // The contact state at the converged solution, as the step that wrote the checkpoint
             // left it (collective).
@@ -575,6 +630,7 @@ impl Run<'_> {
             observers.snapshots.resume(&state.steps, self.rank == 0);
             (steps, periods, steady, wall_before) =
                 (state.steps, state.periods, state.steady, state.wall_s);
+            steady &= !self.control.continue_sliding;
             observers.progress.resumed(steps.len(), periods.len());
         }
 
@@ -604,8 +660,11 @@ impl Run<'_> {
                             }
                         }
                         steps.push(rec);
-                        let list: [&mut dyn Observer; 2] =
-                            [&mut observers.progress, &mut observers.snapshots];
+                        let list: [&mut dyn Observer; 3] = [
+                            &mut observers.progress,
+                            &mut observers.snapshots,
+                            &mut observers.spectrum,
+                        ];
                         for o in list {
                             o.step(
                                 step,
@@ -652,7 +711,14 @@ impl Run<'_> {
                     let due = every > 0 && index % every == 0;
                     if let (Some(out), true) = (&self.control.out, due || interrupted || steady) {
                         let wall_s = wall_before + start.elapsed().as_secs_f64();
-                        self.checkpoint(out, &mut stepper, &steps, &periods, steady, wall_s)?;
+                        let so_far = SoFar {
+                            steps: &steps,
+                            periods: &periods,
+                            steady,
+                            wall_s,
+                            stress_window: observers.spectrum.window_values(),
+                        };
+                        self.checkpoint(out, &mut stepper, so_far)?;
                     }
                     if interrupted || steady {
                         break 'stages;
@@ -677,6 +743,10 @@ impl Run<'_> {
         let top_reaction = stepper
             .solver
             .sum_over_ranks(stepper.problem.fixed_force().map(|f| -f));
+        let measured = error_budget::Measured {
+            spectrum: observers.spectrum.energies(&*stepper.solver),
+            contact_trace: std::mem::take(&mut stepper.contact_trace),
+        };
         let status = if interrupted {
             RunStatus::Interrupted
         } else if steady || spec.load.sliding_time_step.is_none() {
@@ -684,7 +754,7 @@ impl Run<'_> {
         } else {
             RunStatus::NotSteady
         };
-        Ok(RunSummary {
+        let summary = RunSummary {
             status,
             resumed_steps: done_before,
             steps,
@@ -705,7 +775,8 @@ impl Run<'_> {
             top_reaction,
             steady_report: None,
             contact_profiles: vec![final_profile],
-        })
+        };
+        Ok((summary, measured))
     }
 
     /// Puts the stepper into the state of a checkpoint: solution, history, multipliers, plate
@@ -742,16 +813,15 @@ impl Run<'_> {
         Ok(())
     }
 
-    /// Writes a checkpoint after the last of `steps` (collective: every rank its share).
-    fn checkpoint(
-        &self,
-        out: &Path,
-        stepper: &mut Stepper,
-        steps: &[StepRecord],
-        periods: &[PeriodStats],
-        steady: bool,
-        wall_s: f64,
-    ) -> Result<(), String> {
+    /// Writes a checkpoint after the last of `so_far.steps` (collective: every rank its share).
+    fn checkpoint(&self, out: &Path, stepper: &mut Stepper, so_far: SoFar) -> Result<(), String> {
+        let SoFar {
+            steps,
+            periods,
+            steady,
+            wall_s,
+            stress_window,
+        } = so_far;
         let solution = stepper.solver.gather_on_root()?.unwrap_or_default();
         let problem = &stepper.problem;
         let root = self.rank == 0;
@@ -769,6 +839,7 @@ impl Run<'_> {
             totals: stepper.totals,
             increment: stepper.carried_increment(),
             wall_s,
+            stress_window,
         };
         let unknowns = crate::assembly::NonlinearSystem::n_unknowns(problem);
         let written = checkpoint::write_share(

@@ -16,7 +16,7 @@
 
 use nalgebra::Matrix3;
 
-use super::solid::{det_and_inverse_transpose, KernelError, Locking};
+use super::solid::{deformation_gradient, det_and_inverse_transpose, KernelError, Locking};
 use crate::iga::ElementValues;
 
 /// One quadrature point's deformation as the law sees it.
@@ -73,17 +73,7 @@ fn deformations<const D: usize>(
     let (mut volume, mut deformed) = (0.0, 0.0);
     for q in 0..nq {
         let qp = ev.point(q);
-        let mut f = [0.0; 9];
-        for i in 0..D {
-            f[3 * i + i] = 1.0;
-        }
-        for a in 0..nb {
-            for i in 0..D {
-                for j in 0..D {
-                    f[3 * i + j] += u_local[a * D + i] * qp.gradients[a][j];
-                }
-            }
-        }
+        let f = deformation_gradient::<D>(qp.gradients, u_local);
         let (det, inv_t) = det_and_inverse_transpose::<D>(&f);
         if !(f.iter().all(|v| v.is_finite()) && det.is_finite() && det > 0.0) {
             return Err(KernelError::NonPhysical {

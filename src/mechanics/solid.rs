@@ -606,19 +606,7 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         }
         for q in 0..nq {
             let qp = ev.point(q);
-            let mut f = [0.0; 9];
-            for i in 0..D {
-                f[3 * i + i] = 1.0;
-            }
-            for a in 0..nb {
-                let grad = &qp.gradients[a];
-                for i in 0..D {
-                    let ui = u_local[a * D + i];
-                    for jj in 0..D {
-                        f[3 * i + jj] += ui * grad[jj];
-                    }
-                }
-            }
+            let f = deformation_gradient::<D>(qp.gradients, u_local);
             if !f.iter().all(|x| x.is_finite()) {
                 return Err(KernelError::NonPhysical {
                     element,
@@ -1040,6 +1028,27 @@ fn add_row_major(tan: &mut [f64], m: &DMatrix<f64>, n: usize) {
             tan[i * n + j] += col[i];
         }
     }
+}
+
+/// `F = I + Σ_a u_a ⊗ ∇R_a` (row-major 3×3; in plane strain the in-plane block, `F₃₃ = 1`) from
+/// the point's basis gradients and the element's DOFs `u_local` (`D` per control point).
+pub(super) fn deformation_gradient<const D: usize>(
+    gradients: &[[f64; 3]],
+    u_local: &[f64],
+) -> [f64; 9] {
+    let mut f = [0.0; 9];
+    for i in 0..D {
+        f[3 * i + i] = 1.0;
+    }
+    for (a, grad) in gradients.iter().enumerate() {
+        for i in 0..D {
+            let ui = u_local[a * D + i];
+            for j in 0..D {
+                f[3 * i + j] += ui * grad[j];
+            }
+        }
+    }
+    f
 }
 
 /// `det F` and `F⁻ᵀ` of the leading `D × D` block of a row-major 3×3 array.

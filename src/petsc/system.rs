@@ -325,23 +325,23 @@ impl SnesNewton {
         let field_split =
             scalable || super::string_option("-pc_type")?.as_deref() == Some("fieldsplit");
         let blocked = field_split && fields.len() > 1 && !super::has_option("-jacobian_aij")?;
+        let new_snes = |jac: Matrix| -> Result<Snes> {
+            let mut snes = Snes::new(comm, &x, jac, None)?;
+            let (atol, rtol, max_it) = tolerances;
+            snes.set_tolerances(atol, rtol, max_it)?;
+            Ok(snes)
+        };
         let (mut snes, coo, nest, sets) = if blocked {
             let layout = FieldLayout::new(&fields, owned_start..owned_start + pattern.len(), n)?;
             let (jac, sets) =
                 super::nest::nest_with_pattern(comm, &fields, &layout, owned_start, pattern)?;
-            let mut snes = Snes::new(comm, &x, jac, None)?;
-            let (atol, rtol, max_it) = tolerances;
-            snes.set_tolerances(atol, rtol, max_it)?;
-            (snes, None, Some(layout), Some(sets))
+            (new_snes(jac)?, None, Some(layout), Some(sets))
         } else {
             let pattern: Vec<Vec<Int>> = pattern
                 .iter()
                 .map(|r| r.iter().map(|&c| c as Int).collect())
                 .collect();
-            let jac = Matrix::aij_with_pattern(comm, owned_start, &pattern)?;
-            let mut snes = Snes::new(comm, &x, jac, None)?;
-            let (atol, rtol, max_it) = tolerances;
-            snes.set_tolerances(atol, rtol, max_it)?;
+            let mut snes = new_snes(Matrix::aij_with_pattern(comm, owned_start, &pattern)?)?;
             let coo = Self::declare_coo(&mut snes, system, owned_start, &pattern)?;
             (snes, coo, None, None)
         };

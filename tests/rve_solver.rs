@@ -337,3 +337,100 @@ fn four_ranks_on_an_x_z_grid_reach_the_serial_state() {
         );
     }
 }
+
+/// The `mu` column of a run's `timeseries.csv`, one value per step.
+fn mu_series(dir: &std::path::Path) -> Vec<f64> {
+    let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = series.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = header.iter().position(|&h| h == "mu").expect("a mu column");
+    lines
+        .map(|l| l.split(',').nth(column).unwrap().parse().unwrap())
+        .collect()
+}
+
+/// Without solver options, a system below the DOF threshold is factored (`preonly`, LU by
+/// MUMPS), not left to PETSc's own default of GMRES with ILU(0): the 3D egg box with penalty
+/// contact presses and slides with it.
+#[test]
+fn a_small_run_without_solver_options_is_factored() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("surface.type", Set::S("egg_box")),
+            ("contact.enforcement", Set::S("penalty")),
+            ("loading.sliding_periods", Set::I(1)),
+            ("loading.steps_per_period", Set::I(4)),
+            ("solver.petsc_options", Set::S("")),
+        ],
+        "ridges_3d.toml",
+    );
+    for ranks in [1, 2] {
+        let (_, log) = run_scene_with(
+            &format!("small-default-{ranks}"),
+            &scene,
+            ranks,
+            &["-snes_view"],
+        );
+        assert!(
+            log.contains("type: preonly") && log.contains("type: lu") && log.contains("mumps"),
+            "{ranks} rank(s): the default below the threshold is LU by MUMPS:\n{log}"
+        );
+        assert!(
+            !log.contains("type: ilu") && !log.contains("type: gmres"),
+            "{ranks} rank(s): no GMRES/ILU by default:\n{log}"
+        );
+    }
+}
+
+/// An RVE of 2 × 2 egg-box periods on the same mesh per period as one of a single period solves
+/// the same problem when the state is periodic with the surface: μ and the contact fraction of
+/// every step agree. (The 4 × 4-period RVE of 113 569 DOFs in docs/scaling.md reproduces its
+/// one-period counterpart the same way.)
+#[test]
+fn an_rve_of_several_egg_box_periods_reproduces_one_period() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let common = [
+        ("surface.type", Set::S("egg_box")),
+        ("contact.enforcement", Set::S("penalty")),
+        ("loading.sliding_periods", Set::I(1)),
+        ("loading.steps_per_period", Set::I(6)),
+        ("solver.petsc_options", Set::S("")),
+    ];
+    let one = with_sets(&text, &common, "ridges_3d.toml");
+    let mut sets = common.to_vec();
+    sets.extend([
+        ("geometry.periods", Set::I(2)),
+        ("geometry.width_periods", Set::I(2)),
+        ("discretization.elements_width", Set::I(6)),
+    ]);
+    let four = with_sets(&text, &sets, "ridges_3d.toml");
+    let (o1, d1) = try_run_scene("tiling-1x1", &one, 1, &[]);
+    assert_success(&o1, "one period");
+    let (o4, d4) = try_run_scene("tiling-2x2", &four, 2, &[]);
+    assert_success(&o4, "2 x 2 periods");
+    let (r1, r4) = (
+        read_json(&d1.join("result.json")),
+        read_json(&d4.join("result.json")),
+    );
+    assert!(
+        num(&r4, "solver.dofs") > 3.5 * num(&r1, "solver.dofs"),
+        "the 2 x 2 RVE has four times the unknowns"
+    );
+    let (s1, s4) = (mu_series(&d1), mu_series(&d4));
+    assert_eq!(s1.len(), s4.len(), "the same steps");
+    let scale = s1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-4, "the runs carry friction: {s1:?}");
+    for (k, (a, b)) in s1.iter().zip(&s4).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-8 * scale,
+            "step {k}: mu {b} (2 x 2) against {a} (1 x 1)"
+        );
+    }
+    let (f1, f4) = (num(&r1, "contact.fraction"), num(&r4, "contact.fraction"));
+    assert!(
+        (f1 - f4).abs() <= 1e-8,
+        "contact fraction {f4} against {f1}"
+    );
+}

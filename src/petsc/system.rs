@@ -252,7 +252,7 @@ pub fn wants_scalable(n: usize) -> Result<bool> {
 
 /// Sets the scalable solver's options as defaults when the system has more than
 /// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
-/// chose a solver; below it, or with a chosen solver, PETSc's options stay as they are. The
+/// chose a solver; below it, or with a chosen solver, nothing (see [`direct_defaults`]). The
 /// options stay in the database for the later solvers of the process (a sweep's runs).
 fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
     if !wants_scalable(n)? {
@@ -264,17 +264,27 @@ fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
     Ok(true)
 }
 
-/// A saddle-point system (a "multiplier" field: contact multipliers, whose rows of active nodes
-/// have a zero diagonal) is factored: PETSc's own LU does not pivot and fails on it in a
-/// fill-reducing order, and the scalable field split has no multiplier block yet. Unless the
-/// options chose a solver, `-ksp_type preonly -pc_type lu`, whatever the size; MUMPS, which
-/// pivots, unless they name another factorization.
-fn saddle_point_defaults() -> Result<()> {
-    if !super::has_option("-ksp_type")? && !super::has_option("-pc_type")? {
+/// The direct solver, for the systems that do not take the scalable one: small ones, and
+/// saddle points at any size (a "multiplier" field, contact multipliers whose rows of active
+/// nodes have a zero diagonal, or a "pressure" field of the mixed formulation), which the
+/// scalable field split has no block for yet. Unless the options chose a solver,
+/// `-ksp_type preonly -pc_type lu` by MUMPS, which runs on several ranks. Contact multipliers
+/// (`pivoting`) are factored by MUMPS, which pivots, also when the options chose LU without
+/// naming the factorization: PETSc's own LU does not pivot and fails on their zero diagonal in a
+/// fill-reducing order.
+/// PETSc's own default, GMRES with ILU(0) to a relative 1e-5, gives Newton directions too
+/// inexact for near-incompressible rubber: a 3D egg box at 7 600 DOFs with penalty contact
+/// stalls in its first pressure step with it.
+fn direct_defaults(pivoting: bool) -> Result<()> {
+    let chosen = super::has_option("-ksp_type")? || super::has_option("-pc_type")?;
+    if !chosen {
         super::set_default_option("-ksp_type", Some("preonly"))?;
         super::set_default_option("-pc_type", Some("lu"))?;
     }
-    super::set_default_option("-pc_factor_mat_solver_type", Some("mumps"))
+    if pivoting || !chosen {
+        super::set_default_option("-pc_factor_mat_solver_type", Some("mumps"))?;
+    }
+    Ok(())
 }
 
 /// PETSc SNES as the [`NewtonSolver`] of one [`NonlinearSystem`]: it owns the distributed solution
@@ -313,12 +323,13 @@ impl SnesNewton {
         let fields = system.fields();
         super::split::check_fields(&fields, owned_start..owned_start + pattern.len())
             .map_err(|e| PetscError::new(-1, &e))?;
-        let scalable = if fields.iter().any(|f| f.name == "multiplier") {
-            saddle_point_defaults()?;
-            false
-        } else {
-            scalable_defaults(n, !fields.is_empty())?
-        };
+        let saddle_point = fields
+            .iter()
+            .any(|f| f.name == "multiplier" || f.name == "pressure");
+        let scalable = !saddle_point && scalable_defaults(n, !fields.is_empty())?;
+        if !scalable {
+            direct_defaults(fields.iter().any(|f| f.name == "multiplier"))?;
+        }
         let x = Vector::mpi(comm, Some(pattern.len()), Some(n))?;
         // A field split over the system's fields (the scalable path's, or one the options chose)
         // works on the blocks of a nest, without copies of them.

@@ -628,6 +628,10 @@ fn run(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             if !allow_large {
                 check_memory(&scene)?;
             }
+            if error_estimate {
+                // Before the run: its companion one level coarser must exist.
+                rubberfric::friction::error_estimate::coarser(&scene, 1)?;
+            }
             rubberfric::output::check_writable_dir(&out)?;
             let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
             let petsc = Petsc::init(&universe, &petsc_options).map_err(|e| e.to_string())?;

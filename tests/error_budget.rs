@@ -116,3 +116,53 @@ fn the_augmented_lagrangian_and_penalty_terms_are_measured_within_a_factor_two()
         );
     }
 }
+
+/// `--error-estimate` on two ranks: the contact continuation and the coarser companions give the
+/// serial budget (every rank takes its decisions from the same `result.json`); a mesh with no
+/// coarser companion is refused before the run, on one rank and on two, instead of after it.
+#[test]
+fn the_error_estimate_on_two_ranks_is_the_serial_one() {
+    let text = partial_contact(&[
+        ("contact.enforcement", Set::S("penalty")),
+        ("contact.penalty", Set::F(100.0)),
+        ("discretization.elements_per_wavelength", Set::I(16)),
+        ("loading.steps_per_period", Set::I(16)),
+        ("loading.sliding_periods", Set::I(2)),
+    ]);
+    let (serial, _) = run_scene_with("budget-mpi-1", &text, 1, &["--error-estimate"]);
+    let (two, _) = run_scene_with("budget-mpi-2", &text, 2, &["--error-estimate"]);
+    for key in [
+        "mu.mean",
+        "error_budget.contact.relative",
+        "error_budget.contact.mean_weighted_penetration",
+        "error_budget.contact.tight.mean_weighted_penetration",
+        "error_budget.spatial.relative",
+    ] {
+        let (a, b) = (num(&serial, key), num(&two, key));
+        assert!(
+            a != 0.0 && (a - b).abs() <= 1e-9 * a.abs(),
+            "{key}: {b} on two ranks against {a} serial"
+        );
+    }
+    let coarse = partial_contact(&[
+        ("contact.enforcement", Set::S("penalty")),
+        ("discretization.elements_per_wavelength", Set::I(12)),
+    ]);
+    for ranks in [1, 2] {
+        let (o, dir) = support::try_run_scene(
+            &format!("budget-no-companion-{ranks}"),
+            &coarse,
+            ranks,
+            &["--error-estimate"],
+        );
+        let log = support::text(&o);
+        assert!(
+            !o.status.success() && log.contains("elements_per_wavelength = 12 cannot be halved"),
+            "{ranks} rank(s): refused with the field named:\n{log}"
+        );
+        assert!(
+            !dir.join("result.json").exists(),
+            "{ranks} rank(s): refused before the run"
+        );
+    }
+}

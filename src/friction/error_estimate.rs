@@ -200,6 +200,35 @@ fn read_result(out: &Path) -> Result<Value, String> {
     serde_json::from_str(&text).map_err(|e| format!("--error-estimate: {}: {e}", path.display()))
 }
 
+/// [`read_result`] on rank 0, its text (or its error) broadcast to every rank, so that all ranks
+/// take the same decisions from the same document (rank 0 writes the file; another rank reading
+/// it itself could see it before it is written and leave the collective runs that follow).
+fn read_result_everywhere(out: &Path) -> Result<Value, String> {
+    use mpi::traits::{Communicator, Root};
+    let world = mpi::topology::SimpleCommunicator::world();
+    let root = world.process_at_rank(0);
+    let mut message = if world.rank() == 0 {
+        match read_result(out) {
+            Ok(doc) => format!("+{doc}").into_bytes(),
+            Err(e) => format!("-{e}").into_bytes(),
+        }
+    } else {
+        Vec::new()
+    };
+    let mut len = message.len() as u64;
+    root.broadcast_into(&mut len);
+    message.resize(len as usize, 0);
+    root.broadcast_into(&mut message[..]);
+    let text = String::from_utf8_lossy(&message);
+    match text.split_at(text.len().min(1)) {
+        ("+", doc) => {
+            serde_json::from_str(doc).map_err(|e| format!("--error-estimate: result.json: {e}"))
+        }
+        ("-", why) => Err(why.to_string()),
+        _ => Err("--error-estimate: result.json did not reach every rank".into()),
+    }
+}
+
 /// The period mean of μ a run approaches: the Aitken extrapolation of its last three period
 /// means where they approach it geometrically, else the last period mean.
 fn limit_of(periods: &[super::homogenize::PeriodStats]) -> Option<f64> {
@@ -215,7 +244,7 @@ pub fn contact_continuation(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<
     use super::contact_sensitivity::{
         extrapolate, mean_penetration, CONTINUATION_PERIODS, TIGHTENING,
     };
-    let doc = read_result(out)?;
+    let doc = read_result_everywhere(out)?;
     let done = doc["mu"]["periods"].as_array().map_or(0, |p| p.len()) as u32;
     let p_loose = doc["error_budget"]["contact"]["mean_weighted_penetration"].as_f64();
     let mu_of = |v: &Value| v.as_f64();
@@ -338,11 +367,12 @@ pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Spatia
             write_budget(out, doc)?;
         }
     }
-    let read = || read_result(out);
-    let mu0 = read()?["mu"]["mean"].as_f64().ok_or_else(|| {
-        "--error-estimate: the run has no period mean of μ (no sliding phase, or interrupted)"
-            .to_string()
-    })?;
+    let mu0 = read_result_everywhere(out)?["mu"]["mean"]
+        .as_f64()
+        .ok_or_else(|| {
+            "--error-estimate: the run has no period mean of μ (no sliding phase, or interrupted)"
+                .to_string()
+        })?;
     let mut levels = vec![Level {
         elements_per_wavelength: scene.discretization.elements_per_wavelength,
         mu: mu0,
@@ -375,7 +405,7 @@ pub fn run_companions(petsc: &Petsc, scene: &Scene, out: &Path) -> Result<Spatia
     }
     let e = estimate(&levels, scene.discretization.degree)?;
     if petsc.rank() == 0 {
-        let mut doc = read()?;
+        let mut doc = read_result(out)?;
         doc["error_budget"]["spatial"] = e.to_json();
         write_budget(out, doc)?;
         println!(

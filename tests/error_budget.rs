@@ -118,8 +118,9 @@ fn the_augmented_lagrangian_and_penalty_terms_are_measured_within_a_factor_two()
 }
 
 /// `--error-estimate` on two ranks: the contact continuation and the coarser companions give the
-/// serial budget (every rank takes its decisions from the same `result.json`); a mesh with no
-/// coarser companion is refused before the run, on one rank and on two, instead of after it.
+/// serial budget (every rank takes its decisions from the same `result.json`); each companion
+/// chooses its linear solver for its own size; a mesh with no coarser companion is refused
+/// before the run, on one rank and on two, instead of after it.
 #[test]
 fn the_error_estimate_on_two_ranks_is_the_serial_one() {
     let text = partial_contact(&[
@@ -144,6 +145,47 @@ fn the_error_estimate_on_two_ranks_is_the_serial_one() {
             "{key}: {b} on two ranks against {a} serial"
         );
     }
+    // Each run of the process chooses its own solver: with the threshold between the run's size
+    // and its companions', the run takes the scalable Krylov path and the companions, which come
+    // after it in the same process, the factorization (one iteration per linear solve).
+    let threshold = (num(&serial, "solver.dofs") / 2.0).round().to_string();
+    let unchosen = partial_contact(&[
+        ("contact.enforcement", Set::S("penalty")),
+        ("contact.penalty", Set::F(100.0)),
+        ("discretization.elements_per_wavelength", Set::I(16)),
+        ("loading.steps_per_period", Set::I(16)),
+        ("loading.sliding_periods", Set::I(2)),
+        ("solver.petsc_options", Set::S("")),
+    ]);
+    let (_, log) = run_scene_with(
+        "budget-mpi-threshold",
+        &unchosen,
+        1,
+        &[
+            "--error-estimate",
+            "-iterative_above",
+            &threshold,
+            "-ksp_converged_reason",
+        ],
+    );
+    let iterations = |part: &str| -> Vec<usize> {
+        part.lines()
+            .filter(|l| l.contains("Linear solve converged"))
+            .filter_map(|l| l.split("iterations ").nth(1)?.trim().parse().ok())
+            .collect()
+    };
+    let (run, companions) = log
+        .split_once("companion run at")
+        .expect("the companions ran");
+    let (first, second) = (iterations(run), iterations(companions));
+    assert!(
+        !first.is_empty() && first.iter().all(|&k| k > 1),
+        "the run above the threshold is iterative: {first:?}"
+    );
+    assert!(
+        !second.is_empty() && second.iter().all(|&k| k == 1),
+        "the companions below it are factored: {second:?}"
+    );
     let coarse = partial_contact(&[
         ("contact.enforcement", Set::S("penalty")),
         ("discretization.elements_per_wavelength", Set::I(12)),

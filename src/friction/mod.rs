@@ -333,6 +333,9 @@ pub fn simulate_measured(
                 .into(),
         );
     }
+    // The solver defaults chosen for this run end with it (declared before the solver, so that
+    // they outlive it).
+    let _defaults = crate::petsc::DefaultsScope::open();
     steady_defaults(petsc, &spec, &mut problem)?;
     let pattern = problem.jacobian_pattern().map_err(|e| text(&e))?;
     let factor = power_of_two_near_inverse(scene.force_scale());

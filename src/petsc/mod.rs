@@ -223,7 +223,44 @@ fn set_default_option(name: &str, value: Option<&str>) -> Result<()> {
             std::ptr::null_mut(),
             n.as_ptr(),
             v.as_ref().map_or(std::ptr::null(), |v| v.as_ptr()),
-        ))
+        ))?
+    };
+    if let Some(scope) = scopes().last_mut() {
+        scope.push(n);
+    }
+    Ok(())
+}
+
+/// The options each open [`DefaultsScope`] inserted, innermost last.
+fn scopes() -> std::sync::MutexGuard<'static, Vec<Vec<CString>>> {
+    static SCOPES: std::sync::Mutex<Vec<Vec<CString>>> = std::sync::Mutex::new(Vec::new());
+    SCOPES
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// While it lives, the defaults that the program inserts into the options database (the solver
+/// choices a run makes for its own size and kind) are recorded; dropping it removes them again,
+/// so that the next run in the same process (a sweep's next point, a companion run on a coarser
+/// mesh) chooses its own. Options from the command line and the scene, set before, stay.
+pub struct DefaultsScope(());
+
+impl DefaultsScope {
+    pub fn open() -> DefaultsScope {
+        scopes().push(Vec::new());
+        DefaultsScope(())
+    }
+}
+
+impl Drop for DefaultsScope {
+    fn drop(&mut self) {
+        let inserted = scopes().pop().unwrap_or_default();
+        for name in inserted.iter().rev() {
+            // Nothing to report from a destructor: a name PETSc no longer holds is already gone.
+            unsafe {
+                sys::PetscOptionsClearValue(std::ptr::null_mut(), name.as_ptr());
+            }
+        }
     }
 }
 

@@ -252,8 +252,9 @@ pub fn wants_scalable(n: usize) -> Result<bool> {
 
 /// Sets the scalable solver's options as defaults when the system has more than
 /// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
-/// chose a solver; below it, or with a chosen solver, nothing (see [`direct_defaults`]). The
-/// options stay in the database for the later solvers of the process (a sweep's runs).
+/// chose a solver; below it, or with a chosen solver, nothing (see [`direct_defaults`]). A run
+/// removes the defaults it set when it ends ([`super::DefaultsScope`]), so that each run of a
+/// process (a sweep's points, companion runs on coarser meshes) chooses for its own size.
 fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
     if !wants_scalable(n)? {
         return Ok(false);

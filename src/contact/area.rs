@@ -800,6 +800,53 @@ mod tests {
     }
 
     #[test]
+    fn edge_refinement_on_the_exact_westergaard_gap_has_a_bias_falling_faster_than_the_element() {
+        // The measure applied to the exact small-strain gap (no discretization error at all):
+        // outside the contact zone |x| < a of the periodic Westergaard problem (λ = 1),
+        // g'(x) = 2hk cos(πx) √(sin²(πx) − ψ²), ψ = sin(πa), so with s = sin(π|x|)
+        // g = 2h [s √(s² − ψ²) − ψ² ln((s + √(s² − ψ²))/ψ)] (→ h(1 − cos 2πx) as ψ → 0); inside
+        // it is closed. The g^{2/3} line over 0.5–2 elements ignores the curvature of g^{2/3},
+        // which puts the edge inside by up to 0.22 elements in total at n = 32 (p0/p* = 0.6,
+        // where the window spans a quarter of the open gap) and by 0.02 at n = 256: a bias of
+        // order h² in λ, below one element at every mesh.
+        let gap = |x: f64, psi: f64| {
+            let s = (PI * x.min(1.0 - x)).sin();
+            if s <= psi {
+                return -1e-12;
+            }
+            let r = (s * s - psi * psi).sqrt();
+            2.0 * (s * r - psi * psi * ((s + r) / psi).ln())
+        };
+        for ratio in [0.1f64, 0.3, 0.6] {
+            let a = ratio.sqrt().asin() / PI;
+            let psi = (PI * a).sin();
+            let mut previous = f64::INFINITY;
+            for ne in [32, 64, 128, 256] {
+                let mut s = samples_2d(ne, 8, |x| gap(x, psi));
+                s.pressure = s
+                    .gap
+                    .iter()
+                    .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
+                    .collect();
+                let area = s.contact_area().unwrap();
+                let bias = (area.fraction - 2.0 * a) * ne as f64;
+                eprintln!("p0/p* = {ratio}, n = {ne}: bias {bias:+.4} elements");
+                assert_eq!(area.edges.len(), 2);
+                let bound = if ne == 256 { 0.03 } else { 0.23 };
+                assert!(
+                    bias.abs() < bound,
+                    "p0/p* = {ratio}, n = {ne}: {bias} elements"
+                );
+                if ratio == 0.6 {
+                    // Halves (at least by 1.8) with each doubling of n, in element widths.
+                    assert!(bias.abs() * 1.8 < previous, "{bias} after {previous}");
+                    previous = bias.abs();
+                }
+            }
+        }
+    }
+
+    #[test]
     fn edge_refinement_in_3d_removes_the_oscillation_around_a_contact_disc() {
         // The 3D analogue: a d^{3/2} gap outside a disc r = 0.3, a wiggle of the weak constraint
         // along the edge, pressure on r < 0.3 + one element.

@@ -39,6 +39,8 @@ struct Spec {
     velocity: f64,
     steps_per_period: u32,
     rtol: f64,
+    /// Absolute Newton tolerance in units of `G∞·λ` (the scene default 1e-10).
+    atol: f64,
 }
 
 fn neo_hookean(bulk: f64) -> String {
@@ -75,6 +77,7 @@ impl Spec {
             velocity: 0.0,
             steps_per_period: 4,
             rtol: 1e-9,
+            atol: 1e-10,
         }
     }
 
@@ -103,7 +106,7 @@ impl Spec {
              max_uzawa = {max_uzawa}\n\
              [loading]\npressure = {pressure:e}\npressure_steps = {steps}\nvelocity = {velocity:e}\n\
              sliding_periods = 1\nsteps_per_period = {spp}\n\
-             [solver]\npetsc_options = \"-ksp_type preonly -pc_type lu\"\nrtol = {rtol:e}\nmax_newton = 40\n\
+             [solver]\npetsc_options = \"-ksp_type preonly -pc_type lu\"\nrtol = {rtol:e}\natol = {atol:e}\nmax_newton = 40\n\
              [output]\nno_plots = true\n",
             dim = self.dim,
             height = self.height,
@@ -123,6 +126,7 @@ impl Spec {
             velocity = self.velocity,
             spp = self.steps_per_period,
             rtol = self.rtol,
+            atol = self.atol,
         )
     }
 }
@@ -443,16 +447,23 @@ fn patch_test_uniform_pressure_3d() {
 // 3. Westergaard: elastic half-plane on a sinusoid
 // ---------------------------------------------------------------------------------------------
 
-/// The Westergaard scene: Neo-Hookean `K/G = 100`, `h/λ = 0.001` (strains ~ kh ≈ 0.6 %, so the
-/// finite-strain law is in its linear range), `H = 2λ` (the periodic field decays to ~5e-5),
+/// Amplitude `h/λ` of the Westergaard scenes: small enough that the finite-strain deviation from
+/// the small-strain solution (∝ h/λ; at h/λ = 1e-3 it moves 2a by up to 1e-3 λ for ν = 0.3,
+/// `docs/contact-area.md`) is far below the discretization error of the contact width.
+const WESTERGAARD_AMPLITUDE: f64 = 1e-5;
+
+/// The Westergaard scene: Neo-Hookean `K/G = 100`, `h/λ` = [`WESTERGAARD_AMPLITUDE`] (strains
+/// ~ kh ≈ 6e-5, the finite-strain law in its linear range), `H = 2λ` (the periodic field decays to ~5e-5),
 /// p = 2 with 64 elements per wavelength and 16 over the height graded 64:1 toward the contact
 /// face (face elements about half as tall as wide, as in `scripts/contact-area`), augmented
 /// Lagrangian (ε = 1e4 G/λ) to a penetration tolerance of 1e-4·h, so that the constraint error
-/// is negligible against the contact width.
+/// is negligible against the contact width; the absolute Newton tolerance scales with the load
+/// (1e-10 G λ at h/λ = 1e-3).
 fn westergaard(p0: f64) -> Spec {
     Spec {
         height: 2.0,
-        surface: "type = \"sinusoid\"\namplitude = 0.001".into(),
+        surface: format!("type = \"sinusoid\"\namplitude = {WESTERGAARD_AMPLITUDE:e}"),
+        atol: 1e-7 * WESTERGAARD_AMPLITUDE,
         degree: 2,
         elements_x: 64,
         elements_y: 16,
@@ -470,13 +481,18 @@ fn westergaard(p0: f64) -> Spec {
 
 /// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction`, measured on the
 /// deformed face, docs/theory.md §13) must match `p0 = p*·sin²(πa/λ)` (Johnson 1985, §13.2) within
-/// 0.35 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
-/// Lagrange multipliers (`docs/contact-area.md`: at most 0.26 on this mesh with ν = 0.3 and
-/// 0.4999). The earlier measure `fraction_interpolated` is low by 1.3–2 elements here and fails.
+/// 0.25 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
+/// Lagrange multipliers (`docs/contact-area.md`, at h/λ = 1e-5: at most 0.20 on this mesh with
+/// ν = 0.3 and 0.4999; 0.21 here, K/G = 100, p0/p* = 0.6). At h/λ = 1e-3 the finite-strain
+/// deviation from the small-strain theory adds up to 1e-3 λ for compressible rubber. The earlier
+/// measure `fraction_interpolated` is low by 1.3–2 elements here and fails.
 #[test]
 fn westergaard_contact_half_width_below_full_contact_pressure() {
-    let p_star =
-        westergaard_full_contact_pressure(plane_strain_modulus_real(1.0, 100.0), 0.001, 1.0);
+    let p_star = westergaard_full_contact_pressure(
+        plane_strain_modulus_real(1.0, 100.0),
+        WESTERGAARD_AMPLITUDE,
+        1.0,
+    );
     let width = 1.0 / 64.0;
     let mut failures = Vec::new();
     let cases = [
@@ -507,7 +523,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
             num(&v, "solver.uzawa_updates"),
             num(&v, "timing.wall_s")
         );
-        if elements.abs() > 0.35 {
+        if elements.abs() > 0.25 {
             failures.push(format!(
                 "p0/p* = {ratio}, {enforcement}: 2a/λ = {computed} vs {exact} ({elements:+.3} elements)"
             ));
@@ -520,7 +536,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
     }
     assert!(
         failures.is_empty(),
-        "Westergaard contact width off by more than 0.35 element widths: {failures:?}"
+        "Westergaard contact width off by more than 0.25 element widths: {failures:?}"
     );
 }
 
@@ -529,8 +545,11 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
 /// `p0 − p* = 0.2 p*`).
 #[test]
 fn westergaard_full_contact_above_full_contact_pressure() {
-    let p_star =
-        westergaard_full_contact_pressure(plane_strain_modulus_real(1.0, 100.0), 0.001, 1.0);
+    let p_star = westergaard_full_contact_pressure(
+        plane_strain_modulus_real(1.0, 100.0),
+        WESTERGAARD_AMPLITUDE,
+        1.0,
+    );
     let spec = Spec {
         elements_x: 32,
         elements_y: 12,

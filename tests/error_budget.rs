@@ -123,13 +123,14 @@ fn the_augmented_lagrangian_and_penalty_terms_are_measured_within_a_factor_two()
 /// before the run, on one rank and on two, instead of after it.
 #[test]
 fn the_error_estimate_on_two_ranks_is_the_serial_one() {
-    let text = partial_contact(&[
+    let mut sets = vec![
         ("contact.enforcement", Set::S("penalty")),
         ("contact.penalty", Set::F(100.0)),
         ("discretization.elements_per_wavelength", Set::I(16)),
         ("loading.steps_per_period", Set::I(16)),
         ("loading.sliding_periods", Set::I(2)),
-    ]);
+    ];
+    let text = partial_contact(&sets);
     let (serial, _) = run_scene_with("budget-mpi-1", &text, 1, &["--error-estimate"]);
     let (two, _) = run_scene_with("budget-mpi-2", &text, 2, &["--error-estimate"]);
     for key in [
@@ -149,14 +150,8 @@ fn the_error_estimate_on_two_ranks_is_the_serial_one() {
     // and its companions', the run takes the scalable Krylov path and the companions, which come
     // after it in the same process, the factorization (one iteration per linear solve).
     let threshold = (num(&serial, "solver.dofs") / 2.0).round().to_string();
-    let unchosen = partial_contact(&[
-        ("contact.enforcement", Set::S("penalty")),
-        ("contact.penalty", Set::F(100.0)),
-        ("discretization.elements_per_wavelength", Set::I(16)),
-        ("loading.steps_per_period", Set::I(16)),
-        ("loading.sliding_periods", Set::I(2)),
-        ("solver.petsc_options", Set::S("")),
-    ]);
+    sets.push(("solver.petsc_options", Set::S("")));
+    let unchosen = partial_contact(&sets);
     let (_, log) = run_scene_with(
         "budget-mpi-threshold",
         &unchosen,

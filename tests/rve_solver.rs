@@ -218,6 +218,21 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
     );
 }
 
+/// The coarse 3D scene (`good/ridges_3d.toml`) as an egg box with penalty contact, one period of
+/// sliding in `steps` steps, no solver options, and `extra` keys set.
+fn egg_box_penalty(steps: i64, extra: &[(&str, Set)]) -> String {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let mut sets = vec![
+        ("surface.type", Set::S("egg_box")),
+        ("contact.enforcement", Set::S("penalty")),
+        ("loading.sliding_periods", Set::I(1)),
+        ("loading.steps_per_period", Set::I(steps)),
+        ("solver.petsc_options", Set::S("")),
+    ];
+    sets.extend_from_slice(extra);
+    with_sets(&text, &sets, "ridges_3d.toml")
+}
+
 /// The scalable linear solver (the default above the DOF threshold, forced here with
 /// `-iterative_above 0`: Krylov with the plate/displacement field split and GAMG) converges to
 /// the state the direct solver finds, on one, two and four ranks (where the plate field is empty
@@ -225,18 +240,7 @@ fn one_and_two_ranks_assemble_the_same_jacobian() {
 /// one AIJ matrix.
 #[test]
 fn the_scalable_solver_reaches_the_direct_solution() {
-    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
-    let scene = with_sets(
-        &text,
-        &[
-            ("surface.type", Set::S("egg_box")),
-            ("contact.enforcement", Set::S("penalty")),
-            ("loading.sliding_periods", Set::I(1)),
-            ("loading.steps_per_period", Set::I(8)),
-            ("solver.petsc_options", Set::S("")),
-        ],
-        "ridges_3d.toml",
-    );
+    let scene = egg_box_penalty(8, &[]);
     let (direct, _) = run_scene_with(
         "scalable-direct",
         &scene,
@@ -354,18 +358,7 @@ fn mu_series(dir: &std::path::Path) -> Vec<f64> {
 /// contact presses and slides with it.
 #[test]
 fn a_small_run_without_solver_options_is_factored() {
-    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
-    let scene = with_sets(
-        &text,
-        &[
-            ("surface.type", Set::S("egg_box")),
-            ("contact.enforcement", Set::S("penalty")),
-            ("loading.sliding_periods", Set::I(1)),
-            ("loading.steps_per_period", Set::I(4)),
-            ("solver.petsc_options", Set::S("")),
-        ],
-        "ridges_3d.toml",
-    );
+    let scene = egg_box_penalty(4, &[]);
     for ranks in [1, 2] {
         let (_, log) = run_scene_with(
             &format!("small-default-{ranks}"),
@@ -390,22 +383,15 @@ fn a_small_run_without_solver_options_is_factored() {
 /// one-period counterpart the same way.)
 #[test]
 fn an_rve_of_several_egg_box_periods_reproduces_one_period() {
-    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
-    let common = [
-        ("surface.type", Set::S("egg_box")),
-        ("contact.enforcement", Set::S("penalty")),
-        ("loading.sliding_periods", Set::I(1)),
-        ("loading.steps_per_period", Set::I(6)),
-        ("solver.petsc_options", Set::S("")),
-    ];
-    let one = with_sets(&text, &common, "ridges_3d.toml");
-    let mut sets = common.to_vec();
-    sets.extend([
-        ("geometry.periods", Set::I(2)),
-        ("geometry.width_periods", Set::I(2)),
-        ("discretization.elements_width", Set::I(6)),
-    ]);
-    let four = with_sets(&text, &sets, "ridges_3d.toml");
+    let one = egg_box_penalty(6, &[]);
+    let four = egg_box_penalty(
+        6,
+        &[
+            ("geometry.periods", Set::I(2)),
+            ("geometry.width_periods", Set::I(2)),
+            ("discretization.elements_width", Set::I(6)),
+        ],
+    );
     let (o1, d1) = try_run_scene("tiling-1x1", &one, 1, &[]);
     assert_success(&o1, "one period");
     let (o4, d4) = try_run_scene("tiling-2x2", &four, 2, &[]);

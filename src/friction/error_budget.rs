@@ -290,9 +290,28 @@ mod tests {
     }
 
     #[test]
-    fn elastic_and_egg_box_scenes_have_no_prediction() {
+    fn an_egg_box_is_predicted_at_its_one_sliding_frequency() {
+        // h cos kx cos kz slid along x: both modes cos k(x ± z) are met at ω = kv, the
+        // frequency of the sinusoid of the same wavelength.
+        let sinusoid = scene(16, 0.3);
+        let mut egg_box = scene(16, 0.3);
+        egg_box.surface = scene::Surface::EggBox { amplitude: 0.01 };
+        for dt in [1e-2, 5e-2, 0.3] {
+            let (b, e) = (
+                time_integration_bias(&sinusoid, dt).unwrap(),
+                time_integration_bias(&egg_box, dt).unwrap(),
+            );
+            assert!(
+                b < 0.0 && (e - b).abs() <= 1e-12 * b.abs(),
+                "Δt = {dt}: {e} vs {b}"
+            );
+        }
+    }
+
+    #[test]
+    fn elastic_and_flat_scenes_have_no_prediction() {
         let mut s = scene(16, 1.0);
-        s.surface = scene::Surface::EggBox { amplitude: 0.01 };
+        s.surface = scene::Surface::Flat;
         assert!(time_integration_bias(&s, 0.1).is_err());
         let mut e = scene(16, 1.0);
         e.material = scene::Material::NeoHookean {

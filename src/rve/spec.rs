@@ -519,28 +519,44 @@ pub fn surface_harmonics(scene: &Scene) -> Option<Vec<(f64, f64)>> {
     }
 }
 
+/// The wavenumbers along the sliding direction `k_j` with which the surface excites the rubber,
+/// each with its weight in the linear full-contact dissipation: `(k_j h_j)²` for a surface
+/// invariant in z; for the egg box `h cos kx cos kz` its two modes `cos k(x ± z)` share the one
+/// wavenumber `k` along x, so every material point sees the one frequency `kv` and the weight
+/// cancels from the ratio of [`time_integration_bias`]. `None` for a flat surface.
+fn sliding_excitation(scene: &Scene) -> Option<Vec<(f64, f64)>> {
+    match scene.surface {
+        scene::Surface::EggBox { .. } => Some(vec![(
+            2.0 * std::f64::consts::PI / scene.geometry.wavelength,
+            1.0,
+        )]),
+        _ => surface_harmonics(scene).map(|harmonics| {
+            harmonics
+                .into_iter()
+                .map(|(k, h)| (k, (k * h) * (k * h)))
+                .collect()
+        }),
+    }
+}
+
 /// The predicted relative time-integration bias of μ at sliding time step `dt` (linear
 /// full-contact regime, docs/theory.md §8):
-/// `Σ_j (k_j h_j)² Im E*[G*_Δt](k_j v) / Σ_j (k_j h_j)² Im E*[G*](k_j v) − 1`, or why there is none.
+/// `Σ_j w_j Im E*[G*_Δt](k_j v) / Σ_j w_j Im E*[G*](k_j v) − 1` over the surface's excitation
+/// `(k_j, w_j)` (`w_j = (k_j h_j)²`; one frequency for the egg box), or why there is none.
 pub fn time_integration_bias(scene: &Scene, dt: f64) -> Result<f64, String> {
     let params = linear_params(scene);
     if params.prony_moduli.is_empty() {
         return Err("elastic rubber: no history to integrate".into());
     }
-    let Some(harmonics) = surface_harmonics(scene) else {
-        return Err(format!(
-            "no linear prediction for a {} surface",
-            match scene.surface {
-                scene::Surface::Flat => "flat",
-                _ => "egg-box",
-            }
-        ));
+    let Some(excitation) = sliding_excitation(scene) else {
+        return Err(
+            "no linear prediction for a flat surface: it does not excite the rubber".into(),
+        );
     };
     let prony = params.prony();
     let v = scene.loading.velocity;
     let (mut exact, mut discrete) = (0.0, 0.0);
-    for (k, h) in harmonics {
-        let w = (k * h) * (k * h);
+    for (k, w) in excitation {
         let omega = k * v;
         exact += w * plane_strain_modulus(prony.complex_modulus(omega), params.bulk_modulus).im;
         discrete += w * plane_strain_modulus(

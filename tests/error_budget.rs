@@ -1,6 +1,7 @@
 //! The error budget of a run (`result.json` `error_budget`, docs/theory.md §8.1 and §10.4) on
 //! real runs: the time-integration term from the run's stress spectrum reduces to the linear
-//! full-contact prediction in full contact and exceeds it in partial contact; the contact term
+//! full-contact prediction in full contact and exceeds it in partial contact, where its load
+//! exponent brings it to within 10 % of the measured time-step error; the contact term
 //! is zero with Lagrange multipliers, and with the augmented Lagrangian and the penalty
 //! `--error-estimate` measures it within a factor 2 of μ against Lagrange multipliers.
 
@@ -74,6 +75,51 @@ fn in_partial_contact_the_harmonics_raise_the_predicted_bias() {
     assert!(num(&r, "contact.fraction") < 0.5, "partial contact");
     assert!(b < 0.0 && b.abs() > 1.8 * linear.abs(), "{b} vs {linear}");
     assert!(fundamental < 0.8, "share of the fundamental {fundamental}");
+}
+
+#[test]
+fn in_partial_contact_the_load_exponent_brings_the_prediction_to_the_measured_bias() {
+    // 12 × 6 elements, Lagrange multipliers, 10 periods with the steady stop at 1e-5. N' = 25
+    // meets the 12 elements at 25 phases (the ripple does not alias); μ∞ by Richardson from 50
+    // and 100 steps (docs/error-budget.md measures the same way).
+    let run = |n: i64| {
+        let text = partial_contact(&[
+            ("contact.enforcement", Set::S("lagrange_multiplier")),
+            ("discretization.elements_per_wavelength", Set::I(12)),
+            ("loading.steps_per_period", Set::I(n)),
+            ("loading.sliding_periods", Set::I(10)),
+            ("loading.steady_tolerance", Set::F(1e-5)),
+        ]);
+        run_scene(&format!("budget-load-exponent-{n}"), &text, 1)
+    };
+    let mu = |r: &serde_json::Value| {
+        r["mu"]["steady_estimate"]
+            .as_f64()
+            .unwrap_or_else(|| num(r, "mu.mean"))
+    };
+    let (r25, r50, r100) = (run(25), run(50), run(100));
+    let limit = mu(&r100) + (mu(&r100) - mu(&r50)) / 3.0;
+    let measured = mu(&r25) / limit - 1.0;
+    let b = num(&r25, "error_budget.time_integration.relative");
+    let fixed = num(&r25, "error_budget.time_integration.fixed_strain");
+    let alpha = num(&r25, "error_budget.time_integration.load_exponent");
+    let fraction = num(&r25, "contact.fraction");
+    eprintln!(
+        "fraction {fraction:.4}, α {alpha:.3}: measured {measured:e}, budget {b:e}, fixed strain {fixed:e}"
+    );
+    assert!(
+        fraction < 0.5 && alpha > 1.0,
+        "partial contact: f = {fraction}, α = {alpha}"
+    );
+    assert!(measured < 0.0, "the recursion lowers μ: {measured}");
+    assert!(
+        (b - measured).abs() < 0.1 * measured.abs(),
+        "budget {b} against the measured {measured}"
+    );
+    assert!(
+        (fixed - measured).abs() > 1.5 * (b - measured).abs(),
+        "the fixed-strain {fixed} should miss the measured {measured} by more than {b}"
+    );
 }
 
 #[test]

@@ -5,11 +5,13 @@
 //!   update at the run's sliding time step `Δt = λ/(v·N)` causes. From the run's own isochoric
 //!   stress over the last period where it was recorded ([`super::strain_spectrum`], §8.1): the
 //!   discrete-against-exact branch response per harmonic `m kv`, weighted by the dissipation the
-//!   harmonic carries. Otherwise (and always as `linear_full_contact`) predicted in the linear
+//!   harmonic carries, for a dissipation `∝ Im G* |G*|^{−α}` at the prescribed load ([`load_exponent`]:
+//!   `α` from 0 in full contact, where the surface prescribes the strain, to 2 for a narrow
+//!   contact, where the load prescribes the stress; `fixed_strain` is the value at `α = 0`). Otherwise (and always as `linear_full_contact`) predicted in the linear
 //!   full-contact regime from the integrator's discrete complex modulus (§8):
 //!   `Σ_j (k_j h_j)² Im E*[G*_Δt](k_j v) / Σ_j (k_j h_j)² Im E*[G*](k_j v) − 1` over the surface's
-//!   harmonics `h_j cos(k_j x)` (surfaces invariant in z: sinusoid, sum, ridges); in partial
-//!   contact that one is low by 2–2.5× (docs/error-budget.md).
+//!   harmonics `h_j cos(k_j x)` (surfaces invariant in z: sinusoid, sum, ridges; the egg box at its
+//!   one frequency `kv`); in partial contact that one is low by 2–2.5× (docs/error-budget.md).
 //! - **Transient** (`transient`): the distance of the last period mean from the Aitken
 //!   extrapolation of the last three period means (§14), relative; null when the means do not
 //!   approach the periodic state geometrically.
@@ -28,6 +30,7 @@ use crate::scene::{self, Scene};
 
 use super::contact_sensitivity::{self, UzawaIterate};
 use super::homogenize::steady_estimate;
+use super::schedule::Phase;
 use super::strain_spectrum::spectral_bias;
 use super::RunSummary;
 
@@ -133,23 +136,30 @@ pub fn error_budget_with(scene: &Scene, s: &RunSummary, measured: &Measured) -> 
         let linear = time_integration_bias(scene, dt);
         let omega = 2.0 * std::f64::consts::PI * l.velocity / scene.geometry.wavelength;
         let params = linear_params(scene);
+        let prony = params.prony();
+        let (alpha, alpha_narrow) = load_exponent(scene, last_period_fraction(scene, s));
         let spectral = measured.spectrum.as_ref().ok().and_then(|e| {
-            spectral_bias(&params.prony(), omega, dt, e).map(|(b, shares)| (b, shares, e.len()))
+            let (b, shares) = spectral_bias(&prony, omega, dt, e, alpha)?;
+            let (fixed_strain, _) = spectral_bias(&prony, omega, dt, e, 0.0)?;
+            Some((b, fixed_strain, shares, e.len()))
         });
         match (spectral, linear) {
-            (Some((b, shares, harmonics)), linear) => Term {
+            (Some((b, fixed_strain, shares, harmonics)), linear) => Term {
                 relative: Some(b),
                 how: format!(
                     "predicted from the run's isochoric stress over the last period: the discrete \
                      against the exact branch response of each of its {} harmonics, weighted by the \
-                     dissipation it carries ({:.1} % in the fundamental), at Δt = {dt:.4e} \
-                     (docs/theory.md §8.1)",
+                     dissipation it carries ({:.1} % in the fundamental), at Δt = {dt:.4e}, for a \
+                     dissipation ∝ Im G* |G*|^(−α) with α = {alpha:.3} = {alpha_narrow:.3} × (1 − \
+                     contact fraction) (docs/theory.md §8.1)",
                     harmonics - 1,
                     100.0 * shares.first().copied().unwrap_or(0.0)
                 ),
                 details: json!({
                     "linear_full_contact": linear.ok(),
                     "dissipation_shares": shares,
+                    "load_exponent": alpha,
+                    "fixed_strain": fixed_strain,
                 }),
             },
             (None, Ok(r)) => Term {
@@ -195,6 +205,38 @@ pub fn error_budget_with(scene: &Scene, s: &RunSummary, measured: &Measured) -> 
         transient,
         contact,
     }
+}
+
+/// The mean contact fraction of the last period of sliding (1 when no step was recorded).
+fn last_period_fraction(scene: &Scene, s: &RunSummary) -> f64 {
+    let n = scene.loading.steps_per_period as usize;
+    let last: Vec<f64> = s
+        .steps
+        .iter()
+        .rev()
+        .filter(|r| r.phase == Phase::Sliding)
+        .take(n)
+        .map(|r| r.contact_fraction)
+        .collect();
+    if last.is_empty() {
+        1.0
+    } else {
+        last.iter().sum::<f64>() / last.len() as f64
+    }
+}
+
+/// The exponent `α` of `|G*|` in the dissipation at a prescribed load, `D ∝ Im G* |G*|^{−α}`
+/// (docs/theory.md §8.1), interpolated in the contact fraction `f` between full contact, where
+/// the surface prescribes the strain (`α = 0`), and a narrow contact, where the load does: a
+/// contact strip of half-width `a² ∝ P R/E` (plane strain, or a surface invariant in z) gives
+/// `D ∝ (P/E)²`, `α = 2`; a contact spot of radius `a³ ∝ P R/E` (the egg box) `D ∝ (P/E)^{5/3}`,
+/// `α = 5/3`. Returns `(α, α_narrow)`.
+pub fn load_exponent(scene: &Scene, fraction: f64) -> (f64, f64) {
+    let narrow = match scene.surface {
+        scene::Surface::EggBox { .. } if scene.geometry.dim == 3 => 5.0 / 3.0,
+        _ => 2.0,
+    };
+    (narrow * (1.0 - fraction.clamp(0.0, 1.0)), narrow)
 }
 
 /// The contact-tolerance term (module docs).

@@ -22,7 +22,10 @@
 //! the time-step bias of each harmonic weighted by the dissipation it carries. For a single
 //! harmonic (`E_m = 0` for `m ≠ 1`) it is `Im G*_Δt(ω)/Im G*(ω) − 1`, the prediction of §8 in the
 //! incompressible limit. The stress history is the run's own, computed at its `Δt`: the
-//! prediction is of first order in the bias.
+//! prediction is of first order in the bias. With `b` as written the strain history is held
+//! fixed; at a prescribed load the dissipation scales as `Im G* |G*|^{−α}`, and
+//! [`spectral_bias`] weights each harmonic's discrete response by `(|G*_Δt|/|G*|)^{−α}`
+//! (`α` from [`super::error_budget::load_exponent`], docs/theory.md §8.1).
 
 use std::collections::VecDeque;
 
@@ -230,18 +233,28 @@ pub fn spectral_energies(window: &VecDeque<Vec<f64>>, weights: &[f64]) -> Vec<f6
 /// The predicted relative bias of μ at time step `dt` from the spectral energies `E_m` of a
 /// period of fundamental angular frequency `omega` (module docs), with each harmonic's share of
 /// the exact dissipation; `None` when no harmonic dissipates.
+///
+/// `load_exponent` is the `α` of a dissipation that scales as `Im G* |G*|^{−α}` (docs/theory.md
+/// §8.1): 0 where the surface prescribes the strain (full contact), up to 2 where the load
+/// prescribes the stress (a narrow contact in plane strain). Each harmonic then contributes
+/// `m Im G*_Δt(mω) (|G*_Δt(mω)|/|G*(mω)|)^{−α} E_m`.
 pub fn spectral_bias(
     prony: &PronySeries,
     omega: f64,
     dt: f64,
     energies: &[f64],
+    load_exponent: f64,
 ) -> Option<(f64, Vec<f64>)> {
     let mut exact = Vec::with_capacity(energies.len());
     let (mut num, mut den) = (0.0, 0.0);
     for (m, &e) in energies.iter().enumerate().skip(1) {
         let w = m as f64 * omega;
-        let d = m as f64 * prony.complex_modulus(w).im * e;
-        num += m as f64 * prony.discrete_complex_modulus(w, dt).im * e;
+        let (g, g_dt) = (
+            prony.complex_modulus(w),
+            prony.discrete_complex_modulus(w, dt),
+        );
+        let d = m as f64 * g.im * e;
+        num += m as f64 * g_dt.im * (g_dt.norm() / g.norm()).powf(-load_exponent) * e;
         den += d;
         exact.push(d);
     }
@@ -262,7 +275,7 @@ pub fn spectral_bias_at(
     energies: &[f64],
 ) -> Option<f64> {
     let dt = 2.0 * std::f64::consts::PI / (omega * steps as f64);
-    spectral_bias(prony, omega, dt, energies).map(|(b, _)| b)
+    spectral_bias(prony, omega, dt, energies, 0.0).map(|(b, _)| b)
 }
 
 #[cfg(test)]
@@ -324,7 +337,7 @@ mod tests {
         let dt = 2.0 * std::f64::consts::PI / (omega * 24.0);
         let mut e = vec![0.0; 13];
         e[1] = 1.0;
-        let (b, shares) = spectral_bias(&prony, omega, dt, &e).unwrap();
+        let (b, shares) = spectral_bias(&prony, omega, dt, &e, 0.0).unwrap();
         let expected =
             prony.discrete_complex_modulus(omega, dt).im / prony.complex_modulus(omega).im - 1.0;
         assert!((b - expected).abs() < 1e-14, "{b} vs {expected}");
@@ -333,13 +346,45 @@ mod tests {
         for (m, x) in e.iter_mut().enumerate().skip(1) {
             *x = 1.0 / m as f64;
         }
-        let (pulse, shares) = spectral_bias(&prony, omega, dt, &e).unwrap();
+        let (pulse, shares) = spectral_bias(&prony, omega, dt, &e, 0.0).unwrap();
         assert!(pulse < 0.0 && pulse.abs() > 2.0 * b.abs(), "{pulse} vs {b}");
         assert!((shares.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         // Second order in Δt for a fixed spectrum.
         let b1 = spectral_bias_at(&prony, omega, 200, &e).unwrap();
         let b2 = spectral_bias_at(&prony, omega, 400, &e).unwrap();
         assert!(((b1 / b2).log2() - 2.0).abs() < 0.05, "{b1} {b2}");
-        assert!(spectral_bias(&prony, omega, dt, &[1.0, 0.0]).is_none());
+        assert!(spectral_bias(&prony, omega, dt, &[1.0, 0.0], 0.0).is_none());
+    }
+
+    #[test]
+    fn a_load_exponent_of_two_gives_the_loss_compliance_ratio() {
+        // Dissipation ∝ Im G*/|G*|² = −Im(1/G*): the response to a prescribed stress.
+        let (g, t) = ([9.0], [0.01]);
+        let prony = PronySeries {
+            long_term_modulus: 1.0,
+            moduli: &g,
+            relaxation_times: &t,
+        };
+        let omega = 100.0;
+        let dt = 2.0 * std::f64::consts::PI / (omega * 25.0);
+        let (exact, discrete) = (
+            prony.complex_modulus(omega),
+            prony.discrete_complex_modulus(omega, dt),
+        );
+        let compliance = (1.0 / discrete).im / (1.0 / exact).im - 1.0;
+        let (stress, _) = spectral_bias(&prony, omega, dt, &[0.0, 1.0], 2.0).unwrap();
+        assert!(
+            (stress - compliance).abs() < 1e-13,
+            "{stress} vs {compliance}"
+        );
+        // The recursion lowers |G*|, so a prescribed stress meets a smaller bias than a
+        // prescribed strain; an exponent between the two lies between them.
+        let (strain, _) = spectral_bias(&prony, omega, dt, &[0.0, 1.0], 0.0).unwrap();
+        let (mid, _) = spectral_bias(&prony, omega, dt, &[0.0, 1.0], 1.0).unwrap();
+        assert!(discrete.norm() < exact.norm());
+        assert!(
+            strain < mid && mid < stress && stress < 0.0,
+            "{strain} {mid} {stress}"
+        );
     }
 }

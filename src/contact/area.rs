@@ -181,11 +181,15 @@ impl FaceSamples {
     ///
     /// Each edge is then refined from the open side (in 3D along the grid lines in x and in z,
     /// the area being the mean of the two integrals of the refined chords): near a smooth
-    /// contact edge the gap opens like `g ∝ d^{3/2}` (Westergaard, Hertz; docs/theory.md §4), so `g^{2/3}` is linear in the
-    /// distance `d`, and its least-squares line through the open samples 0.5 to 2 elements beyond
-    /// the crossing, extrapolated to zero, places the edge without the weak constraint's
-    /// oscillation of the gap next to it. The crossing stands where that
-    /// window is not all open or the line moves the edge by more than half an element.
+    /// contact edge the gap opens like `g = A d^{3/2}(1 + c d + …)` (Westergaard, Hertz;
+    /// docs/theory.md §4, §13), so `g^{2/3} = α d + β d² + O(d³)` in the distance `d` from the
+    /// edge. Its least-squares quadratic through the open samples 1 to 4 elements beyond the
+    /// crossing ([`QUADRATIC_WINDOW`]), extrapolated to its zero, places the edge without the weak
+    /// constraint's oscillation of the gap next to it and without the bias a straight line takes
+    /// from the curvature `β`. Where that window is not all open (a neighbouring patch, a coarse
+    /// mesh) the straight line over 0.5–2 elements ([`LINEAR_WINDOW`]) stands in; the crossing
+    /// stands where neither window is all open, the fit has no positive slope, or it moves the
+    /// edge by more than [`MAX_SHIFT`] elements.
     /// [`Self::crossing_area`] is the measure without the refinement.
     pub fn contact_area(&self) -> Result<ContactArea, SampleError> {
         let phi = self.contact_indicator()?;
@@ -412,42 +416,117 @@ impl Line {
     }
 
     /// How far the edge at the crossing `xc` (open side in `direction`, ±1) moves into the open
-    /// side when `g^{2/3}` is fitted linearly over 0.5–2 element widths beyond it; `None` when a
-    /// sample of that window or before it is in contact, the fit has too few points or no
-    /// positive slope, or the shift exceeds half an element.
+    /// side: the zero of the quadratic fit of `g^{2/3}` over [`QUADRATIC_WINDOW`], else (that
+    /// window not all open, or its fit failing) of the linear fit over [`LINEAR_WINDOW`]
+    /// (docs/theory.md §13); `None` when neither applies.
     fn edge_shift(&self, xc: f64, direction: f64) -> Option<f64> {
+        self.window_fit(xc, direction, QUADRATIC_WINDOW, 2)
+            .or_else(|| self.window_fit(xc, direction, LINEAR_WINDOW, 1))
+    }
+
+    /// The shift of the edge by the least-squares polynomial of `degree` (1 or 2) in the distance
+    /// `t` (element widths) from the crossing, fitted to `g^{2/3}` at the samples with `t` in
+    /// `window`, evaluated at its zero of positive slope. `None` when a sample up to the window's
+    /// end is in contact (or not open), the fit has fewer than `degree + 2` points, its slope is
+    /// not positive over the window and at the zero, or the shift exceeds [`MAX_SHIFT`] elements.
+    fn window_fit(&self, xc: f64, direction: f64, window: [f64; 2], degree: usize) -> Option<f64> {
         let (length, width) = (self.length, self.width);
-        let (mut m, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut points = Vec::new();
         for k in 0..self.coordinate.len() {
             let d = direction * (self.coordinate[k] - xc);
             let d = d - length * (d / length).round(); // nearest periodic image
-            if d <= 0.0 || d > 2.0 * width {
+            if d <= 0.0 || d > window[1] * width {
                 continue;
             }
             if self.phi[k] > 0.0 || self.gap[k] <= 0.0 {
                 return None;
             }
-            if d >= 0.5 * width {
-                let (t, y) = (d / width, self.gap[k].powf(2.0 / 3.0));
-                m += 1.0;
-                sx += t;
-                sy += y;
-                sxx += t * t;
-                sxy += t * y;
+            if d >= window[0] * width {
+                points.push((d / width, self.gap[k].powf(2.0 / 3.0)));
             }
         }
-        let det = m * sxx - sx * sx;
-        if m < 3.0 || det <= 0.0 {
+        if points.len() < degree + 2 {
             return None;
         }
-        let slope = (m * sxy - sx * sy) / det;
-        let intercept = (sy - slope * sx) / m;
-        if slope <= 0.0 {
-            return None;
-        }
-        let zero = -intercept / slope;
-        (zero.abs() <= 0.5).then_some(zero * width)
+        let zero = polynomial_zero(&points, degree, window)?;
+        (zero.abs() <= MAX_SHIFT).then_some(zero * width)
     }
+}
+
+/// The window of the quadratic edge fit, in element widths beyond the crossing: it leaves out
+/// the first element, where the weak constraint's oscillation of the gap lives.
+pub const QUADRATIC_WINDOW: [f64; 2] = [1.0, 4.0];
+
+/// The window of the linear edge fit (the fallback where the quadratic window is not all open).
+pub const LINEAR_WINDOW: [f64; 2] = [0.5, 2.0];
+
+/// The largest shift of an edge by the refinement, in element widths.
+pub const MAX_SHIFT: f64 = 0.5;
+
+/// The zero of positive slope of the least-squares polynomial `y = b₀ + b₁s + b₂s²` (`degree` 1
+/// or 2; `s = t − t̄` about the mean of the points), in `t`; `None` when the normal equations are
+/// singular, the slope is not positive at both ends of `window` or the polynomial has no such
+/// zero. The zero `s* = −2b₀/(b₁ + √(b₁² − 4b₀b₂))` is the root on the increasing branch, in
+/// the form that stays accurate (and tends to `−b₀/b₁`) as `b₂ → 0`.
+fn polynomial_zero(points: &[(f64, f64)], degree: usize, window: [f64; 2]) -> Option<f64> {
+    let m = points.len() as f64;
+    let mean = points.iter().map(|p| p.0).sum::<f64>() / m;
+    let n = degree + 1;
+    // Normal equations Σ s^(i+j) b_j = Σ s^i y.
+    let mut a = [[0.0; 4]; 3];
+    for &(t, y) in points {
+        let s = t - mean;
+        let powers = [1.0, s, s * s];
+        for i in 0..n {
+            for j in 0..n {
+                a[i][j] += powers[i] * powers[j];
+            }
+            a[i][3] += powers[i] * y;
+        }
+    }
+    let b = solve_small(&mut a, n)?;
+    let (b0, b1, b2) = (b[0], b[1], if degree == 2 { b[2] } else { 0.0 });
+    let slope = |t: f64| b1 + 2.0 * b2 * (t - mean);
+    if slope(window[0]) <= 0.0 || slope(window[1]) <= 0.0 {
+        return None;
+    }
+    let discriminant = b1 * b1 - 4.0 * b0 * b2;
+    if discriminant < 0.0 {
+        return None;
+    }
+    let denominator = b1 + discriminant.sqrt();
+    if denominator <= 0.0 {
+        return None;
+    }
+    Some(mean - 2.0 * b0 / denominator)
+}
+
+/// Gaussian elimination with partial pivoting of the `n × n` system in `a` (right-hand side in
+/// column 3); `None` when it is singular.
+fn solve_small(a: &mut [[f64; 4]; 3], n: usize) -> Option<[f64; 3]> {
+    let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
+    for c in 0..n {
+        let pivot = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if !(a[pivot][c].abs() > 1e-12 * scale) {
+            return None;
+        }
+        a.swap(c, pivot);
+        for r in c + 1..n {
+            let f = a[r][c] / a[c][c];
+            for k in c..4 {
+                a[r][k] -= f * a[c][k];
+            }
+        }
+    }
+    let mut x = [0.0; 3];
+    for r in (0..n).rev() {
+        let mut v = a[r][3];
+        for k in r + 1..n {
+            v -= a[r][k] * x[k];
+        }
+        x[r] = v / a[r][r];
+    }
+    Some(x)
 }
 
 /// Length fraction of a periodic profile `(x, φ)` (x increasing within one period `length`) where
@@ -799,51 +878,222 @@ mod tests {
         assert_eq!(s.contact_area().unwrap().fraction, 1.0);
     }
 
-    #[test]
-    fn edge_refinement_on_the_exact_westergaard_gap_has_a_bias_falling_faster_than_the_element() {
-        // The measure applied to the exact small-strain gap (no discretization error at all):
-        // outside the contact zone |x| < a of the periodic Westergaard problem (λ = 1),
-        // g'(x) = 2hk cos(πx) √(sin²(πx) − ψ²), ψ = sin(πa), so with s = sin(π|x|)
-        // g = 2h [s √(s² − ψ²) − ψ² ln((s + √(s² − ψ²))/ψ)] (→ h(1 − cos 2πx) as ψ → 0); inside
-        // it is closed. The g^{2/3} line over 0.5–2 elements ignores the curvature of g^{2/3},
-        // which puts the edge inside by up to 0.22 elements in total at n = 32 (p0/p* = 0.6,
-        // where the window spans a quarter of the open gap) and by 0.02 at n = 256: a bias of
-        // order h² in λ, below one element at every mesh.
-        let gap = |x: f64, psi: f64| {
-            let s = (PI * x.min(1.0 - x)).sin();
-            if s <= psi {
-                return -1e-12;
-            }
-            let r = (s * s - psi * psi).sqrt();
-            2.0 * (s * r - psi * psi * ((s + r) / psi).ln())
+    /// The exact small-strain gap of the periodic Westergaard problem (λ = 1, h = 1) outside its
+    /// contact zone |x| < a, ψ = sin(πa): g'(x) = 2hk cos(πx) √(sin²(πx) − ψ²), so with
+    /// s = sin(π|x|), g = 2h [s √(s² − ψ²) − ψ² ln((s + √(s² − ψ²))/ψ)] (→ h(1 − cos 2πx) as
+    /// ψ → 0); inside it is closed.
+    fn westergaard_gap(x: f64, psi: f64) -> f64 {
+        let s = (PI * x.min(1.0 - x)).sin();
+        if s <= psi {
+            return -1e-12;
+        }
+        let r = (s * s - psi * psi).sqrt();
+        2.0 * (s * r - psi * psi * ((s + r) / psi).ln())
+    }
+
+    /// The exact Westergaard gap at `ne` elements of 8 samples, pressure where it is closed.
+    fn westergaard_samples(ne: usize, ratio: f64) -> (FaceSamples, f64) {
+        let a = ratio.sqrt().asin() / PI;
+        let psi = (PI * a).sin();
+        let mut s = samples_2d(ne, 8, |x| westergaard_gap(x, psi));
+        s.pressure = s
+            .gap
+            .iter()
+            .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
+            .collect();
+        (s, a)
+    }
+
+    /// The contact length of 2D samples with every edge refined by one fit alone (`window`,
+    /// `degree`), the crossing where it fails.
+    fn fraction_with_fit(s: &FaceSamples, window: [f64; 2], degree: usize) -> f64 {
+        let phi = s.contact_indicator().unwrap();
+        let line = Line {
+            coordinate: s.position.iter().map(|p| p[0]).collect(),
+            phi: phi.clone(),
+            gap: s.gap.clone(),
+            length: s.period[0],
+            width: s.period[0] * s.samples_per_element as f64 / s.shape[0] as f64,
         };
+        let crossing = s.measure(&phi).unwrap();
+        let mut grown = 0.0;
+        for (i, &xc) in crossing.edges.iter().enumerate() {
+            // Edges alternate: the zone |x| < a about 0 ends at the first edge (open side +x).
+            let direction = if i == 0 { 1.0 } else { -1.0 };
+            grown += line
+                .window_fit(xc, direction, window, degree)
+                .unwrap_or(0.0);
+        }
+        crossing.fraction + grown / s.period[0]
+    }
+
+    #[test]
+    fn edge_refinement_on_the_exact_westergaard_gap_has_a_bias_of_second_order_in_the_element() {
+        // The measure applied to the exact small-strain gap (no discretization error at all).
+        // g^{2/3} = α d + β d² + O(d³) from the edge: a straight line over 0.5–2 elements
+        // ignores β, which puts the edge inside by up to 0.22 elements in total at n = 32
+        // (p0/p* = 0.6, where its window spans a quarter of the open gap), falling like one
+        // element width (first order in the width, in element widths). The quadratic over 1–4
+        // elements leaves the O(d³) rest: a bias falling like the square of the element width.
         for ratio in [0.1f64, 0.3, 0.6] {
-            let a = ratio.sqrt().asin() / PI;
-            let psi = (PI * a).sin();
-            let mut previous = f64::INFINITY;
+            let mut previous = [f64::INFINITY; 2];
             for ne in [32, 64, 128, 256] {
-                let mut s = samples_2d(ne, 8, |x| gap(x, psi));
-                s.pressure = s
-                    .gap
-                    .iter()
-                    .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
-                    .collect();
+                let (s, a) = westergaard_samples(ne, ratio);
                 let area = s.contact_area().unwrap();
-                let bias = (area.fraction - 2.0 * a) * ne as f64;
-                eprintln!("p0/p* = {ratio}, n = {ne}: bias {bias:+.4} elements");
                 assert_eq!(area.edges.len(), 2);
-                let bound = if ne == 256 { 0.03 } else { 0.23 };
+                let bias = (area.fraction - 2.0 * a) * ne as f64;
+                let linear = (fraction_with_fit(&s, LINEAR_WINDOW, 1) - 2.0 * a) * ne as f64;
+                let quadratic = (fraction_with_fit(&s, QUADRATIC_WINDOW, 2) - 2.0 * a) * ne as f64;
+                eprintln!(
+                    "p0/p* = {ratio}, n = {ne}: bias {bias:+.5} elements \
+                     (quadratic alone {quadratic:+.5}, linear alone {linear:+.5})"
+                );
+                // The measure takes the quadratic fit at every edge here.
+                assert_eq!(bias, quadratic);
+                // Measured: at most 0.085, 0.020, 0.0061, 0.0014 elements at n = 32…256.
+                let bound = match ne {
+                    32 => 0.1,
+                    64 => 0.025,
+                    128 => 0.008,
+                    _ => 0.002,
+                };
                 assert!(
                     bias.abs() < bound,
                     "p0/p* = {ratio}, n = {ne}: {bias} elements"
                 );
                 if ratio == 0.6 {
-                    // Halves (at least by 1.8) with each doubling of n, in element widths.
-                    assert!(bias.abs() * 1.8 < previous, "{bias} after {previous}");
-                    previous = bias.abs();
+                    // The linear fit's bias halves with each doubling of n (in element widths),
+                    // the quadratic's quarters (at least by 3).
+                    assert!(
+                        linear.abs() * 1.8 < previous[0],
+                        "{linear} after {previous:?}"
+                    );
+                    assert!(bias.abs() * 3.0 < previous[1], "{bias} after {previous:?}");
+                    assert!(bias.abs() < 0.3 * linear.abs(), "{bias} vs {linear}");
+                    previous = [linear.abs(), bias.abs()];
                 }
             }
         }
+    }
+
+    #[test]
+    fn polynomial_zero_recovers_the_root_of_an_exact_quadratic_and_refuses_a_falling_one() {
+        // y = 0.7 (t + 0.3) + 0.2 (t + 0.3)²: zero of positive slope at t = −0.3.
+        let f = |t: f64| 0.7 * (t + 0.3) + 0.2 * (t + 0.3).powi(2);
+        let points: Vec<(f64, f64)> = (0..20)
+            .map(|i| 1.0 + 0.15 * i as f64)
+            .map(|t| (t, f(t)))
+            .collect();
+        let zero = polynomial_zero(&points, 2, [1.0, 4.0]).unwrap();
+        assert!((zero + 0.3).abs() < 1e-12, "{zero}");
+        // A straight line through the same points misses it by the curvature.
+        let line = polynomial_zero(&points, 1, [1.0, 4.0]).unwrap();
+        assert!(line - (-0.3) > 0.3, "{line}");
+        // Exact for a line, with b₂ → 0.
+        let points: Vec<(f64, f64)> = (0..10)
+            .map(|i| 1.0 + 0.3 * i as f64)
+            .map(|t| (t, 2.0 * (t - 0.1)))
+            .collect();
+        assert!((polynomial_zero(&points, 2, [1.0, 4.0]).unwrap() - 0.1).abs() < 1e-12);
+        assert!((polynomial_zero(&points, 1, [1.0, 4.0]).unwrap() - 0.1).abs() < 1e-12);
+        // Falling over the window, or a parabola without a real zero: no edge.
+        let falling: Vec<(f64, f64)> = points.iter().map(|&(t, y)| (t, -y)).collect();
+        assert_eq!(polynomial_zero(&falling, 2, [1.0, 4.0]), None);
+        let above: Vec<(f64, f64)> = (0..10)
+            .map(|i| 1.0 + 0.3 * i as f64)
+            .map(|t| (t, 1.0 + (t - 0.5).powi(2)))
+            .collect();
+        assert_eq!(polynomial_zero(&above, 2, [1.0, 4.0]), None);
+        // Too few distinct points: singular normal equations.
+        assert_eq!(
+            polynomial_zero(&[(1.0, 1.0), (1.0, 2.0), (1.0, 3.0)], 2, [1.0, 4.0]),
+            None
+        );
+    }
+
+    #[test]
+    fn edge_refinement_falls_back_to_the_line_where_the_quadratic_window_meets_contact() {
+        // Two contact zones 3 elements apart: the quadratic window (1–4 elements) of the first
+        // zone's edge facing the second reaches it, the linear one (0.5–2) does not.
+        let ne = 32;
+        let w = 1.0 / ne as f64;
+        let (c1, c2, r) = (0.25, 0.25 + 5.0 * w, w);
+        let gap = |x: f64| {
+            let d = (x - c1).abs() - r;
+            if (x - c2).abs() < r {
+                -1.0
+            } else {
+                d.max(0.0).powf(1.5) - (-d).max(0.0)
+            }
+        };
+        let mut s = samples_2d(ne, 8, gap);
+        s.pressure = s
+            .gap
+            .iter()
+            .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
+            .collect();
+        let phi = s.contact_indicator().unwrap();
+        let line = Line {
+            coordinate: s.position.iter().map(|p| p[0]).collect(),
+            phi,
+            gap: s.gap.clone(),
+            length: 1.0,
+            width: w,
+        };
+        // The inner edge of the first zone, open towards +x.
+        let xc = c1 + r;
+        assert_eq!(line.window_fit(xc, 1.0, QUADRATIC_WINDOW, 2), None);
+        let linear = line.window_fit(xc, 1.0, LINEAR_WINDOW, 1).unwrap();
+        assert_eq!(line.edge_shift(xc, 1.0), Some(linear));
+        // The outer edge has an open quadratic window; d^{3/2} exactly: the edge found to 1e-3
+        // elements by the quadratic.
+        let outer = line.edge_shift(c1 - r, -1.0).unwrap();
+        assert!(outer.abs() < 1e-3 * w, "{}", outer / w);
+    }
+
+    #[test]
+    fn edge_refinement_in_3d_of_a_curved_gap_around_a_disc_converges_at_second_order() {
+        // g = d^{3/2}(1 + 4d) outside a disc r = 0.3 (d the distance from its edge), no wiggle.
+        // The crossing measure's error (in element widths of the perimeter) stays at ~0.06
+        // elements (the piecewise-linear interpolation of a d^{3/2} gap); the refinement's falls
+        // at second order or faster once the 1–4 element windows fit between the disc and the
+        // periodic images (n = 16: the disc's diameter is 9.6 elements, its surroundings 6.4, so
+        // many lines fall back to the straight line or the crossing and the error is 0.08).
+        let r = 0.3;
+        let gap = |x: f64, z: f64| {
+            let d = ((x - 0.5).powi(2) + (z - 0.5).powi(2)).sqrt() - r;
+            if d < 0.0 {
+                d
+            } else {
+                d.powf(1.5) * (1.0 + 4.0 * d)
+            }
+        };
+        let exact = PI * r * r;
+        let (mut refined, mut crossing) = (Vec::new(), Vec::new());
+        for ne in [16, 32, 64] {
+            let w = 1.0 / ne as f64;
+            let mut s = samples_3d(ne, 8, gap);
+            s.pressure = s
+                .gap
+                .iter()
+                .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
+                .collect();
+            let per = |a: f64| (a - exact) / (2.0 * PI * r * w);
+            refined.push(per(s.contact_area().unwrap().fraction));
+            crossing.push(per(s.crossing_area().unwrap().fraction));
+            eprintln!(
+                "disc, n = {ne}: refined {:+.5}, crossing {:+.5} elements",
+                refined.last().unwrap(),
+                crossing.last().unwrap()
+            );
+        }
+        assert!(refined[0].abs() < 0.1, "{refined:?}");
+        assert!(
+            refined[1].abs() < crossing[1].abs() / 5.0,
+            "{refined:?} {crossing:?}"
+        );
+        assert!(refined[2].abs() < 1e-3, "{refined:?}");
+        assert!(refined[2].abs() < refined[1].abs() / 4.0, "{refined:?}");
     }
 
     #[test]

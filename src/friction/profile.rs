@@ -199,6 +199,59 @@ pub fn table(units: &Units, dim: usize, profiles: &[ContactProfile]) -> Result<C
     Ok(csv)
 }
 
+/// The rows of `contact_face.csv` for `profile`: every sample of the face, grid indices `i`
+/// (along x) and `j` (along z; 0 in 2D), current position, gap, interpolated pressure, the
+/// contact indicator of the area measure (positive in contact: `−g`, raised to the smallest
+/// positive number on the holes under pressure, [`FaceSamples::contact_indicator`]) and the
+/// reference weight (the sample's reference area in 3D, length in 2D), in the order of the grid
+/// (`j·n_x + i`).
+pub fn face_table(units: &Units, profile: &ContactProfile) -> Result<Csv, String> {
+    let (l, p) = (&units.length, &units.stress);
+    let header = [
+        "i".to_string(),
+        "j".to_string(),
+        format!("x [{l}]"),
+        format!("y [{l}]"),
+        format!("z [{l}]"),
+        format!("gap [{l}]"),
+        format!("pressure [{p}]"),
+        "indicator".to_string(),
+        "weight".to_string(),
+    ];
+    let names: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut csv = Csv::new(&names);
+    let s = &profile.samples;
+    let [nx, nz] = s.shape;
+    let n = nx * nz;
+    if s.position.len() != n || s.gap.len() != n || s.pressure.len() != n || s.weight.len() != n {
+        return Err(format!(
+            "contact face: a {nx}×{nz} grid with {} positions, {} gaps, {} pressures, {} weights",
+            s.position.len(),
+            s.gap.len(),
+            s.pressure.len(),
+            s.weight.len()
+        ));
+    }
+    let indicator = s
+        .contact_indicator()
+        .map_err(|e| format!("contact face: {e}"))?;
+    for k in 0..n {
+        let x = s.position[k];
+        csv.push_cells(vec![
+            Cell::Int((k % nx) as i64),
+            Cell::Int((k / nx) as i64),
+            Cell::Real(x[0]),
+            Cell::Real(x[1]),
+            Cell::Real(x[2]),
+            Cell::Real(s.gap[k]),
+            Cell::Real(s.pressure[k]),
+            Cell::Real(indicator[k]),
+            Cell::Real(s.weight[k]),
+        ]);
+    }
+    Ok(csv)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -384,6 +384,9 @@ pub fn result_json(scene: &Scene, s: &RunSummary) -> Value {
 /// The contact profile of [`super::profile`] in the output folder.
 pub const PROFILE_FILE: &str = "contact_profile.csv";
 
+/// Every sample of the contact face at the final state (`output.contact_face`).
+pub const FACE_FILE: &str = "contact_face.csv";
+
 /// The result files [`write_all`] writes for `s`, relative to the output folder.
 fn result_files(scene: &Scene, s: &RunSummary) -> Vec<String> {
     let mut files = vec!["result.json".to_string(), "timeseries.csv".to_string()];
@@ -392,6 +395,9 @@ fn result_files(scene: &Scene, s: &RunSummary) -> Vec<String> {
     }
     if !s.contact_profiles.is_empty() {
         files.push(PROFILE_FILE.into());
+        if scene.output.contact_face {
+            files.push(FACE_FILE.into());
+        }
     }
     files
 }
@@ -502,6 +508,15 @@ pub fn write_all_with(
         .map_err(std::io::Error::other)?
         .write(&p)?;
         written.push(p.display().to_string());
+        if scene.output.contact_face {
+            if let Some(last) = s.contact_profiles.last() {
+                let p = dir.join(FACE_FILE);
+                super::profile::face_table(&scene.units, last)
+                    .map_err(std::io::Error::other)?
+                    .write(&p)?;
+                written.push(p.display().to_string());
+            }
+        }
     }
     if !scene.output.no_plots {
         let sliding: Vec<(f64, f64)> = s

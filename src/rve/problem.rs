@@ -180,6 +180,8 @@ pub struct RveProblem<'a> {
     steady_slip: bool,
     /// The mixed formulation's pressure unknowns (`locking = "mixed"`).
     pressure: Option<MixedPressure<'a>>,
+    /// Gauss points per element and face direction at which the contact area is sampled.
+    face_samples: usize,
 }
 
 /// The pressure unknowns of the mixed formulation: `p̂_m` at global index `first + m`, after the
@@ -327,6 +329,7 @@ impl<'a> RveProblem<'a> {
             steady,
             steady_slip,
             pressure,
+            face_samples: spec.face_samples,
         })
     }
 
@@ -1001,7 +1004,7 @@ impl<'a> RveProblem<'a> {
             },
         ];
         self.face
-            .sample_face(FACE_SAMPLES, period, &mut |cps, out| {
+            .sample_face(self.face_samples, period, &mut |cps, out| {
                 Self::gather(rve, read_position, u, cps, out)
             })
     }
@@ -1263,9 +1266,6 @@ pub fn outside_message(friction: &Friction, e: &crate::contact::Excursion) -> St
         friction.law.describe()
     )
 }
-
-/// Gauss points per element and face direction at which the contact area is sampled.
-const FACE_SAMPLES: usize = 8;
 
 /// The element loop of a volume pass over `elements` with `kernel`: into `rhs` (returning the
 /// summed internal forces on the fixed DOFs per component) and/or `matrix`.

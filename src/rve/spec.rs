@@ -117,6 +117,8 @@ pub struct RveSpec {
     pub first_contact_margin: f64,
     /// The curvature warning, if the contact-face elements are too coarse for the surface.
     pub curvature_warning: Option<String>,
+    /// Samples per face element and direction of the contact measures (`output.face_samples`).
+    pub face_samples: usize,
     /// Every warning about the discretization.
     pub warnings: Vec<String>,
 }
@@ -427,6 +429,7 @@ impl RveSpec {
                 2.0 * first / eps + 1e-3 * surface_drop
             },
             curvature_warning: curvature,
+            face_samples: scene.output.face_samples() as usize,
             warnings,
         })
     }

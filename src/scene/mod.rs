@@ -598,6 +598,24 @@ pub struct Output {
     /// Skip the plots.
     #[serde(default)]
     pub no_plots: bool,
+    /// Samples per face element and direction of the contact measures on the deformed face
+    /// (`contact.fraction`, `contact_profile.csv`; docs/theory.md §13); unset: 8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face_samples: Option<u32>,
+    /// Also write `contact_face.csv`: every sample of the deformed contact face at the final
+    /// state (the whole face in 3D, not only the middle line of `contact_profile.csv`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub contact_face: bool,
+}
+
+impl Output {
+    /// Samples per face element and direction when `face_samples` is unset.
+    pub const DEFAULT_FACE_SAMPLES: u32 = 8;
+
+    /// `face_samples`, resolved.
+    pub fn face_samples(&self) -> u32 {
+        self.face_samples.unwrap_or(Self::DEFAULT_FACE_SAMPLES)
+    }
 }
 
 /// The size of a scene's discrete problem ([`Scene::size_estimate`]).
@@ -941,6 +959,14 @@ impl Scene {
                 "solver.max_newton",
                 "expected at least 1 iteration, found 0".into(),
             );
+        }
+        if let Some(n) = self.output.face_samples {
+            if !(2..=32).contains(&n) {
+                return err(
+                    "output.face_samples",
+                    format!("expected 2 to 32 samples per face element and direction, found {n}"),
+                );
+            }
         }
         self.check_feasibility()
     }

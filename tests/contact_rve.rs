@@ -583,6 +583,66 @@ fn westergaard_full_contact_above_full_contact_pressure() {
     );
 }
 
+/// `output.contact_face` writes every face sample with the measure's contact indicator
+/// (`contact_face.csv`, listed in `result.json`'s files), at the density `output.face_samples`;
+/// the samples with a positive indicator span the crossing measure `contact.fraction_crossing`
+/// to within one sample spacing per edge, and `face_samples = 8` is the default, bit for bit.
+#[test]
+fn contact_face_file_holds_every_sample_at_the_chosen_density() {
+    let p_star = westergaard_full_contact_pressure(
+        plane_strain_modulus_real(1.0, 100.0),
+        WESTERGAARD_AMPLITUDE,
+        1.0,
+    );
+    let spec = Spec {
+        elements_x: 32,
+        elements_y: 8,
+        enforcement: "lagrange_multiplier",
+        ..westergaard(0.3 * p_star)
+    };
+    let default = solve("contact-face-default", &spec, &[]).0;
+    for samples in [4u32, 8] {
+        let text = format!(
+            "{}contact_face = true\nface_samples = {samples}\n",
+            spec.toml()
+        );
+        let (o, dir) = try_run_scene(&format!("contact-face-{samples}"), &text, 1, &[]);
+        assert_success(&o, "rubberfric run with output.contact_face");
+        let v = read_json(&dir.join("result.json"));
+        let files = v["files"].as_array().expect("result.json files");
+        assert!(
+            files.iter().any(|f| f == "contact_face.csv"),
+            "files: {files:?}"
+        );
+        let csv = std::fs::read_to_string(dir.join("contact_face.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
+        let (ci, cj, ind) = (column("i"), column("j"), column("indicator"));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        let n = 32 * samples as usize;
+        assert_eq!(rows.len(), n, "one row per sample");
+        assert!(rows
+            .iter()
+            .enumerate()
+            .all(|(k, r)| r[ci] as usize == k && r[cj] == 0.0));
+        let inside = rows.iter().filter(|r| r[ind] > 0.0).count() as f64 / n as f64;
+        let crossing = num(&v, "contact.fraction_crossing");
+        assert!(
+            (inside - crossing).abs() <= 2.0 / n as f64 + 1e-12,
+            "{samples} samples: {inside} of the samples inside, crossing measure {crossing}"
+        );
+        if samples == 8 {
+            assert_eq!(
+                num(&v, "contact.fraction"),
+                num(&default, "contact.fraction")
+            );
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 4. Penalty error
 // ---------------------------------------------------------------------------------------------

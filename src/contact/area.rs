@@ -507,14 +507,16 @@ fn solve_small(a: &mut [[f64; 4]; 3], n: usize) -> Option<[f64; 3]> {
     let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
     for c in 0..n {
         let pivot = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if !(a[pivot][c].abs() > 1e-12 * scale) {
+        let size = a[pivot][c].abs();
+        if size.is_nan() || size <= 1e-12 * scale {
             return None;
         }
         a.swap(c, pivot);
-        for r in c + 1..n {
-            let f = a[r][c] / a[c][c];
-            for k in c..4 {
-                a[r][k] -= f * a[c][k];
+        let row = a[c];
+        for below in a.iter_mut().take(n).skip(c + 1) {
+            let f = below[c] / row[c];
+            for (x, y) in below[c..].iter_mut().zip(&row[c..]) {
+                *x -= f * y;
             }
         }
     }

@@ -235,7 +235,7 @@ pub fn face_table(units: &Units, profile: &ContactProfile) -> Result<Csv, String
     let indicator = s
         .contact_indicator()
         .map_err(|e| format!("contact face: {e}"))?;
-    for k in 0..n {
+    for (k, &phi) in indicator.iter().enumerate() {
         let x = s.position[k];
         csv.push_cells(vec![
             Cell::Int((k % nx) as i64),
@@ -245,7 +245,7 @@ pub fn face_table(units: &Units, profile: &ContactProfile) -> Result<Csv, String
             Cell::Real(x[2]),
             Cell::Real(s.gap[k]),
             Cell::Real(s.pressure[k]),
-            Cell::Real(indicator[k]),
+            Cell::Real(phi),
             Cell::Real(s.weight[k]),
         ]);
     }

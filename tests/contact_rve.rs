@@ -481,11 +481,12 @@ fn westergaard(p0: f64) -> Spec {
 
 /// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction`, measured on the
 /// deformed face, docs/theory.md §13) must match `p0 = p*·sin²(πa/λ)` (Johnson 1985, §13.2) within
-/// 0.25 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
-/// Lagrange multipliers (`docs/contact-area.md`, at h/λ = 1e-5: at most 0.20 on this mesh with
-/// ν = 0.3 and 0.4999; 0.21 here, K/G = 100, p0/p* = 0.6). At h/λ = 1e-3 the finite-strain
-/// deviation from the small-strain theory adds up to 1e-3 λ for compressible rubber. The earlier
-/// measure `fraction_interpolated` is low by 1.3–2 elements here and fails.
+/// 0.2 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
+/// Lagrange multipliers (`docs/contact-area.md`, at h/λ = 1e-5: at most 0.17 over 24 cases, 0.17
+/// on this mesh with ν = 0.3 and 0.4999; 0.126 here, K/G = 100, p0/p* = 0.1; 0.21 before, with
+/// the straight-line edge fit). At h/λ = 1e-3 the finite-strain deviation from the small-strain
+/// theory adds up to 1e-3 λ for compressible rubber. The earlier measure `fraction_interpolated`
+/// is low by 1.3–2 elements here and fails.
 #[test]
 fn westergaard_contact_half_width_below_full_contact_pressure() {
     let p_star = westergaard_full_contact_pressure(
@@ -523,7 +524,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
             num(&v, "solver.uzawa_updates"),
             num(&v, "timing.wall_s")
         );
-        if elements.abs() > 0.25 {
+        if elements.abs() > 0.2 {
             failures.push(format!(
                 "p0/p* = {ratio}, {enforcement}: 2a/λ = {computed} vs {exact} ({elements:+.3} elements)"
             ));
@@ -536,7 +537,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
     }
     assert!(
         failures.is_empty(),
-        "Westergaard contact width off by more than 0.25 element widths: {failures:?}"
+        "Westergaard contact width off by more than 0.2 element widths: {failures:?}"
     );
 }
 

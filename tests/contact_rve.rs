@@ -479,6 +479,16 @@ fn westergaard(p0: f64) -> Spec {
     }
 }
 
+/// `p* = π E* h/λ` of the Westergaard scene ([`westergaard`]: K/G = 100, h/λ =
+/// [`WESTERGAARD_AMPLITUDE`]).
+fn westergaard_p_star() -> f64 {
+    westergaard_full_contact_pressure(
+        plane_strain_modulus_real(1.0, 100.0),
+        WESTERGAARD_AMPLITUDE,
+        1.0,
+    )
+}
+
 /// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction`, measured on the
 /// deformed face, docs/theory.md §13) must match `p0 = p*·sin²(πa/λ)` (Johnson 1985, §13.2) within
 /// 0.2 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
@@ -489,11 +499,7 @@ fn westergaard(p0: f64) -> Spec {
 /// is low by 1.3–2 elements here and fails.
 #[test]
 fn westergaard_contact_half_width_below_full_contact_pressure() {
-    let p_star = westergaard_full_contact_pressure(
-        plane_strain_modulus_real(1.0, 100.0),
-        WESTERGAARD_AMPLITUDE,
-        1.0,
-    );
+    let p_star = westergaard_p_star();
     let width = 1.0 / 64.0;
     let mut failures = Vec::new();
     let cases = [
@@ -546,11 +552,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
 /// `p0 − p* = 0.2 p*`).
 #[test]
 fn westergaard_full_contact_above_full_contact_pressure() {
-    let p_star = westergaard_full_contact_pressure(
-        plane_strain_modulus_real(1.0, 100.0),
-        WESTERGAARD_AMPLITUDE,
-        1.0,
-    );
+    let p_star = westergaard_p_star();
     let spec = Spec {
         elements_x: 32,
         elements_y: 12,
@@ -590,11 +592,7 @@ fn westergaard_full_contact_above_full_contact_pressure() {
 /// to within one sample spacing per edge, and `face_samples = 8` is the default, bit for bit.
 #[test]
 fn contact_face_file_holds_every_sample_at_the_chosen_density() {
-    let p_star = westergaard_full_contact_pressure(
-        plane_strain_modulus_real(1.0, 100.0),
-        WESTERGAARD_AMPLITUDE,
-        1.0,
-    );
+    let p_star = westergaard_p_star();
     let spec = Spec {
         elements_x: 32,
         elements_y: 8,

@@ -880,6 +880,15 @@ mod tests {
         assert_eq!(s.contact_area().unwrap().fraction, 1.0);
     }
 
+    /// Unit pressure on the closed samples (`g < 0`), none on the open ones.
+    fn press_where_closed(s: &mut FaceSamples) {
+        s.pressure = s
+            .gap
+            .iter()
+            .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
+            .collect();
+    }
+
     /// The exact small-strain gap of the periodic Westergaard problem (λ = 1, h = 1) outside its
     /// contact zone |x| < a, ψ = sin(πa): g'(x) = 2hk cos(πx) √(sin²(πx) − ψ²), so with
     /// s = sin(π|x|), g = 2h [s √(s² − ψ²) − ψ² ln((s + √(s² − ψ²))/ψ)] (→ h(1 − cos 2πx) as
@@ -898,11 +907,7 @@ mod tests {
         let a = ratio.sqrt().asin() / PI;
         let psi = (PI * a).sin();
         let mut s = samples_2d(ne, 8, |x| westergaard_gap(x, psi));
-        s.pressure = s
-            .gap
-            .iter()
-            .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
-            .collect();
+        press_where_closed(&mut s);
         (s, a)
     }
 
@@ -1029,11 +1034,7 @@ mod tests {
             }
         };
         let mut s = samples_2d(ne, 8, gap);
-        s.pressure = s
-            .gap
-            .iter()
-            .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
-            .collect();
+        press_where_closed(&mut s);
         let phi = s.contact_indicator().unwrap();
         let line = Line {
             coordinate: s.position.iter().map(|p| p[0]).collect(),
@@ -1075,11 +1076,7 @@ mod tests {
         for ne in [16, 32, 64] {
             let w = 1.0 / ne as f64;
             let mut s = samples_3d(ne, 8, gap);
-            s.pressure = s
-                .gap
-                .iter()
-                .map(|&g| if g < 0.0 { 1.0 } else { 0.0 })
-                .collect();
+            press_where_closed(&mut s);
             let per = |a: f64| (a - exact) / (2.0 * PI * r * w);
             refined.push(per(s.contact_area().unwrap().fraction));
             crossing.push(per(s.crossing_area().unwrap().fraction));

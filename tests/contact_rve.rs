@@ -479,20 +479,27 @@ fn westergaard(p0: f64) -> Spec {
     }
 }
 
-/// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction`, measured on the
-/// deformed face, docs/theory.md §13) must match `p0 = p*·sin²(πa/λ)` (Johnson 1985, §13.2) within
-/// 0.25 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
-/// Lagrange multipliers (`docs/contact-area.md`, at h/λ = 1e-5: at most 0.20 on this mesh with
-/// ν = 0.3 and 0.4999; 0.21 here, K/G = 100, p0/p* = 0.6). At h/λ = 1e-3 the finite-strain
-/// deviation from the small-strain theory adds up to 1e-3 λ for compressible rubber. The earlier
-/// measure `fraction_interpolated` is low by 1.3–2 elements here and fails.
-#[test]
-fn westergaard_contact_half_width_below_full_contact_pressure() {
-    let p_star = westergaard_full_contact_pressure(
+/// `p* = π E* h/λ` of the Westergaard scene ([`westergaard`]: K/G = 100, h/λ =
+/// [`WESTERGAARD_AMPLITUDE`]).
+fn westergaard_p_star() -> f64 {
+    westergaard_full_contact_pressure(
         plane_strain_modulus_real(1.0, 100.0),
         WESTERGAARD_AMPLITUDE,
         1.0,
-    );
+    )
+}
+
+/// Below `p* = π E* h/λ` the contact length fraction `2a/λ` (`contact.fraction`, measured on the
+/// deformed face, docs/theory.md §13) must match `p0 = p*·sin²(πa/λ)` (Johnson 1985, §13.2) within
+/// 0.2 element widths in total at p0/p* = 0.1, 0.3, 0.6, with the augmented Lagrangian and with
+/// Lagrange multipliers (`docs/contact-area.md`, at h/λ = 1e-5: at most 0.17 over 24 cases, 0.17
+/// on this mesh with ν = 0.3 and 0.4999; 0.126 here, K/G = 100, p0/p* = 0.1; 0.21 before, with
+/// the straight-line edge fit). At h/λ = 1e-3 the finite-strain deviation from the small-strain
+/// theory adds up to 1e-3 λ for compressible rubber. The earlier measure `fraction_interpolated`
+/// is low by 1.3–2 elements here and fails.
+#[test]
+fn westergaard_contact_half_width_below_full_contact_pressure() {
+    let p_star = westergaard_p_star();
     let width = 1.0 / 64.0;
     let mut failures = Vec::new();
     let cases = [
@@ -523,7 +530,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
             num(&v, "solver.uzawa_updates"),
             num(&v, "timing.wall_s")
         );
-        if elements.abs() > 0.25 {
+        if elements.abs() > 0.2 {
             failures.push(format!(
                 "p0/p* = {ratio}, {enforcement}: 2a/λ = {computed} vs {exact} ({elements:+.3} elements)"
             ));
@@ -536,7 +543,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
     }
     assert!(
         failures.is_empty(),
-        "Westergaard contact width off by more than 0.25 element widths: {failures:?}"
+        "Westergaard contact width off by more than 0.2 element widths: {failures:?}"
     );
 }
 
@@ -545,11 +552,7 @@ fn westergaard_contact_half_width_below_full_contact_pressure() {
 /// `p0 − p* = 0.2 p*`).
 #[test]
 fn westergaard_full_contact_above_full_contact_pressure() {
-    let p_star = westergaard_full_contact_pressure(
-        plane_strain_modulus_real(1.0, 100.0),
-        WESTERGAARD_AMPLITUDE,
-        1.0,
-    );
+    let p_star = westergaard_p_star();
     let spec = Spec {
         elements_x: 32,
         elements_y: 12,
@@ -581,6 +584,62 @@ fn westergaard_full_contact_above_full_contact_pressure() {
         pmin > 0.1 * p_star,
         "smallest nodal pressure {pmin:e} ≤ 0.1 p* at p0 = 1.2 p*"
     );
+}
+
+/// `output.contact_face` writes every face sample with the measure's contact indicator
+/// (`contact_face.csv`, listed in `result.json`'s files), at the density `output.face_samples`;
+/// the samples with a positive indicator span the crossing measure `contact.fraction_crossing`
+/// to within one sample spacing per edge, and `face_samples = 8` is the default, bit for bit.
+#[test]
+fn contact_face_file_holds_every_sample_at_the_chosen_density() {
+    let p_star = westergaard_p_star();
+    let spec = Spec {
+        elements_x: 32,
+        elements_y: 8,
+        enforcement: "lagrange_multiplier",
+        ..westergaard(0.3 * p_star)
+    };
+    let default = solve("contact-face-default", &spec, &[]).0;
+    for samples in [4u32, 8] {
+        let text = format!(
+            "{}contact_face = true\nface_samples = {samples}\n",
+            spec.toml()
+        );
+        let (o, dir) = try_run_scene(&format!("contact-face-{samples}"), &text, 1, &[]);
+        assert_success(&o, "rubberfric run with output.contact_face");
+        let v = read_json(&dir.join("result.json"));
+        let files = v["files"].as_array().expect("result.json files");
+        assert!(
+            files.iter().any(|f| f == "contact_face.csv"),
+            "files: {files:?}"
+        );
+        let csv = std::fs::read_to_string(dir.join("contact_face.csv")).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
+        let (ci, cj, ind) = (column("i"), column("j"), column("indicator"));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        let n = 32 * samples as usize;
+        assert_eq!(rows.len(), n, "one row per sample");
+        assert!(rows
+            .iter()
+            .enumerate()
+            .all(|(k, r)| r[ci] as usize == k && r[cj] == 0.0));
+        let inside = rows.iter().filter(|r| r[ind] > 0.0).count() as f64 / n as f64;
+        let crossing = num(&v, "contact.fraction_crossing");
+        assert!(
+            (inside - crossing).abs() <= 2.0 / n as f64 + 1e-12,
+            "{samples} samples: {inside} of the samples inside, crossing measure {crossing}"
+        );
+        if samples == 8 {
+            assert_eq!(
+                num(&v, "contact.fraction"),
+                num(&default, "contact.fraction")
+            );
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

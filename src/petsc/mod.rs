@@ -16,6 +16,7 @@
 pub mod blas;
 pub mod sys;
 
+mod augment;
 mod error;
 mod mat;
 mod nest;
@@ -279,6 +280,23 @@ fn int_option(name: &str) -> Result<Option<i64>> {
         ))?;
     }
     Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value as i64))
+}
+
+/// The real value of option `name`, if set.
+fn real_option(name: &str) -> Result<Option<f64>> {
+    let n = cstring(name)?;
+    let mut value: f64 = 0.0;
+    let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
+    unsafe {
+        check(sys::PetscOptionsGetReal(
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            n.as_ptr(),
+            &mut value,
+            &mut set,
+        ))?;
+    }
+    Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value))
 }
 
 fn string_option(name: &str) -> Result<Option<String>> {

@@ -240,6 +240,13 @@ impl Snes {
         &self.jacobian
     }
 
+    /// The SNES's linear solver.
+    pub(crate) fn ksp(&self) -> Result<sys::KSP> {
+        let mut ksp: sys::KSP = std::ptr::null_mut();
+        unsafe { check(sys::SNESGetKSP(self.raw, &mut ksp))? };
+        Ok(ksp)
+    }
+
     /// The preconditioner of the SNES's linear solver.
     pub(crate) fn pc(&self) -> Result<sys::PC> {
         let mut ksp: sys::KSP = std::ptr::null_mut();

@@ -97,6 +97,39 @@ pub fn check_fields(
     }
 }
 
+/// The name of the second split of the saddle-point field split ([`saddle_point_fields`]): the
+/// unknowns whose Schur complement is preconditioned (`-fieldsplit_constraint_...`).
+pub const CONSTRAINT_FIELD: &str = "constraint";
+
+/// The two splits of a Schur-complement field split for a system with contact multipliers:
+/// the field that carries the near-null space (the displacement, for algebraic multigrid with
+/// its node blocks), and every other field merged into one, named [`CONSTRAINT_FIELD`] (the
+/// multipliers and the plate DOF: the plate would break the displacement's node blocks, and with
+/// Lagrange multipliers it is held by contact alone, so that the primal block with it would be
+/// singular but for the regularizing spring). `None` unless exactly one field carries the
+/// near-null space and another one exists.
+pub fn saddle_point_fields(fields: &[Field]) -> Option<Vec<Field>> {
+    let mut primal = fields.iter().filter(|f| f.near_null_space);
+    let (Some(primal), None, true) = (primal.next(), primal.next(), fields.len() > 1) else {
+        return None;
+    };
+    let mut indices: Vec<usize> = fields
+        .iter()
+        .filter(|f| !f.near_null_space)
+        .flat_map(|f| f.indices.iter().copied())
+        .collect();
+    indices.sort_unstable();
+    Some(vec![
+        primal.clone(),
+        Field {
+            name: CONSTRAINT_FIELD,
+            indices,
+            block_size: 1,
+            near_null_space: false,
+        },
+    ])
+}
+
 /// Hands `fields` to the preconditioner `pc` (see the module documentation), as the index sets
 /// `sets` if given (those of a blocked Jacobian, which finds its blocks by them), else as new
 /// ones. `modes` are the owned entries of the system's near-null space (rows `owned_start..`).
@@ -152,7 +185,7 @@ pub(crate) fn define_fields(
 
 #[cfg(test)]
 mod tests {
-    use super::check_fields;
+    use super::{check_fields, saddle_point_fields, CONSTRAINT_FIELD};
     use crate::assembly::Field;
 
     fn field(name: &'static str, indices: Vec<usize>, block_size: usize) -> Field {
@@ -188,5 +221,27 @@ mod tests {
         assert!(check_fields(&ragged, 10..12)
             .unwrap_err()
             .contains("block size"));
+    }
+
+    #[test]
+    fn saddle_point_splits_keep_the_primal_field_and_merge_the_rest() {
+        let mut u = field("displacement", vec![0, 1, 2, 4, 5, 6], 3);
+        u.near_null_space = true;
+        let fields = [
+            u.clone(),
+            field("plate", vec![3], 1),
+            field("multiplier", vec![7, 8], 1),
+        ];
+        let split = saddle_point_fields(&fields).expect("two splits");
+        assert_eq!(split.len(), 2);
+        assert_eq!(split[0], u);
+        assert_eq!(split[1].name, CONSTRAINT_FIELD);
+        assert_eq!(split[1].indices, vec![3, 7, 8]);
+        assert_eq!(split[1].block_size, 1);
+        assert!(!split[1].near_null_space);
+        assert_eq!(check_fields(&split, 0..9), Ok(()));
+        // Without a field for multigrid, or with nothing beside it: no split.
+        assert_eq!(saddle_point_fields(&fields[1..]), None);
+        assert_eq!(saddle_point_fields(&fields[..1]), None);
     }
 }

@@ -14,6 +14,7 @@
 //! named fields ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any
 //! case (a field split uses them, other preconditioners ignore the fields).
 
+use super::augment::Augmentation;
 use super::nest::{FieldLayout, NestInsert};
 use super::snes::{CallbackError, NonlinearProblem};
 use super::{Comm, GhostScatter, Int, Matrix, PetscError, Result, Snes, Vector};
@@ -126,6 +127,8 @@ struct Callbacks<'s> {
     coo: Option<CooLayout>,
     /// The field layout of a blocked (nest) Jacobian.
     nest: Option<&'s FieldLayout>,
+    /// The augmented-Lagrangian transformation of a saddle-point Jacobian.
+    augmentation: Option<&'s mut Augmentation>,
 }
 
 /// The declared COO sequence: `prefix` explicit zeros (the full preallocated pattern, so that the
@@ -161,6 +164,10 @@ impl NonlinearProblem for Callbacks<'_> {
                 Err(e) => Err(EvalError::Failure(e.to_string())),
             };
             jac.assemble().map_err(failure)?;
+            // Collective: on every rank, also after a local error.
+            if let Some(augmentation) = self.augmentation.as_deref_mut() {
+                augmentation.transform_matrix().map_err(failure)?;
+            }
             return local.map_err(CallbackError::from);
         }
         let Some(layout) = self.coo else {
@@ -239,6 +246,34 @@ pub fn scalable_solver_options(with_fields: bool) -> &'static str {
     }
 }
 
+/// The Schur-complement part of [`scalable_saddle_point_options`].
+const SCHUR_SPLIT: &str = "-pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_type upper \
+     -pc_fieldsplit_schur_precondition selfp \
+     -fieldsplit_constraint_ksp_type preonly -fieldsplit_constraint_pc_type lu \
+     -fieldsplit_constraint_pc_factor_mat_solver_type mumps";
+
+/// The scalable linear solver of a saddle point with contact multipliers: the field split of
+/// [`scalable_solver_options`] between the displacement and the merged remaining unknowns
+/// ([`super::split::saddle_point_fields`]: plate DOF and multipliers, the split
+/// "constraint"), as a Schur-complement factorization instead of a multiplicative sweep. The
+/// displacement block `A₀₀` keeps its GAMG V-cycle; the Schur complement
+/// `S = A₁₁ − A₁₀ A₀₀⁻¹ A₀₁` is preconditioned by its assembled approximation
+/// `Ŝ = A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁` (`selfp`), factored by MUMPS (one row per contact control
+/// point and the plate: small). The rows of inactive contact nodes are `m_A λ_A` with no
+/// displacement coupling, so that `Ŝ` is exact on them.
+pub fn scalable_saddle_point_options() -> String {
+    let mut options: Vec<String> = super::parse_options(scalable_solver_options(true))
+        .into_iter()
+        .filter(|(name, _)| name != "-pc_fieldsplit_type" && !name.starts_with("-fieldsplit_plate_"))
+        .map(|(name, value)| match value {
+            Some(v) => format!("{name} {v}"),
+            None => name,
+        })
+        .collect();
+    options.push(SCHUR_SPLIT.to_string());
+    options.join(" ")
+}
+
 /// Whether a system of `n` unknowns gets the scalable solver by default: more than
 /// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`), and neither `-ksp_type` nor `-pc_type`
 /// given.
@@ -255,11 +290,11 @@ pub fn wants_scalable(n: usize) -> Result<bool> {
 /// chose a solver; below it, or with a chosen solver, nothing (see [`direct_defaults`]). A run
 /// removes the defaults it set when it ends ([`super::DefaultsScope`]), so that each run of a
 /// process (a sweep's points, companion runs on coarser meshes) chooses for its own size.
-fn scalable_defaults(n: usize, with_fields: bool) -> Result<bool> {
+fn scalable_defaults(n: usize, options: &str) -> Result<bool> {
     if !wants_scalable(n)? {
         return Ok(false);
     }
-    for (name, value) in super::parse_options(scalable_solver_options(with_fields)) {
+    for (name, value) in super::parse_options(options) {
         super::set_default_option(&name, value.as_deref())?;
     }
     Ok(true)
@@ -308,6 +343,8 @@ pub struct SnesNewton {
     root_gather: Option<GhostScatter>,
     /// The field layout of a Jacobian blocked by fields (the scalable path's field split).
     nest: Option<FieldLayout>,
+    /// The saddle-point split's transformation of the Jacobian ([`super::augment`]).
+    augmentation: Option<Box<Augmentation>>,
 }
 
 impl SnesNewton {
@@ -321,15 +358,30 @@ impl SnesNewton {
         tolerances: (f64, f64, usize),
     ) -> Result<SnesNewton> {
         let n = system.n_unknowns();
-        let fields = system.fields();
+        let mut fields = system.fields();
         super::split::check_fields(&fields, owned_start..owned_start + pattern.len())
             .map_err(|e| PetscError::new(-1, &e))?;
-        let saddle_point = fields
-            .iter()
-            .any(|f| f.name == "multiplier" || f.name == "pressure");
-        let scalable = !saddle_point && scalable_defaults(n, !fields.is_empty())?;
+        let multipliers = fields.iter().any(|f| f.name == "multiplier");
+        let pressure = fields.iter().any(|f| f.name == "pressure");
+        let mut schur_split = false;
+        let scalable = if pressure {
+            false
+        } else if multipliers {
+            // Contact multipliers: the Schur split between the displacement and the rest.
+            match super::split::saddle_point_fields(&fields) {
+                Some(split) if scalable_defaults(n, &scalable_saddle_point_options())? => {
+                    fields = split;
+                    schur_split = true;
+                    true
+                }
+                _ => false,
+            }
+        } else {
+            let options = scalable_solver_options(!fields.is_empty());
+            scalable_defaults(n, options)?
+        };
         if !scalable {
-            direct_defaults(fields.iter().any(|f| f.name == "multiplier"))?;
+            direct_defaults(multipliers)?;
         }
         let x = Vector::mpi(comm, Some(pattern.len()), Some(n))?;
         // A field split over the system's fields (the scalable path's, or one the options chose)
@@ -380,7 +432,10 @@ impl SnesNewton {
                 owned_start,
             )?;
         }
-        drop(sets);
+        let augmentation = match sets {
+            Some(sets) if schur_split => Augmentation::new(comm, snes.jacobian(), sets, snes.ksp()?)?,
+            _ => None,
+        };
         if super::has_option("-matrix_memory")? {
             report_matrix_memory(snes.jacobian(), nest.as_ref(), n)?;
         }
@@ -395,6 +450,7 @@ impl SnesNewton {
             scatter,
             root_gather: None,
             nest,
+            augmentation,
         })
     }
 
@@ -472,6 +528,7 @@ impl NewtonSolver for SnesNewton {
             scatter: &mut self.scatter,
             coo: self.coo,
             nest: self.nest.as_ref(),
+            augmentation: self.augmentation.as_deref_mut(),
         };
         let info = self.snes.solve(&mut callbacks, &mut self.x).map_err(text)?;
         Ok(SolveReport {

@@ -34,6 +34,11 @@ impl Vector {
         Ok(Vector { raw, owned: true })
     }
 
+    /// Takes ownership of a vector created by PETSc.
+    pub(crate) fn from_raw(raw: sys::Vec) -> Vector {
+        Vector { raw, owned: true }
+    }
+
     /// A non-owning view of a vector PETSc passes to a callback.
     pub(crate) fn borrowed(raw: sys::Vec) -> Vector {
         Vector { raw, owned: false }

@@ -420,3 +420,66 @@ fn an_rve_of_several_egg_box_periods_reproduces_one_period() {
         "contact fraction {f4} against {f1}"
     );
 }
+
+/// With Lagrange-multiplier contact, the scalable path (forced with `-iterative_above 0`) is the
+/// Schur-complement field split between the displacement and the plate with the multipliers,
+/// with the augmented-Lagrangian transformation of the displacement block (and, with
+/// `-contact_augmentation 0`, without it); on one and two ranks it reaches the state MUMPS finds:
+/// μ and the contact fraction of every step of a period of sliding.
+#[test]
+fn the_schur_split_for_contact_multipliers_reaches_the_direct_solution() {
+    let scene = egg_box_penalty(
+        4,
+        &[("contact.enforcement", Set::S("lagrange_multiplier"))],
+    );
+    let (direct, dd) = try_run_scene("schur-direct", &scene, 1, &["-snes_view"]);
+    assert_success(&direct, "the direct solver");
+    assert!(
+        text(&direct).contains("mumps") && !text(&direct).contains("Schur"),
+        "below the threshold the multipliers are factored by MUMPS"
+    );
+    let reference = mu_series(&dd);
+    let fraction = num(&read_json(&dd.join("result.json")), "contact.fraction");
+    let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-4, "the runs carry friction: {reference:?}");
+    for (ranks, extra) in [(1, None), (2, None), (1, Some("0"))] {
+        let mut args = vec!["-iterative_above", "0", "-ksp_converged_reason", "-snes_view"];
+        if let Some(gamma) = extra {
+            args.extend(["-contact_augmentation", gamma]);
+        }
+        let name = format!("schur-{ranks}-{}", extra.unwrap_or("default"));
+        let (o, dir) = try_run_scene(&name, &scene, ranks, &args);
+        assert_success(&o, &name);
+        let log = text(&o);
+        assert!(
+            log.contains("FieldSplit with Schur preconditioner")
+                && log.contains("fieldsplit_displacement_")
+                && log.contains("fieldsplit_constraint_")
+                && log.contains("type: nest"),
+            "{name}: the Schur split on the nest:\n{log}"
+        );
+        let its: Vec<usize> = log
+            .lines()
+            .filter_map(|l| l.split("iterations ").nth(1))
+            .filter_map(|n| n.trim().parse().ok())
+            .collect();
+        assert!(
+            !its.is_empty() && its.iter().all(|&k| k > 1),
+            "{name}: the Krylov path reports its iterations: {its:?}"
+        );
+        let series = mu_series(&dir);
+        assert_eq!(series.len(), reference.len(), "{name}: the same steps");
+        for (k, (a, b)) in reference.iter().zip(&series).enumerate() {
+            // Measured: 6e-12 (KSP to 1e-8 relative, Newton to its tolerance).
+            assert!(
+                (a - b).abs() <= 1e-9 * scale,
+                "{name}: step {k}: mu {b} against MUMPS's {a}"
+            );
+        }
+        let f = num(&read_json(&dir.join("result.json")), "contact.fraction");
+        assert!(
+            (f - fraction).abs() <= 1e-10,
+            "{name}: contact fraction {f} against MUMPS's {fraction}"
+        );
+    }
+}

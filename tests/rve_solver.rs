@@ -344,10 +344,18 @@ fn four_ranks_on_an_x_z_grid_reach_the_serial_state() {
 
 /// The `mu` column of a run's `timeseries.csv`, one value per step.
 fn mu_series(dir: &std::path::Path) -> Vec<f64> {
+    column_series(dir, "mu")
+}
+
+/// The column `name` of a run's `timeseries.csv`, one value per step.
+fn column_series(dir: &std::path::Path, name: &str) -> Vec<f64> {
     let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = series.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let column = header.iter().position(|&h| h == "mu").expect("a mu column");
+    let column = header
+        .iter()
+        .position(|&h| h == name)
+        .unwrap_or_else(|| panic!("a {name} column"));
     lines
         .map(|l| l.split(',').nth(column).unwrap().parse().unwrap())
         .collect()
@@ -424,14 +432,12 @@ fn an_rve_of_several_egg_box_periods_reproduces_one_period() {
 /// With Lagrange-multiplier contact, the scalable path (forced with `-iterative_above 0`) is the
 /// Schur-complement field split between the displacement and the plate with the multipliers,
 /// with the augmented-Lagrangian transformation of the displacement block (and, with
-/// `-contact_augmentation 0`, without it); on one and two ranks it reaches the state MUMPS finds:
-/// μ and the contact fraction of every step of a period of sliding.
+/// `-contact_augmentation 0`, without it); on one and two ranks it reaches the state MUMPS finds
+/// (μ and the contact fraction of every step of a period of sliding) in the same Newton
+/// iterations.
 #[test]
 fn the_schur_split_for_contact_multipliers_reaches_the_direct_solution() {
-    let scene = egg_box_penalty(
-        4,
-        &[("contact.enforcement", Set::S("lagrange_multiplier"))],
-    );
+    let scene = egg_box_penalty(4, &[("contact.enforcement", Set::S("lagrange_multiplier"))]);
     let (direct, dd) = try_run_scene("schur-direct", &scene, 1, &["-snes_view"]);
     assert_success(&direct, "the direct solver");
     assert!(
@@ -439,11 +445,17 @@ fn the_schur_split_for_contact_multipliers_reaches_the_direct_solution() {
         "below the threshold the multipliers are factored by MUMPS"
     );
     let reference = mu_series(&dd);
+    let newton = column_series(&dd, "newton_iterations");
     let fraction = num(&read_json(&dd.join("result.json")), "contact.fraction");
     let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(scale > 1e-4, "the runs carry friction: {reference:?}");
     for (ranks, extra) in [(1, None), (2, None), (1, Some("0"))] {
-        let mut args = vec!["-iterative_above", "0", "-ksp_converged_reason", "-snes_view"];
+        let mut args = vec![
+            "-iterative_above",
+            "0",
+            "-ksp_converged_reason",
+            "-snes_view",
+        ];
         if let Some(gamma) = extra {
             args.extend(["-contact_augmentation", gamma]);
         }
@@ -476,6 +488,13 @@ fn the_schur_split_for_contact_multipliers_reaches_the_direct_solution() {
                 "{name}: step {k}: mu {b} against MUMPS's {a}"
             );
         }
+        // Exact Newton directions (to the Krylov tolerance) keep MUMPS's Newton iterations: a
+        // right-hand side left untransformed takes 50 iterations instead of 29.
+        assert_eq!(
+            column_series(&dir, "newton_iterations"),
+            newton,
+            "{name}: Newton iterations per step"
+        );
         let f = num(&read_json(&dir.join("result.json")), "contact.fraction");
         assert!(
             (f - fraction).abs() <= 1e-10,

@@ -206,17 +206,20 @@ impl Augmentation {
         let w = weights(self.gamma, &m_diagonal.read()?, &a11_diagonal.read()?);
         self.weights.write()?.copy_from_slice(&w);
         if let Some(a11) = &a11 {
-            let mut image = self.weights.duplicate()?;
+            let image = self.weights.duplicate()?;
             let mut norm = 0.0;
             unsafe {
                 check(sys::MatMult(a11.raw(), self.weights.raw(), image.raw()))?;
-                check(sys::VecNorm(image.raw(), sys::NormType_NORM_INFINITY, &mut norm))?;
+                check(sys::VecNorm(
+                    image.raw(),
+                    sys::NormType_NORM_INFINITY,
+                    &mut norm,
+                ))?;
             }
             if norm != 0.0 {
                 self.weights.set_all(0.0)?;
                 return Ok(());
             }
-            let _ = &mut image;
         }
         // A₀₀ += A₀₁ W A₁₀ over the weighted rows only (the others, the plate's among them,
         // would add explicit zeros outside A₀₀'s pattern); inside A₀₀'s pattern, which holds the
@@ -256,8 +259,8 @@ impl Augmentation {
         let Some(a01) = block(self.nest, 0, 1)? else {
             return Ok(());
         };
-        let mut scaled = self.weights.duplicate()?;
-        let mut added = row_vector(&a01)?;
+        let scaled = self.weights.duplicate()?;
+        let added = row_vector(&a01)?;
         unsafe {
             let mut b_c: sys::Vec = std::ptr::null_mut();
             check(sys::VecGetSubVector(b, self.sets[1].raw(), &mut b_c))?;
@@ -271,7 +274,6 @@ impl Augmentation {
             check(sys::VecRestoreSubVector(b, self.sets[0].raw(), &mut b_u))?;
             check(sum)?;
         }
-        let _ = (&mut scaled, &mut added);
         Ok(())
     }
 }
@@ -299,7 +301,7 @@ mod tests {
     use super::weights;
 
     #[test]
-    fn weights_vanish_where_the_constraint_block_has_a_column() {
+    fn weights_vanish_where_the_constraint_block_has_a_diagonal_entry() {
         // Active node (A₁₁ column zero), inactive node, plate (A₁₁ ≠ 0), node without coupling.
         let w = weights(2.0, &[-4.0, 0.0, 3.0, 0.0], &[0.0, 1.0, 5.0, 0.0]);
         assert_eq!(w, vec![-0.5, 0.0, 0.0, 0.0]);

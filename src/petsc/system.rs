@@ -10,9 +10,11 @@
 //! every rank even after a local error, so no rank is left waiting.
 //!
 //! The linear solver is PETSc's choice by options. Above [`ITERATIVE_ABOVE`] unknowns, unless the
-//! options name a solver, it is the scalable one of [`scalable_solver_options`]; the system's
-//! named fields ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any
-//! case (a field split uses them, other preconditioners ignore the fields).
+//! options name a solver, it is the scalable one of [`scalable_solver_options`] — for a system
+//! with contact multipliers the Schur-complement split of [`scalable_saddle_point_options`], on
+//! the Jacobian transformed by [`super::augment`]; the system's named fields
+//! ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any case (a field
+//! split uses them, other preconditioners ignore the fields).
 
 use super::augment::Augmentation;
 use super::nest::{FieldLayout, NestInsert};
@@ -264,7 +266,9 @@ const SCHUR_SPLIT: &str = "-pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_t
 pub fn scalable_saddle_point_options() -> String {
     let mut options: Vec<String> = super::parse_options(scalable_solver_options(true))
         .into_iter()
-        .filter(|(name, _)| name != "-pc_fieldsplit_type" && !name.starts_with("-fieldsplit_plate_"))
+        .filter(|(name, _)| {
+            name != "-pc_fieldsplit_type" && !name.starts_with("-fieldsplit_plate_")
+        })
         .map(|(name, value)| match value {
             Some(v) => format!("{name} {v}"),
             None => name,
@@ -300,10 +304,11 @@ fn scalable_defaults(n: usize, options: &str) -> Result<bool> {
     Ok(true)
 }
 
-/// The direct solver, for the systems that do not take the scalable one: small ones, and
-/// saddle points at any size (a "multiplier" field, contact multipliers whose rows of active
-/// nodes have a zero diagonal, or a "pressure" field of the mixed formulation), which the
-/// scalable field split has no block for yet. Unless the options chose a solver,
+/// The direct solver, for the systems that do not take the scalable one: small ones, and the
+/// mixed formulation's saddle point (a "pressure" field) at any size, which the scalable field
+/// split has no block for yet (contact multipliers, whose rows of active nodes have a zero
+/// diagonal, take the Schur split of [`scalable_saddle_point_options`] above the threshold).
+/// Unless the options chose a solver,
 /// `-ksp_type preonly -pc_type lu` by MUMPS, which runs on several ranks. Contact multipliers
 /// (`pivoting`) are factored by MUMPS, which pivots, also when the options chose LU without
 /// naming the factorization: PETSc's own LU does not pivot and fails on their zero diagonal in a
@@ -433,7 +438,9 @@ impl SnesNewton {
             )?;
         }
         let augmentation = match sets {
-            Some(sets) if schur_split => Augmentation::new(comm, snes.jacobian(), sets, snes.ksp()?)?,
+            Some(sets) if schur_split => {
+                Augmentation::new(comm, snes.jacobian(), sets, snes.ksp()?)?
+            }
             _ => None,
         };
         if super::has_option("-matrix_memory")? {

@@ -36,7 +36,9 @@
 //! of `γ K_BB`, positive whatever the sign conventions of `A₀₁` and `A₁₀`. The right-hand side
 //! becomes `T b`: `b_u + A₀₁ (w ∘ b_λ)`, applied before every Krylov solve (`KSPSetPreSolve`).
 //! `γ` is the option `-contact_augmentation` (default [`DEFAULT_GAMMA`]; 0 switches the
-//! transformation off).
+//! transformation off, and so does a matrix-free operator, `-snes_mf_operator`, which is not the
+//! transformed matrix). The line search's slope is computed with the transformed matrix, so a
+//! large `γ` can change the Newton path (never the converged state).
 
 use std::os::raw::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -150,7 +152,9 @@ impl Augmentation {
         ksp: sys::KSP,
     ) -> Result<Option<Box<Augmentation>>> {
         let gamma = super::real_option("-contact_augmentation")?.unwrap_or(DEFAULT_GAMMA);
-        if gamma == 0.0 {
+        // A matrix-free operator is not the transformed matrix: no transformation then.
+        let matrix_free = super::has_option("-snes_mf_operator")? || super::has_option("-snes_mf")?;
+        if gamma == 0.0 || matrix_free {
             return Ok(None);
         }
         if !(gamma > 0.0 && gamma.is_finite()) || sets.len() != 2 {

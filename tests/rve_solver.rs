@@ -267,11 +267,7 @@ fn the_scalable_solver_reaches_the_direct_solution() {
                 && log.contains("fieldsplit_plate_"),
             "{ranks} rank(s): the scalable path is the displacement/plate field split:\n{log}"
         );
-        let its: Vec<usize> = log
-            .lines()
-            .filter_map(|l| l.split("iterations ").nth(1))
-            .filter_map(|n| n.trim().parse().ok())
-            .collect();
+        let its = krylov_iterations(&log);
         assert!(
             !its.is_empty() && its.iter().all(|&k| k > 1),
             "{ranks} rank(s): the Krylov path reports its iterations: {its:?}"
@@ -340,6 +336,14 @@ fn four_ranks_on_an_x_z_grid_reach_the_serial_state() {
             "contact.{key}: {a} serial, {b} on four ranks"
         );
     }
+}
+
+/// The iteration counts of `-ksp_converged_reason` in a run's log.
+fn krylov_iterations(log: &str) -> Vec<usize> {
+    log.lines()
+        .filter_map(|l| l.split("iterations ").nth(1))
+        .filter_map(|n| n.trim().parse().ok())
+        .collect()
 }
 
 /// The `mu` column of a run's `timeseries.csv`, one value per step.
@@ -470,11 +474,7 @@ fn the_schur_split_for_contact_multipliers_reaches_the_direct_solution() {
                 && log.contains("type: nest"),
             "{name}: the Schur split on the nest:\n{log}"
         );
-        let its: Vec<usize> = log
-            .lines()
-            .filter_map(|l| l.split("iterations ").nth(1))
-            .filter_map(|n| n.trim().parse().ok())
-            .collect();
+        let its = krylov_iterations(&log);
         assert!(
             !its.is_empty() && its.iter().all(|&k| k > 1),
             "{name}: the Krylov path reports its iterations: {its:?}"

@@ -265,30 +265,22 @@ impl Drop for DefaultsScope {
     }
 }
 
-/// The integer value of option `name`, if set.
-fn int_option(name: &str) -> Result<Option<i64>> {
-    let n = cstring(name)?;
-    let mut value: Int = 0;
-    let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
-    unsafe {
-        check(sys::PetscOptionsGetInt(
-            std::ptr::null_mut(),
-            std::ptr::null(),
-            n.as_ptr(),
-            &mut value,
-            &mut set,
-        ))?;
-    }
-    Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value as i64))
-}
+/// A PETSc getter of one typed option (`PetscOptionsGetInt`, `PetscOptionsGetReal`).
+type OptionGetter<T> = unsafe extern "C" fn(
+    sys::PetscOptions,
+    *const c_char,
+    *const c_char,
+    *mut T,
+    *mut sys::PetscBool,
+) -> sys::PetscErrorCode;
 
-/// The real value of option `name`, if set.
-fn real_option(name: &str) -> Result<Option<f64>> {
+/// The value of option `name` read by `get`, if set.
+fn typed_option<T: Default>(name: &str, get: OptionGetter<T>) -> Result<Option<T>> {
     let n = cstring(name)?;
-    let mut value: f64 = 0.0;
+    let mut value = T::default();
     let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
     unsafe {
-        check(sys::PetscOptionsGetReal(
+        check(get(
             std::ptr::null_mut(),
             std::ptr::null(),
             n.as_ptr(),
@@ -297,6 +289,16 @@ fn real_option(name: &str) -> Result<Option<f64>> {
         ))?;
     }
     Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value))
+}
+
+/// The integer value of option `name`, if set.
+fn int_option(name: &str) -> Result<Option<i64>> {
+    Ok(typed_option::<Int>(name, sys::PetscOptionsGetInt)?.map(|v| v as i64))
+}
+
+/// The real value of option `name`, if set.
+fn real_option(name: &str) -> Result<Option<f64>> {
+    typed_option::<f64>(name, sys::PetscOptionsGetReal)
 }
 
 fn string_option(name: &str) -> Result<Option<String>> {

@@ -48,7 +48,7 @@ use super::mat::Matrix;
 use super::split::IndexSet;
 use super::{sys, Comm, Int, PetscError, Vector};
 
-/// The default weight `γ` of the added penalty stiffness (docs/scaling.md measures 0.1–10).
+/// The default weight `γ` of the added penalty stiffness (docs/scaling.md measures 0.3–100).
 pub const DEFAULT_GAMMA: f64 = 1.0;
 
 /// The transformation `T` of one blocked (2 × 2 nest) Jacobian: its weights `w` (in the layout of

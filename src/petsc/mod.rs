@@ -30,7 +30,8 @@ pub use mat::{Ksp, Matrix};
 pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
 pub use split::check_fields;
 pub use system::{
-    scalable_solver_options, wants_scalable, CooPattern, CooValues, SnesNewton, ITERATIVE_ABOVE,
+    scalable_saddle_point_options, scalable_solver_options, wants_scalable, CooPattern, CooValues,
+    SnesNewton, ITERATIVE_ABOVE,
 };
 pub use vector::{GhostScatter, Vector};
 

@@ -16,6 +16,7 @@
 pub mod blas;
 pub mod sys;
 
+mod augment;
 mod error;
 mod mat;
 mod nest;
@@ -29,7 +30,8 @@ pub use mat::{Ksp, Matrix};
 pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
 pub use split::check_fields;
 pub use system::{
-    scalable_solver_options, wants_scalable, CooPattern, CooValues, SnesNewton, ITERATIVE_ABOVE,
+    scalable_saddle_point_options, scalable_solver_options, wants_scalable, CooPattern, CooValues,
+    SnesNewton, ITERATIVE_ABOVE,
 };
 pub use vector::{GhostScatter, Vector};
 
@@ -264,13 +266,22 @@ impl Drop for DefaultsScope {
     }
 }
 
-/// The integer value of option `name`, if set.
-fn int_option(name: &str) -> Result<Option<i64>> {
+/// A PETSc getter of one typed option (`PetscOptionsGetInt`, `PetscOptionsGetReal`).
+type OptionGetter<T> = unsafe extern "C" fn(
+    sys::PetscOptions,
+    *const c_char,
+    *const c_char,
+    *mut T,
+    *mut sys::PetscBool,
+) -> sys::PetscErrorCode;
+
+/// The value of option `name` read by `get`, if set.
+fn typed_option<T: Default>(name: &str, get: OptionGetter<T>) -> Result<Option<T>> {
     let n = cstring(name)?;
-    let mut value: Int = 0;
+    let mut value = T::default();
     let mut set: sys::PetscBool = sys::PetscBool_PETSC_FALSE;
     unsafe {
-        check(sys::PetscOptionsGetInt(
+        check(get(
             std::ptr::null_mut(),
             std::ptr::null(),
             n.as_ptr(),
@@ -278,7 +289,17 @@ fn int_option(name: &str) -> Result<Option<i64>> {
             &mut set,
         ))?;
     }
-    Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value as i64))
+    Ok((set == sys::PetscBool_PETSC_TRUE).then_some(value))
+}
+
+/// The integer value of option `name`, if set.
+fn int_option(name: &str) -> Result<Option<i64>> {
+    Ok(typed_option::<Int>(name, sys::PetscOptionsGetInt)?.map(|v| v as i64))
+}
+
+/// The real value of option `name`, if set.
+fn real_option(name: &str) -> Result<Option<f64>> {
+    typed_option::<f64>(name, sys::PetscOptionsGetReal)
 }
 
 fn string_option(name: &str) -> Result<Option<String>> {

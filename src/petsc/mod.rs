@@ -31,7 +31,7 @@ pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
 pub use split::check_fields;
 pub use system::{
     scalable_saddle_point_options, scalable_solver_options, wants_scalable, CooPattern, CooValues,
-    SnesNewton, ITERATIVE_ABOVE,
+    SnesNewton, ITERATIVE_ABOVE, MULTIPLIERS_ITERATIVE_ABOVE,
 };
 pub use vector::{GhostScatter, Vector};
 

@@ -11,8 +11,8 @@
 //!
 //! The linear solver is PETSc's choice by options. Above [`ITERATIVE_ABOVE`] unknowns, unless the
 //! options name a solver, it is the scalable one of [`scalable_solver_options`] — for a system
-//! with contact multipliers the Schur-complement split of [`scalable_saddle_point_options`], on
-//! the Jacobian transformed by [`super::augment`]; the system's named fields
+//! with contact multipliers, above [`MULTIPLIERS_ITERATIVE_ABOVE`], the Schur-complement split of
+//! [`scalable_saddle_point_options`], on the Jacobian transformed by [`super::augment`]; the system's named fields
 //! ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any case (a field
 //! split uses them, other preconditioners ignore the fields).
 
@@ -225,6 +225,14 @@ fn report_matrix_memory(jacobian: &Matrix, nest: Option<&FieldLayout>, n: usize)
 /// still takes less CPU time than the multigrid path), and its memory still fits.
 pub const ITERATIVE_ABOVE: usize = 30_000;
 
+/// Unknowns above which a system with contact multipliers takes the Schur split of
+/// [`scalable_saddle_point_options`] by default (`-iterative_above N` moves it as well). Its
+/// Krylov iterations grow with the mesh (48 per Newton iteration at 6·10³ unknowns, 105 at
+/// 3·10⁴, 3D egg box), so up to here MUMPS is faster (2.6× less CPU time at 3·10⁴, where it
+/// needs 2.0 GB against 0.4 GB): the split is the default only where the factorization's memory
+/// (about 4 GB at 5·10⁴ unknowns in 3D, growing faster than linearly) stops fitting a node.
+pub const MULTIPLIERS_ITERATIVE_ABOVE: usize = 100_000;
+
 /// The scalable linear solver: flexible GMRES (to 1e-8) preconditioned by a multiplicative field
 /// split. Its displacement block (node block size, rigid-body near-null space) is one V-cycle of
 /// smoothed-aggregation multigrid (GAMG) on the unsquared graph with three Chebyshev-accelerated
@@ -282,20 +290,26 @@ pub fn scalable_saddle_point_options() -> String {
 /// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`), and neither `-ksp_type` nor `-pc_type`
 /// given.
 pub fn wants_scalable(n: usize) -> Result<bool> {
+    wants_scalable_above(n, ITERATIVE_ABOVE)
+}
+
+/// [`wants_scalable`] with `threshold` in place of [`ITERATIVE_ABOVE`] (`-iterative_above`
+/// still overrides it).
+fn wants_scalable_above(n: usize, threshold: usize) -> Result<bool> {
     if super::has_option("-ksp_type")? || super::has_option("-pc_type")? {
         return Ok(false);
     }
-    let above = super::int_option("-iterative_above")?.map_or(ITERATIVE_ABOVE as i64, |v| v.max(0));
+    let above = super::int_option("-iterative_above")?.map_or(threshold as i64, |v| v.max(0));
     Ok(n as i64 > above)
 }
 
 /// Sets the scalable solver's options as defaults when the system has more than
-/// [`ITERATIVE_ABOVE`] unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
+/// `threshold` unknowns (or `-iterative_above`) and neither `-ksp_type` nor `-pc_type`
 /// chose a solver; below it, or with a chosen solver, nothing (see [`direct_defaults`]). A run
 /// removes the defaults it set when it ends ([`super::DefaultsScope`]), so that each run of a
 /// process (a sweep's points, companion runs on coarser meshes) chooses for its own size.
-fn scalable_defaults(n: usize, options: &str) -> Result<bool> {
-    if !wants_scalable(n)? {
+fn scalable_defaults(n: usize, threshold: usize, options: &str) -> Result<bool> {
+    if !wants_scalable_above(n, threshold)? {
         return Ok(false);
     }
     for (name, value) in super::parse_options(options) {
@@ -307,7 +321,8 @@ fn scalable_defaults(n: usize, options: &str) -> Result<bool> {
 /// The direct solver, for the systems that do not take the scalable one: small ones, and the
 /// mixed formulation's saddle point (a "pressure" field) at any size, which the scalable field
 /// split has no block for yet (contact multipliers, whose rows of active nodes have a zero
-/// diagonal, take the Schur split of [`scalable_saddle_point_options`] above the threshold).
+/// diagonal, take the Schur split of [`scalable_saddle_point_options`] above
+/// [`MULTIPLIERS_ITERATIVE_ABOVE`]).
 /// Unless the options chose a solver,
 /// `-ksp_type preonly -pc_type lu` by MUMPS, which runs on several ranks. Contact multipliers
 /// (`pivoting`) are factored by MUMPS, which pivots, also when the options chose LU without
@@ -374,7 +389,13 @@ impl SnesNewton {
         } else if multipliers {
             // Contact multipliers: the Schur split between the displacement and the rest.
             match super::split::saddle_point_fields(&fields) {
-                Some(split) if scalable_defaults(n, &scalable_saddle_point_options())? => {
+                Some(split)
+                    if scalable_defaults(
+                        n,
+                        MULTIPLIERS_ITERATIVE_ABOVE,
+                        &scalable_saddle_point_options(),
+                    )? =>
+                {
                     fields = split;
                     schur_split = true;
                     true
@@ -383,7 +404,7 @@ impl SnesNewton {
             }
         } else {
             let options = scalable_solver_options(!fields.is_empty());
-            scalable_defaults(n, options)?
+            scalable_defaults(n, ITERATIVE_ABOVE, options)?
         };
         if !scalable {
             direct_defaults(multipliers)?;

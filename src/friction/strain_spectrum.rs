@@ -283,6 +283,15 @@ mod tests {
     use super::*;
     use crate::material::prony::PronySeries;
 
+    /// G∞ = 1 with one branch G1 = 9, τ1 = 0.01.
+    fn one_branch() -> PronySeries<'static> {
+        PronySeries {
+            long_term_modulus: 1.0,
+            moduli: &[9.0],
+            relaxation_times: &[0.01],
+        }
+    }
+
     fn window(n: usize, f: impl Fn(usize, usize) -> [f64; 6]) -> VecDeque<Vec<f64>> {
         (0..n)
             .map(|k| (0..2).flat_map(|p| f(p, k)).collect())
@@ -327,12 +336,7 @@ mod tests {
 
     #[test]
     fn one_harmonic_gives_the_discrete_modulus_ratio_and_higher_ones_a_larger_bias() {
-        let (g, t) = ([9.0], [0.01]);
-        let prony = PronySeries {
-            long_term_modulus: 1.0,
-            moduli: &g,
-            relaxation_times: &t,
-        };
+        let prony = one_branch();
         let omega = 100.0;
         let dt = 2.0 * std::f64::consts::PI / (omega * 24.0);
         let mut e = vec![0.0; 13];
@@ -359,12 +363,7 @@ mod tests {
     #[test]
     fn a_load_exponent_of_two_gives_the_loss_compliance_ratio() {
         // Dissipation ∝ Im G*/|G*|² = −Im(1/G*): the response to a prescribed stress.
-        let (g, t) = ([9.0], [0.01]);
-        let prony = PronySeries {
-            long_term_modulus: 1.0,
-            moduli: &g,
-            relaxation_times: &t,
-        };
+        let prony = one_branch();
         let omega = 100.0;
         let dt = 2.0 * std::f64::consts::PI / (omega * 25.0);
         let (exact, discrete) = (

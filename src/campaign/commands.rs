@@ -218,9 +218,18 @@ pub fn sweep(
     temperature: Option<String>,
     out: &Path,
     (resume, allow_long): (bool, bool),
+    cluster: &SweepCluster,
     petsc_options: &[String],
 ) -> Result<u8, String> {
     use crate::campaign::sweep;
+    if !cluster.merge.is_empty() {
+        return super::shards::merge(&cluster.merge, out);
+    }
+    let shard = cluster
+        .shard
+        .as_deref()
+        .map(sweep::Shard::parse)
+        .transpose()?;
     session::record_invocation(
         &scene,
         petsc_options,
@@ -266,35 +275,47 @@ pub fn sweep(
             pressures.len() * velocities.len() * temperatures.len().max(1),
         )?;
     }
-    session::with_petsc(
+    let unknowns = scene.size_estimate().dofs as usize;
+    session::with_petsc_on_groups(
         petsc_options,
         Some(&scene.solver.petsc_options),
         Some(out),
-        |petsc| {
-            let outcome = sweep::run_sweep(
-                petsc,
-                &scene,
-                &pressures,
-                &velocities,
-                &temperatures,
-                out,
-                resume,
-            )?;
-            if outcome.runs > 0 {
+        |ranks| {
+            cluster
+                .ranks_per_point
+                .unwrap_or_else(|| super::groups::default_ranks_per_point(unknowns, ranks))
+        },
+        |petsc, groups| {
+            let grid = sweep::SweepGrid {
+                pressures: pressures.clone(),
+                velocities: velocities.clone(),
+                temperatures: temperatures.clone(),
+            };
+            let outcome = sweep::run_sweep_on(petsc, groups, &scene, &grid, out, resume, shard)?;
+            let root = groups.world_rank() == 0;
+            if outcome.runs > 0 && root {
                 // A resumed sweep with nothing left to run set up no solver.
                 session::warn_unused_options(petsc, petsc_options, &scene.solver.petsc_options);
             }
-            if petsc.rank() == 0 {
+            if root {
                 println!("sweep: {}", out.join("sweep.csv").display());
             }
             let failures = outcome.failures;
+            let again = match shard {
+                Some(s) => format!(
+                    "`rubberfric sweep --resume --shard {}/{} --out {}`",
+                    s.index,
+                    s.count,
+                    out.display()
+                ),
+                None => format!("`rubberfric sweep --resume --out {}`", out.display()),
+            };
             if outcome.interrupted {
-                if petsc.rank() == 0 {
+                if root {
                     eprintln!(
-                        "rubberfric: sweep interrupted (the points done are in {}; \
-                         `rubberfric sweep --resume --out {}` runs the others)",
+                        "rubberfric: sweep interrupted (the points done are in {}; {again} runs \
+                         the others, and continues a point stopped with a checkpoint from it)",
                         out.join("sweep.csv").display(),
-                        out.display()
                     );
                 }
                 return Ok(session::EXIT_INTERRUPTED);
@@ -302,16 +323,26 @@ pub fn sweep(
             if !failures.is_empty() {
                 return Err(format!(
                     "{} of the {} sweep points failed (listed with their reasons in {}); \
-                     `rubberfric sweep --resume --out {}` runs them again",
+                     {again} runs them again",
                     failures.len(),
                     pressures.len() * velocities.len() * temperatures.len().max(1),
                     out.join("failures.txt").display(),
-                    out.display()
                 ));
             }
             Ok(0)
         },
     )
+}
+
+/// How a sweep uses a cluster: ranks per grid point, a shard of the grid, or shards to join.
+#[derive(Clone, Debug, Default)]
+pub struct SweepCluster {
+    /// Ranks that solve one grid point together (default: one where the RVE fits one rank).
+    pub ranks_per_point: Option<usize>,
+    /// `I/N`: run only this share of the grid.
+    pub shard: Option<String>,
+    /// Shard folders to join into `--out` (nothing runs).
+    pub merge: Vec<PathBuf>,
 }
 
 /// `rubberfric multiscale SCENE`: the recursion over the scales of a rough surface.

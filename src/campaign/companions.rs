@@ -101,7 +101,7 @@ fn read_result(out: &Path) -> Result<Value, String> {
 /// it itself could see it before it is written and leave the collective runs that follow).
 fn read_result_everywhere(out: &Path) -> Result<Value, String> {
     use mpi::traits::{Communicator, Root};
-    let world = mpi::topology::SimpleCommunicator::world();
+    let world = crate::petsc::communicator();
     let root = world.process_at_rank(0);
     let mut message = if world.rank() == 0 {
         match read_result(out) {

@@ -39,6 +39,38 @@ pub fn with_petsc<T>(
     work(&petsc)
 }
 
+/// [`with_petsc`] with the world split into groups of `ranks_per_point` ranks
+/// ([`super::groups`]): PETSc on this rank's group, the output folder locked once for the world.
+/// PETSc is finalised before the groups' communicators are freed, and those before MPI.
+pub fn with_petsc_on_groups<T>(
+    options: &[String],
+    defaults: Option<&str>,
+    out: Option<&Path>,
+    ranks_per_point: impl FnOnce(usize) -> usize,
+    work: impl FnOnce(&Petsc, &super::groups::Groups) -> Result<T, String>,
+) -> Result<T, String> {
+    if let Some(out) = out {
+        crate::output::check_writable_dir(out)?;
+    }
+    let universe = mpi::initialize().ok_or("MPI could not be initialised")?;
+    let _lock = match out {
+        Some(out) => lock_output(&universe, out)?,
+        None => None,
+    };
+    let k = ranks_per_point(universe.world().size() as usize);
+    let groups = super::groups::Groups::split(k)?;
+    let petsc = Petsc::init_on(&universe, groups.group(), options).map_err(|e| e.to_string())?;
+    if let Some(defaults) = defaults {
+        petsc
+            .set_default_options(defaults)
+            .map_err(|e| e.to_string())?;
+    }
+    let result = work(&petsc, &groups);
+    drop(petsc);
+    drop(groups);
+    result
+}
+
 /// Whether the PETSc options ask for PETSc's help (`-help`, `-h`).
 pub fn wants_petsc_help(options: &[String]) -> bool {
     options.iter().any(|o| o == "-help" || o == "-h")
@@ -151,7 +183,7 @@ pub fn check_work(scene: &Scene, points: usize) -> Result<(), String> {
     };
     let size = scene.size_estimate();
     let per_iteration = (size.nonzeros as f64 * SECONDS_PER_NONZERO).max(LEAST_ITERATION_S);
-    let seconds = points as f64 * steps * NEWTON_PER_STEP * per_iteration;
+    let seconds = points as f64 * predicted_seconds(scene);
     if seconds <= WORK_BOUND_HOURS * 3600.0 {
         return Ok(());
     }
@@ -170,6 +202,20 @@ pub fn check_work(scene: &Scene, points: usize) -> Result<(), String> {
         per_iteration,
         size.nonzeros
     ))
+}
+
+/// The predicted seconds of solving of one run of `scene` on one core, by the model of
+/// [`check_work`] (load steps × Newton iterations × the cost of an iteration).
+pub fn predicted_seconds(scene: &Scene) -> f64 {
+    let l = &scene.loading;
+    let steps = if l.method == crate::scene::LoadMethod::Steady {
+        l.pressure_steps as f64 + l.steady_shifts.max(1) as f64
+    } else {
+        l.pressure_steps as f64 + l.sliding_periods as f64 * l.steps_per_period as f64
+    };
+    let size = scene.size_estimate();
+    let per_iteration = (size.nonzeros as f64 * SECONDS_PER_NONZERO).max(LEAST_ITERATION_S);
+    steps * NEWTON_PER_STEP * per_iteration
 }
 
 /// The limits on this process's memory that are set, each with its name, in bytes.

@@ -70,33 +70,47 @@ pub fn parse_values(spec: &str, what: &str) -> Result<Vec<f64>, String> {
 }
 
 /// One sweep row.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepPoint {
+    #[serde(with = "super::groups::exact")]
     pub pressure: f64,
+    #[serde(with = "super::groups::exact")]
     pub velocity: f64,
     /// The rubber's temperature (sweeps with a temperature axis).
+    #[serde(with = "super::groups::exact::option")]
     pub temperature: Option<f64>,
     /// The last whole period's `⟨F_T⟩/⟨F_N⟩`, its smallest and largest `μ(t)`.
+    #[serde(with = "super::groups::exact::option")]
     pub mu: Option<f64>,
+    #[serde(with = "super::groups::exact::option")]
     pub mu_min: Option<f64>,
+    #[serde(with = "super::groups::exact::option")]
     pub mu_max: Option<f64>,
     pub steady: bool,
     /// Geometric extrapolation of the period averages ([`crate::friction::homogenize::steady_estimate`]).
+    #[serde(with = "super::groups::exact::option")]
     pub mu_steady_estimate: Option<f64>,
     /// Uncertainty of `mu` as the periodic value ([`crate::friction::homogenize::transient_uncertainty`]).
+    #[serde(with = "super::groups::exact::option")]
     pub mu_uncertainty: Option<f64>,
     pub sliding_periods: usize,
+    #[serde(with = "super::groups::exact::option")]
     pub mu_linear: Option<f64>,
+    #[serde(with = "super::groups::exact")]
     pub contact_fraction: f64,
     pub newton_iterations: usize,
+    #[serde(with = "super::groups::exact")]
     pub wall_s: f64,
 }
 
 /// A grid point that did not produce a result, and why.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepFailure {
+    #[serde(with = "super::groups::exact")]
     pub pressure: f64,
+    #[serde(with = "super::groups::exact")]
     pub velocity: f64,
+    #[serde(with = "super::groups::exact::option")]
     pub temperature: Option<f64>,
     pub reason: String,
 }
@@ -303,7 +317,11 @@ fn same_temperature(a: Option<f64>, b: Option<f64>) -> bool {
 
 /// The differences between the scene a sweep folder was started with and `scene`, but for the
 /// pressure and velocity (and the temperature, with a temperature axis) that the grid sets.
-fn scene_differences(stored: &Scene, scene: &Scene, temperature_axis: bool) -> Vec<String> {
+pub(super) fn scene_differences(
+    stored: &Scene,
+    scene: &Scene,
+    temperature_axis: bool,
+) -> Vec<String> {
     let strip = |s: &Scene| {
         let mut s = s.clone();
         s.loading.pressure = 0.0;
@@ -326,11 +344,78 @@ fn injected_failure(k: usize) -> Option<String> {
         .then(|| "injected failure (RUBBERFRIC_FAULT=fail-sweep-point)".to_string())
 }
 
-/// Runs the sweep and writes its outputs into `out`. The whole grid is validated before the
-/// first run; the scene and the grid are stored (`scene.toml`, `grid.toml`); `sweep.csv` is
-/// rewritten after every point; a point whose run fails is recorded in `failures.txt` with its
-/// reason and the sweep goes on. With `resume`, the points already in `out/sweep.csv` are not run
-/// again (the folder's stored scene must be this one).
+/// Which share of the grid a sweep runs (`--shard I/N`): the points at positions `I-1`,
+/// `I-1+N`, … of the grid in the order of the work queue (most expensive first), so that the
+/// shards get similar work; each shard writes a sweep folder of its own, which
+/// `sweep --merge` joins.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shard {
+    /// 1 … `count`.
+    pub index: usize,
+    pub count: usize,
+}
+
+/// The file of a shard's folder that names its share.
+pub const SHARD_FILE: &str = "shard.toml";
+
+impl Shard {
+    /// Reads `I/N` (1 ≤ I ≤ N).
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || {
+            format!(
+                "--shard: expected I/N with 1 ≤ I ≤ N (e.g. 2/8), found `{}`",
+                crate::scene::echo(text)
+            )
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether the point at `position` of the queue's order is in this shard.
+    pub fn holds(&self, position: usize) -> bool {
+        position % self.count == self.index - 1
+    }
+
+    /// The shard a sweep folder was run as (`None`: a whole sweep).
+    pub fn read(dir: &Path) -> Result<Option<Shard>, String> {
+        let path = dir.join(SHARD_FILE);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => toml::from_str(&text)
+                .map(Some)
+                .map_err(|e| format!("{}: {e}", path.display())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(format!("{}: {e}", path.display())),
+        }
+    }
+}
+
+/// The folder name of grid point `k` under `runs/`: `pXX_vYY` (`pXX_vYY_tZZ` with a
+/// temperature axis).
+pub fn run_name(k: usize, velocities: usize, temperatures: usize) -> String {
+    let axis = temperatures.max(1);
+    let (ip, iv, it) = (k / (velocities * axis), (k / axis) % velocities, k % axis);
+    if temperatures == 0 {
+        format!("p{ip:02}_v{iv:02}")
+    } else {
+        format!("p{ip:02}_v{iv:02}_t{it:02}")
+    }
+}
+
+/// What the run of one grid point came to, as it crosses the work queue.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+enum PointOutcome {
+    Done(SweepPoint),
+    Failed(SweepFailure),
+}
+
+/// Runs the sweep and writes its outputs into `out`, every point on all ranks of `petsc`, one
+/// after the other ([`run_sweep_on`] with the world as one group).
 pub fn run_sweep(
     petsc: &Petsc,
     base: &Scene,
@@ -340,6 +425,49 @@ pub fn run_sweep(
     out: &Path,
     resume: bool,
 ) -> Result<SweepOutcome, String> {
+    let grid = SweepGrid {
+        pressures: pressures.to_vec(),
+        velocities: velocities.to_vec(),
+        temperatures: temperatures.to_vec(),
+    };
+    run_sweep_on(
+        petsc,
+        &super::groups::Groups::whole(),
+        base,
+        &grid,
+        out,
+        resume,
+        None,
+    )
+}
+
+/// Runs the sweep over the groups of ranks `groups` (PETSc on this rank's group) and writes its
+/// outputs into `out`. The whole grid is validated before the first run; the scene and the
+/// grid are stored (`scene.toml`, `grid.toml`); the points go to the groups most expensive
+/// first (the work model of [`super::session::predicted_seconds`]; ties in grid order);
+/// world rank 0 rewrites `sweep.csv` as results arrive, in grid order whichever group ran
+/// them; a point whose run fails is recorded in `failures.txt` with its reason and the sweep
+/// goes on. A signal stops every group: a time-stepping point in progress stops after its
+/// step with a checkpoint in its `runs/` folder (a steady point is finished), and no group
+/// starts another. With `resume`, the points already in `out/sweep.csv` are not run again (the
+/// folder's stored scene must be this one) and a point with a checkpoint continues from it.
+/// With `shard`, only that share of the grid runs. Collective on the world; every rank
+/// returns the same outcome.
+pub fn run_sweep_on(
+    petsc: &Petsc,
+    groups: &super::groups::Groups,
+    base: &Scene,
+    grid: &SweepGrid,
+    out: &Path,
+    resume: bool,
+    shard: Option<Shard>,
+) -> Result<SweepOutcome, String> {
+    use super::groups::{run_queue, Claim};
+    let (pressures, velocities, temperatures) = (
+        &grid.pressures[..],
+        &grid.velocities[..],
+        &grid.temperatures[..],
+    );
     let axis = temperature_axis(temperatures);
     let mut scenes = Vec::new();
     let mut invalid = Vec::new();
@@ -382,15 +510,24 @@ pub fn run_sweep(
                 ));
             }
         }
+        let stored_shard = Shard::read(out)?;
+        if stored_shard.is_some() && stored_shard != shard {
+            let s = stored_shard.expect("checked");
+            return Err(format!(
+                "--resume {}: the folder holds shard {}/{} of a sweep ({}); resume it with \
+                 --shard {}/{}",
+                out.display(),
+                s.index,
+                s.count,
+                out.join(SHARD_FILE).display(),
+                s.index,
+                s.count
+            ));
+        }
         earlier = read_points(out)?;
     }
-    if petsc.rank() == 0 {
-        let grid = SweepGrid {
-            pressures: pressures.to_vec(),
-            velocities: velocities.to_vec(),
-            temperatures: temperatures.to_vec(),
-        };
-        let written = toml::to_string(&grid)
+    if groups.world_rank() == 0 {
+        let written = toml::to_string(grid)
             .map_err(|e| e.to_string())
             .and_then(|g| {
                 let text = format!(
@@ -406,6 +543,19 @@ pub fn run_sweep(
             .and_then(|_| {
                 let text = toml::to_string(base).map_err(|e| e.to_string())?;
                 write_atomic(&out.join(SCENE_FILE), text.as_bytes()).map_err(|e| e.to_string())
+            })
+            .and_then(|_| match shard {
+                Some(s) => {
+                    let text = format!(
+                        "# This folder holds one share of a rubberfric sweep (`sweep --shard {}/{}`); \
+                         `rubberfric sweep --merge` joins the shards.\n{}",
+                        s.index,
+                        s.count,
+                        toml::to_string(&s).map_err(|e| e.to_string())?
+                    );
+                    write_atomic(&out.join(SHARD_FILE), text.as_bytes()).map_err(|e| e.to_string())
+                }
+                None => Ok(()),
             });
         written.map_err(|e| {
             format!(
@@ -435,80 +585,159 @@ pub fn run_sweep(
         .collect();
     // After PETSc's initialization, which installs its own SIGTERM handler.
     crate::friction::interrupt::install()?;
-    let mut interrupted = false;
-    let mut done: Vec<Option<SweepPoint>> = vec![None; scenes.len()];
-    let mut failures = Vec::new();
-    let mut runs = 0;
     let total = scenes.len();
+    let root = groups.world_rank() == 0;
+    let tag = if groups.count > 1 {
+        format!("[group {}] ", groups.index)
+    } else {
+        String::new()
+    };
     let print = |line: &str| {
         if petsc.rank() == 0 {
+            println!("{tag}{line}");
+        }
+    };
+    let print_root = |line: &str| {
+        if root {
             println!("{line}");
         }
     };
-    for (k, (scene, spec, t)) in scenes.iter().enumerate() {
-        let t = *t;
-        let (ip, iv, it) = (
-            k / (velocities.len() * axis.len()),
-            (k / axis.len()) % velocities.len(),
-            k % axis.len(),
-        );
+    // The queue's order, the shard's share of it, and the points kept from earlier.
+    let costs: Vec<f64> = scenes
+        .iter()
+        .map(|(s, _, _)| super::session::predicted_seconds(s))
+        .collect();
+    let order = super::groups::priority_order(&costs);
+    let mut in_shard = vec![shard.is_none(); total];
+    if let Some(s) = shard {
+        for (position, &k) in order.iter().enumerate() {
+            in_shard[k] = s.holds(position);
+        }
+    }
+    let mut done: Vec<Option<SweepPoint>> = vec![None; total];
+    let mut to_run = Vec::new();
+    for (k, (scene, _, t)) in scenes.iter().enumerate() {
+        if !in_shard[k] {
+            continue;
+        }
         let (p, v) = (scene.loading.pressure, scene.loading.velocity);
-        let at_t = t.map_or(String::new(), |t| format!(", T = {t}"));
-        if let Some(row) = earlier.iter().rev().find(|r| at(p, v, t)(r)) {
-            print(&format!(
-                "sweep {}/{total}: p = {p:.6e}, v = {v:.6e}{at_t}: done (mu = {}), kept from {}",
+        if let Some(row) = earlier.iter().rev().find(|r| at(p, v, *t)(r)) {
+            print_root(&format!(
+                "sweep {}/{total}: p = {p:.6e}, v = {v:.6e}{}: done (mu = {}), kept from {}",
                 k + 1,
+                t.map_or(String::new(), |t| format!(", T = {t}")),
                 row.mu.map_or("-".into(), |m| format!("{m:.6}")),
                 SWEEP_CSV
             ));
             done[k] = Some(row.clone());
-            continue;
+        } else {
+            to_run.push(k);
         }
-        // Between points: a signal during a point stops the sweep after that point.
-        if crate::friction::interrupt::requested_on_any_rank() {
-            interrupted = true;
-            print(&format!(
-                "sweep: stopped by a signal before point {}/{total}; {} points done; \
-                 `rubberfric sweep --resume --out {}` runs the others",
-                k + 1,
-                done.iter().flatten().count(),
-                out.display()
-            ));
-            break;
-        }
-        print(&format!(
-            "sweep {}/{total}: p = {p:.6e}, v = {v:.6e}{at_t}",
-            k + 1
+    }
+    if let Some(s) = shard {
+        print_root(&format!(
+            "sweep: shard {}/{}: {} of the {total} grid points, {} to run",
+            s.index,
+            s.count,
+            in_shard.iter().filter(|&&x| x).count(),
+            to_run.len()
         ));
-        runs += 1;
+    }
+    if groups.count > 1 {
+        print_root(&format!(
+            "sweep: {} points to run on {} groups of {} rank(s), most expensive first",
+            to_run.len(),
+            groups.count,
+            groups.ranks_per_group
+        ));
+    }
+    let queue_costs: Vec<f64> = to_run.iter().map(|&k| costs[k]).collect();
+    let (nv, nt) = (velocities.len(), temperatures.len());
+    // World rank 0's live copy of the results, for sweep.csv as points finish.
+    let mut live = done.clone();
+    let mut live_failures: Vec<SweepFailure> = Vec::new();
+    let mut write_error: Option<String> = None;
+    let mut work = |item: usize| -> Result<Claim<PointOutcome>, String> {
+        let k = to_run[item];
+        let (scene, spec, t) = &scenes[k];
+        let t = *t;
+        let (p, v) = (scene.loading.pressure, scene.loading.velocity);
+        let dir = out.join("runs").join(run_name(k, nv, nt));
+        let stepping = spec.load.method != crate::rve::LoadMethod::Steady;
+        let store = crate::report::checkpoint::Checkpoints {
+            out: dir.clone(),
+            scene: super::resume::scene_record(scene),
+        };
+        let from_checkpoint = stepping
+            && crate::report::checkpoint::folder(&dir)
+                .join("latest")
+                .exists();
+        print(&format!(
+            "sweep {}/{total}: p = {p:.6e}, v = {v:.6e}{}{}",
+            k + 1,
+            t.map_or(String::new(), |t| format!(", T = {t}")),
+            if from_checkpoint {
+                ", from its checkpoint"
+            } else {
+                ""
+            }
+        ));
+        let control = |resume: bool| crate::friction::RunControl {
+            checkpoint_every: 0,
+            checkpoints: stepping.then_some(&store as &dyn crate::friction::CheckpointStore),
+            resume: (stepping && resume).then_some(&store as &dyn crate::friction::CheckpointStore),
+            interruptible: stepping,
+            continue_sliding: false,
+        };
+        let simulate = |resume: bool| {
+            crate::friction::simulate_with(
+                petsc,
+                spec,
+                &mut crate::friction::observe::Unobserved,
+                &control(resume),
+                &mut |line| print(line),
+            )
+            .map(|(s, _)| s)
+        };
         let result = match injected_failure(k + 1) {
             Some(e) => Err(e),
-            None => crate::friction::simulate(petsc, spec, &mut |line| print(line)),
+            None => match simulate(from_checkpoint) {
+                Err(e) if from_checkpoint => {
+                    print(&format!(
+                        "  its checkpoint could not be resumed ({e}); running the point afresh"
+                    ));
+                    if petsc.rank() == 0 {
+                        crate::report::checkpoint::clear(&dir);
+                    }
+                    petsc.barrier();
+                    simulate(false)
+                }
+                r => r,
+            },
         };
         let summary = match result {
+            Ok(s) if s.status == crate::friction::RunStatus::Interrupted => {
+                print(&format!(
+                    "  stopped by a signal after step {}: checkpoint in {}",
+                    s.steps.len(),
+                    crate::report::checkpoint::folder(&dir).display()
+                ));
+                return Ok(Claim::Stopped);
+            }
             Ok(s) => s,
             Err(e) => {
                 print(&format!("  failed: {e}"));
-                failures.push(SweepFailure {
+                return Ok(Claim::Done(PointOutcome::Failed(SweepFailure {
                     pressure: p,
                     velocity: v,
                     temperature: t,
                     reason: e,
-                });
-                if petsc.rank() == 0 {
-                    write_failures(&failures, out).map_err(|e| {
-                        format!("writing {}: {e}", out.join(FAILURES_FILE).display())
-                    })?;
-                }
-                continue;
+                })));
             }
         };
         if petsc.rank() == 0 {
-            let name = match t {
-                None => format!("p{ip:02}_v{iv:02}"),
-                Some(_) => format!("p{ip:02}_v{iv:02}_t{it:02}"),
-            };
-            let dir = out.join("runs").join(name);
+            // The point is done: its checkpoint (written when it became steady) goes.
+            crate::report::checkpoint::clear(&dir);
             results::write_all(spec, &summary, &dir)
                 .map_err(|e| format!("writing {}: {e}", dir.display()))?;
         }
@@ -539,15 +768,72 @@ pub fn run_sweep(
             point.contact_fraction,
             point.wall_s
         ));
-        done[k] = Some(point);
-        if petsc.rank() == 0 {
-            let rows: Vec<SweepPoint> = done.iter().flatten().chain(&extra).cloned().collect();
-            write_outputs(base, &rows, pressures, velocities, temperatures, out)
-                .map_err(|e| format!("writing the sweep into {}: {e}", out.display()))?;
+        Ok(Claim::Done(PointOutcome::Done(point)))
+    };
+    let mut on_result = |item: usize, outcome: &PointOutcome| {
+        match outcome {
+            PointOutcome::Done(point) => live[to_run[item]] = Some(point.clone()),
+            PointOutcome::Failed(f) => {
+                live_failures.push(f.clone());
+                if let Err(e) = write_failures(&live_failures, out) {
+                    write_error.get_or_insert(format!(
+                        "writing {}: {e}",
+                        out.join(FAILURES_FILE).display()
+                    ));
+                }
+                return;
+            }
+        }
+        let rows: Vec<SweepPoint> = live.iter().flatten().chain(&extra).cloned().collect();
+        if let Err(e) = write_outputs(base, &rows, pressures, velocities, temperatures, out) {
+            write_error.get_or_insert(format!("writing the sweep into {}: {e}", out.display()));
+        }
+    };
+    let outcome = run_queue(
+        groups,
+        &queue_costs,
+        &mut work,
+        &mut crate::friction::interrupt::requested_on_any_rank,
+        &mut on_result,
+    )?;
+    let write_error = groups.broadcast_text(write_error.unwrap_or_default());
+    if !write_error.is_empty() {
+        return Err(write_error);
+    }
+    let mut failures = Vec::new();
+    for (item, r) in outcome.results.iter().enumerate() {
+        match r {
+            Some(PointOutcome::Done(point)) => done[to_run[item]] = Some(point.clone()),
+            Some(PointOutcome::Failed(f)) => failures.push(f.clone()),
+            None => {}
         }
     }
+    let runs = outcome.group_of.iter().flatten().count();
+    let interrupted = outcome.stopped;
+    if interrupted {
+        let in_progress: Vec<String> = outcome
+            .stopped_items
+            .iter()
+            .map(|&i| format!("runs/{}", run_name(to_run[i], nv, nt)))
+            .collect();
+        print_root(&format!(
+            "sweep: stopped by a signal; {} points done{}; `rubberfric sweep --resume --out {}` \
+             runs the others",
+            done.iter().flatten().count(),
+            if in_progress.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", {} stopped with a checkpoint ({})",
+                    in_progress.len(),
+                    in_progress.join(", ")
+                )
+            },
+            out.display()
+        ));
+    }
     let points: Vec<SweepPoint> = done.into_iter().flatten().collect();
-    if petsc.rank() == 0 {
+    if root {
         // Also when every point was kept or failed: sweep.csv and the plots of this grid.
         let rows: Vec<SweepPoint> = points.iter().chain(&extra).cloned().collect();
         write_outputs(base, &rows, pressures, velocities, temperatures, out)
@@ -555,14 +841,35 @@ pub fn run_sweep(
         if failures.is_empty() && !interrupted {
             // A resumed sweep that completed leaves no list of the failures it repaired.
             let _ = std::fs::remove_file(out.join(FAILURES_FILE));
+        } else if !failures.is_empty() {
+            write_failures(&failures, out)
+                .map_err(|e| format!("writing {}: {e}", out.join(FAILURES_FILE).display()))?;
         }
     }
+    groups.barrier();
     Ok(SweepOutcome {
         points,
         failures,
         runs,
         interrupted,
     })
+}
+
+/// Writes `sweep.csv` and the plots of `points` on `grid` into `out`.
+pub fn write_sweep_outputs(
+    base: &Scene,
+    points: &[SweepPoint],
+    grid: &SweepGrid,
+    out: &Path,
+) -> std::io::Result<()> {
+    write_outputs(
+        base,
+        points,
+        &grid.pressures,
+        &grid.velocities,
+        &grid.temperatures,
+        out,
+    )
 }
 
 /// A grid value for a legend: four significant digits, no trailing zeros.

@@ -81,6 +81,18 @@ pub enum Command {
         /// (8 hours of solving on one core).
         #[arg(long)]
         allow_long: bool,
+        /// Under mpirun: ranks that solve one grid point together; the ranks form groups of
+        /// this many, each solving its own points (default: 1 where the RVE fits one rank).
+        #[arg(long, value_name = "K")]
+        ranks_per_point: Option<usize>,
+        /// Run only the share I of N of the grid into --out (for a batch job array; join the
+        /// shards' folders with --merge).
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Join the sweep folders of shards into --out (nothing runs); refuses shards of
+        /// another scene or grid.
+        #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["scene", "shard", "resume"])]
+        merge: Vec<PathBuf>,
     },
     /// Turns a sweep's results (SWEEP/sweep.csv) into a friction table μ(p, v): a CSV grid, MOOSE
     /// PiecewiseBilinear data files and Abaqus *FRICTION tables (period mean, steady estimate,
@@ -243,6 +255,9 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             out,
             resume,
             allow_long,
+            ranks_per_point,
+            shard,
+            merge,
         } => commands::sweep(
             scene,
             velocity,
@@ -250,6 +265,11 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             temperature,
             &out,
             (resume, allow_long),
+            &commands::SweepCluster {
+                ranks_per_point,
+                shard,
+                merge,
+            },
             &petsc_options,
         ),
         Command::Table { sweep, out } => commands::table(&sweep, out),

@@ -46,8 +46,9 @@ pub fn requested() -> bool {
     REQUESTED.load(Ordering::SeqCst)
 }
 
-/// Whether any rank of the MPI world received SIGINT, SIGTERM or SIGUSR1 since [`install`]
-/// (collective: every rank calls it at the same point; without MPI, this process's flag).
+/// Whether any rank of PETSc's communicator (the MPI world, or the group of ranks that solves
+/// with this one) received SIGINT, SIGTERM or SIGUSR1 since [`install`] (collective: every rank
+/// calls it at the same point; without MPI, this process's flag).
 pub fn requested_on_any_rank() -> bool {
     use mpi::collective::SystemOperation;
     use mpi::traits::CommunicatorCollectives;
@@ -55,7 +56,7 @@ pub fn requested_on_any_rank() -> bool {
         return requested();
     }
     let mut any = 0i32;
-    mpi::topology::SimpleCommunicator::world().all_reduce_into(
+    crate::petsc::communicator().all_reduce_into(
         &(requested() as i32),
         &mut any,
         SystemOperation::max(),

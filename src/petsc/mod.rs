@@ -1,8 +1,11 @@
 //! Thin, safe binding of PETSc (Debian's PETSc 3.18, real, 32-bit `PetscInt`) over OpenMPI.
 //!
 //! * [`Petsc`] initialises PETSc on top of an rsmpi [`mpi::environment::Universe`] (MPI first,
-//!   `PETSC_COMM_WORLD` set from the rsmpi world communicator) and finalises it when dropped; its
-//!   lifetime is tied to the universe, so PETSc always finalises before MPI.
+//!   `PETSC_COMM_WORLD` set from the rsmpi world communicator, or from a group of ranks split
+//!   off it, [`Petsc::init_on`]) and finalises it when dropped; its lifetime is tied to the
+//!   universe, so PETSc always finalises before MPI. [`communicator`] is PETSc's communicator as
+//!   rsmpi sees it: every collective outside PETSc's objects goes through it, so that a group
+//!   of ranks solves on its own.
 //! * [`Vector`], [`Matrix`], [`Ksp`], [`Snes`], [`GhostScatter`] are RAII owners of the PETSc
 //!   objects of the same names; `Drop` destroys them.
 //! * Every PETSc call is checked: a non-zero error code becomes a [`PetscError`] carrying PETSc's
@@ -70,6 +73,40 @@ impl Comm {
 
 static INITIALISED: AtomicBool = AtomicBool::new(false);
 
+/// The raw handle of the communicator PETSc was initialised on when it is not the MPI world
+/// (null: the world).
+static GROUP: std::sync::atomic::AtomicPtr<std::ffi::c_void> =
+    std::sync::atomic::AtomicPtr::new(std::ptr::null_mut());
+
+/// PETSc's communicator (`PETSC_COMM_WORLD`) as an rsmpi communicator: the MPI world, or the
+/// group of ranks PETSc was initialised on ([`Petsc::init_on`]). Not owned: dropping it frees
+/// nothing.
+pub struct PetscComm(std::mem::ManuallyDrop<mpi::topology::SimpleCommunicator>);
+
+impl std::ops::Deref for PetscComm {
+    type Target = mpi::topology::SimpleCommunicator;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+/// PETSc's communicator: the ranks that solve one problem together (the MPI world unless
+/// PETSc was initialised on a group of ranks).
+pub fn communicator() -> PetscComm {
+    let raw = GROUP.load(Ordering::SeqCst);
+    if raw.is_null() {
+        return PetscComm(std::mem::ManuallyDrop::new(
+            mpi::topology::SimpleCommunicator::world(),
+        ));
+    }
+    use mpi::raw::FromRaw;
+    // SAFETY: the handle is the live communicator of `Petsc::init_on`, which outlives PETSc;
+    // ManuallyDrop keeps rsmpi from freeing it.
+    PetscComm(std::mem::ManuallyDrop::new(unsafe {
+        mpi::topology::SimpleCommunicator::from_raw(mpi::ffi::MPI_Comm(raw as *mut _))
+    }))
+}
+
 /// The PETSc library, initialised; finalised on drop (before the MPI universe it borrows).
 pub struct Petsc<'u> {
     world: Comm,
@@ -84,16 +121,38 @@ impl<'u> Petsc<'u> {
     /// `options` are PETSc command-line options (`-snes_monitor`, `-ksp_type gmres`, ...), handed
     /// to `PetscInitialize` untouched. Only one PETSc may exist per process.
     pub fn init(universe: &'u mpi::environment::Universe, options: &[String]) -> Result<Petsc<'u>> {
+        Self::init_comm(&universe.world(), false, options)
+    }
+
+    /// Initialises PETSc on `group`, a communicator split off the universe's world (a group of
+    /// ranks that solve their problems apart from the other groups): `PETSC_COMM_WORLD` is the
+    /// group, and so are [`Petsc::rank`], [`Petsc::size`], [`Petsc::barrier`] and
+    /// [`communicator`]. The group must outlive PETSc.
+    pub fn init_on(
+        _universe: &'u mpi::environment::Universe,
+        group: &'u mpi::topology::SimpleCommunicator,
+        options: &[String],
+    ) -> Result<Petsc<'u>> {
+        Self::init_comm(group, true, options)
+    }
+
+    fn init_comm(
+        world: &mpi::topology::SimpleCommunicator,
+        is_group: bool,
+        options: &[String],
+    ) -> Result<Petsc<'u>> {
         if INITIALISED.swap(true, Ordering::SeqCst) {
             return Err(PetscError::new(
                 -1,
                 "PETSc is already initialised in this process",
             ));
         }
-        let world = universe.world();
         let rank = world.rank() as usize;
         let size = world.size() as usize;
         let world_raw = world.as_raw().0 as sys::MPI_Comm;
+        if is_group {
+            GROUP.store(world.as_raw().0 as *mut std::ffi::c_void, Ordering::SeqCst);
+        }
 
         // PetscInitialize keeps pointers into argv for the life of the process.
         let mut args: Vec<*mut c_char> = std::iter::once("rubberfric".to_string())
@@ -212,6 +271,7 @@ impl Drop for Petsc<'_> {
         unsafe {
             sys::PetscFinalize();
         }
+        GROUP.store(std::ptr::null_mut(), Ordering::SeqCst);
         INITIALISED.store(false, Ordering::SeqCst);
     }
 }

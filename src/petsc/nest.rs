@@ -43,7 +43,7 @@ impl FieldLayout {
     /// The layout of `fields`, which partition this rank's rows `owned` (checked by
     /// [`super::split::check_fields`]); `n` is the global number of unknowns. Collective.
     pub fn new(fields: &[Field], owned: Range<usize>, n: usize) -> Result<FieldLayout> {
-        let world = mpi::topology::SimpleCommunicator::world();
+        let world = crate::petsc::communicator();
         if fields.len() > u8::MAX as usize {
             return Err(PetscError::new(-1, "more than 255 fields"));
         }
@@ -151,7 +151,7 @@ pub fn nest_with_pattern(
             }
         }
     }
-    let world = mpi::topology::SimpleCommunicator::world();
+    let world = crate::petsc::communicator();
     let local_nnz: Vec<i64> = (0..nf * nf)
         .map(|b| diag[b].iter().chain(&offdiag[b]).map(|&k| k as i64).sum())
         .collect();

@@ -210,7 +210,7 @@ fn report_matrix_memory(jacobian: &Matrix, nest: Option<&FieldLayout>, n: usize)
         None => jacobian.nonzeros()?,
     };
     let bytes = 12.0 * nz as f64 + 20.0 * n as f64;
-    if mpi::topology::SimpleCommunicator::world().rank() == 0 {
+    if crate::petsc::communicator().rank() == 0 {
         println!(
             "Jacobian memory: {bytes:.0} bytes, {:.1} bytes per DOF ({nz} non-zeros, {:.1} per row)",
             bytes / n.max(1) as f64,
@@ -380,7 +380,7 @@ impl SnesNewton {
             && prefix + count.0 <= COO_MAX_ENTRIES
             && !super::has_option("-jacobian_setvalues")?;
         let mut all_wanted = 0i32;
-        mpi::topology::SimpleCommunicator::world().all_reduce_into(
+        crate::petsc::communicator().all_reduce_into(
             &(wanted as i32),
             &mut all_wanted,
             SystemOperation::min(),
@@ -397,7 +397,7 @@ impl SnesNewton {
         }
         let local_ok = system.jacobian(&zero, &mut sequence).is_ok() as i32;
         let mut all_ok = 0i32;
-        mpi::topology::SimpleCommunicator::world().all_reduce_into(
+        crate::petsc::communicator().all_reduce_into(
             &local_ok,
             &mut all_ok,
             SystemOperation::min(),
@@ -494,7 +494,7 @@ impl NewtonSolver for SnesNewton {
         use mpi::collective::SystemOperation;
         use mpi::traits::CommunicatorCollectives;
         let mut total = [0.0; 3];
-        mpi::topology::SimpleCommunicator::world().all_reduce_into(
+        crate::petsc::communicator().all_reduce_into(
             &local[..],
             &mut total[..],
             SystemOperation::sum(),
@@ -505,7 +505,7 @@ impl NewtonSolver for SnesNewton {
     fn gather_on_root(&mut self) -> std::result::Result<Option<Vec<f64>>, String> {
         if self.root_gather.is_none() {
             let n = self.x.len().map_err(text)?;
-            let rank = mpi::topology::SimpleCommunicator::world().rank();
+            let rank = crate::petsc::communicator().rank();
             let all: Vec<Int> = if rank == 0 {
                 (0..n as Int).collect()
             } else {
@@ -515,7 +515,7 @@ impl NewtonSolver for SnesNewton {
         }
         let gather = self.root_gather.as_mut().expect("created above");
         let u = gather.gather(&self.x).map_err(text)?.to_vec();
-        let rank = mpi::topology::SimpleCommunicator::world().rank();
+        let rank = crate::petsc::communicator().rank();
         Ok((rank == 0).then_some(u))
     }
 }

@@ -93,7 +93,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<u8, String> {
     let first = &shards[0];
     for s in &shards[1..] {
         let with_t = !first.grid.temperatures.is_empty();
-        let diff = super::sweep::scene_differences(&first.scene, &s.scene, with_t);
+        // Each difference names the two folders ("KEY: A in FIRST, B in OTHER").
+        let diff: Vec<String> = super::sweep::scene_differences(&first.scene, &s.scene, with_t)
+            .into_iter()
+            .map(|d| {
+                let d = d.replacen(
+                    " in the checkpoint, ",
+                    &format!(" in {}, ", first.dir.display()),
+                    1,
+                );
+                match d.strip_suffix(" now") {
+                    Some(head) => format!("{head} in {}", s.dir.display()),
+                    None => d,
+                }
+            })
+            .collect();
         if !diff.is_empty() {
             return Err(format!(
                 "--merge: {} was run with another scene than {}: {}; only shards of one sweep \

@@ -12,6 +12,7 @@
 //! | [`multiscale`] | the recursion over a rough surface's scales: each scale's table is the next one's interface law |
 //! | [`commands`] | the other commands (`validate`, `scene`, `theory`, `table`, `prony-fit`, `bratu`) |
 //! | [`groups`] | groups of MPI ranks, PETSc on each, and a work queue of independent problems over them |
+//! | [`schedule`] | `rubberfric schedule`: a campaign's wall time on N groups predicted from its measured per-point times |
 //! | [`session`] | MPI and PETSc initialised once, the output folder locked, the memory check, provenance |
 //!
 //! This is the only layer that reads scenes as a whole: everything below takes the resolved
@@ -23,6 +24,7 @@ pub mod groups;
 pub mod multiscale;
 pub mod resume;
 pub mod run;
+pub mod schedule;
 pub mod session;
 pub mod shards;
 pub mod sweep;

@@ -114,6 +114,17 @@ pub enum Command {
         #[arg(long, default_value = "out/multiscale")]
         out: PathBuf,
     },
+    /// Predicts the wall time of a finished campaign on N groups of ranks from its measured
+    /// per-point times (list scheduling, most expensive first; stages in order), naming the
+    /// critical path.
+    Schedule {
+        /// Sweep folders (each a stage), or folders holding them (a multiscale output).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Numbers of groups, `a,b,c`.
+        #[arg(long, value_name = "LIST", default_value = "1,2,4,8,16,32,64")]
+        groups: String,
+    },
     /// Fits a Prony series to DMA data (CSV with a header naming frequency in Hz, G' and G'' or
     /// E' and E'', and optionally temperature): writes the scene's [material] section, plots of
     /// data against fit and the error per decade (docs/prony-fit.md).
@@ -273,6 +284,16 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             &petsc_options,
         ),
         Command::Table { sweep, out } => commands::table(&sweep, out),
+        Command::Schedule { dirs, groups } => {
+            let groups = groups
+                .split(',')
+                .map(|g| g.trim().parse::<usize>())
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|_| {
+                    format!("--groups: expected a list of whole numbers such as 1,8,64, found `{groups}`")
+                })?;
+            crate::campaign::schedule::schedule(&dirs, &groups)
+        }
         Command::Multiscale { scene, out } => commands::multiscale(&scene, &out, &petsc_options),
         Command::PronyFit {
             dma,

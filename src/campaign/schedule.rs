@@ -1,0 +1,285 @@
+//! `rubberfric schedule DIR… --groups N`: the wall time of a finished campaign predicted on `N`
+//! groups of ranks from its measured per-point times (`wall_s` of `sweep.csv`), to size a job.
+//!
+//! Each sweep folder is a stage; stages run one after the other (the scales of the multiscale
+//! recursion), the points of a stage side by side. Within a stage the work queue hands out the
+//! points most expensive first to the group that is free first: with the measured times that is
+//! list scheduling in the longest-processing-time order (LPT), whose makespan is at most
+//! `4/3 − 1/(3N)` times the optimum and never below `max(total / N, longest point)`. The point
+//! that ends last is the stage's critical path; when the longest point exceeds `total / N`, it
+//! alone bounds the wall time and more groups do not help.
+
+use std::path::{Path, PathBuf};
+
+use super::sweep::{read_points, SWEEP_CSV};
+
+/// One point of a stage: its name and measured seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    pub name: String,
+    pub seconds: f64,
+}
+
+/// A point placed on a group.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placed {
+    pub task: usize,
+    pub group: usize,
+    pub start: f64,
+    pub end: f64,
+}
+
+/// The list schedule of `tasks` on `groups` groups, longest first, each to the group that is
+/// free first (ties: the lowest group). Returns the placements in the order handed out.
+pub fn list_schedule(tasks: &[Task], groups: usize) -> Vec<Placed> {
+    let groups = groups.max(1);
+    let mut order: Vec<usize> = (0..tasks.len()).collect();
+    order.sort_by(|&a, &b| {
+        tasks[b]
+            .seconds
+            .partial_cmp(&tasks[a].seconds)
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut free = vec![0.0f64; groups];
+    let mut placed = Vec::with_capacity(tasks.len());
+    for task in order {
+        let (group, start) =
+            free.iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |best, (g, t)| {
+                        if t < best.1 {
+                            (g, t)
+                        } else {
+                            best
+                        }
+                    },
+                );
+        let end = start + tasks[task].seconds;
+        free[group] = end;
+        placed.push(Placed {
+            task,
+            group,
+            start,
+            end,
+        });
+    }
+    placed
+}
+
+/// What a stage takes on `groups` groups.
+#[derive(Clone, Debug)]
+pub struct StagePrediction {
+    pub makespan: f64,
+    pub total: f64,
+    /// `max(total / groups, longest)`: no schedule is shorter.
+    pub lower_bound: f64,
+    /// The point that ends last.
+    pub critical: Option<Placed>,
+    /// The longest point.
+    pub longest: Option<usize>,
+}
+
+pub fn predict(tasks: &[Task], groups: usize) -> StagePrediction {
+    let placed = list_schedule(tasks, groups);
+    let total: f64 = tasks.iter().map(|t| t.seconds).sum();
+    let longest = (0..tasks.len()).max_by(|&a, &b| {
+        tasks[a]
+            .seconds
+            .partial_cmp(&tasks[b].seconds)
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    // The first placed of those that end last (ties: the longer point).
+    let critical = placed
+        .iter()
+        .fold(None::<&Placed>, |best, p| match best {
+            Some(b) if p.end <= b.end => Some(b),
+            _ => Some(p),
+        })
+        .cloned();
+    StagePrediction {
+        makespan: critical.as_ref().map_or(0.0, |c| c.end),
+        total,
+        lower_bound: (total / groups.max(1) as f64).max(longest.map_or(0.0, |l| tasks[l].seconds)),
+        critical,
+        longest,
+    }
+}
+
+/// The sweep folders under `dir` (itself when it holds `sweep.csv`), sorted by path.
+fn stages_under(dir: &Path, depth: usize, found: &mut Vec<PathBuf>) {
+    if dir.join(SWEEP_CSV).is_file() {
+        found.push(dir.to_path_buf());
+        return;
+    }
+    if depth == 0 {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut subdirs: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n != "runs"))
+        .collect();
+    subdirs.sort();
+    for d in subdirs {
+        stages_under(&d, depth - 1, found);
+    }
+}
+
+/// The tasks of one sweep folder, named by their grid values.
+fn read_stage(dir: &Path) -> Result<Vec<Task>, String> {
+    let points = read_points(dir)?;
+    Ok(points
+        .iter()
+        .filter(|p| p.wall_s.is_finite() && p.wall_s >= 0.0)
+        .map(|p| Task {
+            name: match p.temperature {
+                Some(t) => format!("p = {:e}, v = {:e}, T = {t:e}", p.pressure, p.velocity),
+                None => format!("p = {:e}, v = {:e}", p.pressure, p.velocity),
+            },
+            seconds: p.wall_s,
+        })
+        .collect())
+}
+
+/// A duration for people: seconds, minutes or hours.
+fn human(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.2} h", s / 3600.0)
+    }
+}
+
+/// `rubberfric schedule DIR… --groups LIST`: prints the predicted wall time of the campaign in
+/// `dirs` on each number of groups in `groups`.
+pub fn schedule(dirs: &[PathBuf], groups: &[usize]) -> Result<u8, String> {
+    if groups.is_empty() || groups.contains(&0) {
+        return Err("--groups: expected numbers of groups of at least 1 (e.g. 1,8,64)".into());
+    }
+    let mut stages = Vec::new();
+    for d in dirs {
+        let mut found = Vec::new();
+        stages_under(d, 3, &mut found);
+        if found.is_empty() {
+            return Err(format!(
+                "{}: no {SWEEP_CSV} in it or in its folders (expected a finished sweep or \
+                 multiscale output folder)",
+                d.display()
+            ));
+        }
+        for f in found {
+            let tasks = read_stage(&f)?;
+            if tasks.is_empty() {
+                return Err(format!(
+                    "{}: {SWEEP_CSV} has no finished points",
+                    f.join(SWEEP_CSV).display()
+                ));
+            }
+            stages.push((f, tasks));
+        }
+    }
+    let work: f64 = stages.iter().flat_map(|(_, t)| t).map(|t| t.seconds).sum();
+    let points: usize = stages.iter().map(|(_, t)| t.len()).sum();
+    println!(
+        "schedule: {} stage(s) in order, {points} points, {} of measured work (wall_s of each \
+         point, on the ranks per point it ran with)",
+        stages.len(),
+        human(work)
+    );
+    for &n in groups {
+        let mut wall = 0.0;
+        let mut lines = Vec::new();
+        for (dir, tasks) in &stages {
+            let p = predict(tasks, n);
+            wall += p.makespan;
+            let critical = p.critical.as_ref().expect("a stage has points");
+            let longest = p.longest.expect("a stage has points");
+            let bound = if tasks[longest].seconds >= p.total / n as f64 {
+                format!(
+                    "bounded by its slowest point {} ({})",
+                    tasks[longest].name,
+                    human(tasks[longest].seconds)
+                )
+            } else {
+                format!(
+                    "critical path: {} ends last on group {} ({} → {})",
+                    tasks[critical.task].name,
+                    critical.group,
+                    human(critical.start),
+                    human(critical.end)
+                )
+            };
+            lines.push(format!(
+                "    {}: {} points, {} (lower bound {}), {bound}",
+                dir.display(),
+                tasks.len(),
+                human(p.makespan),
+                human(p.lower_bound)
+            ));
+        }
+        println!(
+            "  {n} group(s): {} predicted wall time, efficiency {:.0} %",
+            human(wall),
+            100.0 * work / (n as f64 * wall).max(f64::MIN_POSITIVE)
+        );
+        for l in lines {
+            println!("{l}");
+        }
+    }
+    Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tasks(seconds: &[f64]) -> Vec<Task> {
+        seconds
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| Task {
+                name: format!("t{i}"),
+                seconds: s,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_longest_first_on_the_group_free_first() {
+        // 7, 5, 4, 3, 1 on two groups: 7 | 5, then 4 → group 1 (free at 5), 3 → group 0
+        // (free at 7 < 9), 1 → group 1 (free at 9 < 10).
+        let p = predict(&tasks(&[3.0, 7.0, 1.0, 5.0, 4.0]), 2);
+        assert_eq!(p.makespan, 10.0);
+        assert_eq!(p.total, 20.0);
+        assert_eq!(p.lower_bound, 10.0);
+        let c = p.critical.unwrap();
+        assert_eq!((c.task, c.group, c.end), (0, 0, 10.0));
+    }
+
+    #[test]
+    fn the_slowest_point_bounds_many_groups() {
+        let t = tasks(&[800.0, 5.0, 5.0, 5.0, 20.0]);
+        let p = predict(&t, 64);
+        assert_eq!(p.makespan, 800.0);
+        assert_eq!(p.longest, Some(0));
+        assert_eq!(p.lower_bound, 800.0);
+        // One group: everything in a row.
+        assert_eq!(predict(&t, 1).makespan, 835.0);
+    }
+
+    #[test]
+    fn lpt_stays_within_its_bound_of_the_optimum() {
+        // The classic worst case of LPT on 2 groups: 3, 3, 2, 2, 2 (optimum 6, LPT 7 ≤ 4/3·6).
+        let p = predict(&tasks(&[3.0, 3.0, 2.0, 2.0, 2.0]), 2);
+        assert_eq!(p.makespan, 7.0);
+        assert!(p.makespan <= (4.0 / 3.0 - 1.0 / 6.0) * 6.0 + 1e-12);
+    }
+}

@@ -76,10 +76,11 @@ fn sigint_stops_a_steady_run_with_status_interrupted_and_exit_130() {
     assert!(!out.join("checkpoint").exists());
 }
 
-/// SIGINT during a sweep point finishes that point, writes sweep.csv with it, exits 130; the
-/// resumed sweep keeps it and runs the other.
+/// SIGINT during a sweep point stops that point after its step with a checkpoint in its run
+/// folder, writes sweep.csv (no point done), exits 130; the resumed sweep continues the point
+/// from its checkpoint and runs the other.
 #[test]
-fn sigint_stops_a_sweep_after_the_point_in_progress_and_resume_finishes_it() {
+fn sigint_stops_a_sweep_with_a_checkpoint_of_the_point_in_progress_and_resume_finishes_it() {
     let dir = scratch("reliability-sweep-sigint");
     let scene = write(&dir, "scene.toml", &stepping_scene(&[]));
     let out = dir.join("sweep");
@@ -97,16 +98,27 @@ fn sigint_stops_a_sweep_after_the_point_in_progress_and_resume_finishes_it() {
     let t = text(&o);
     assert_eq!(o.status.code(), Some(130), "{t}");
     assert!(t.contains("sweep interrupted"), "{t}");
+    assert!(
+        t.contains("1 stopped with a checkpoint (runs/p00_v00)"),
+        "{t}"
+    );
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 2, "one point done:\n{csv}");
-    assert!(out.join("runs/p00_v00/result.json").exists());
+    assert_eq!(csv.lines().count(), 1, "no point done:\n{csv}");
+    assert!(out.join("runs/p00_v00/checkpoint/latest").exists());
+    assert!(!out.join("runs/p00_v00/result.json").exists());
     assert!(!out.join("runs/p00_v01").exists());
     let o = run(&["sweep", "--resume", "--out", s(&out)]);
     assert_success(&o, "resuming the interrupted sweep");
     let t = text(&o);
-    assert!(t.contains("kept from sweep.csv"), "{t}");
+    assert!(t.contains("v = 1.000000e-1, from its checkpoint"), "{t}");
+    assert!(
+        t.contains("resumed from the checkpoint after step 5"),
+        "{t}"
+    );
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3, "both points done:\n{csv}");
+    assert!(out.join("runs/p00_v00/result.json").exists());
+    assert!(!out.join("runs/p00_v00/checkpoint").exists());
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,0 +1,378 @@
+//! Sweeps on a cluster, at small size (two ranks, oversubscribed): groups of ranks with a work
+//! queue give the serial sweep's numbers; shards merged give the serial sweep and mismatched
+//! shards are refused by name; a signal in the middle of a two-group sweep leaves checkpoints
+//! that `--resume` continues to the uninterrupted table; `rubberfric schedule` predicts from
+//! the measured times.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use support::*;
+
+/// The 12 × 6 element, p = 2 case with one sliding period (19 steps, about a second a point).
+fn small_scene(dir: &Path) -> PathBuf {
+    let text = with_sets(
+        &std::fs::read_to_string(scene_path("stability/degree_2.toml")).unwrap(),
+        &[("loading.sliding_periods", Set::I(1))],
+        "degree_2.toml",
+    );
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+const PRESSURES: &str = "0.3,0.6";
+const VELOCITIES: &str = "0.05,0.2";
+
+fn sweep_args<'a>(scene: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "sweep",
+        s(scene),
+        "--pressure",
+        PRESSURES,
+        "--velocity",
+        VELOCITIES,
+        "--out",
+        s(out),
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
+/// `sweep.csv` without the column of wall times (which no two runs share).
+fn table_without_times(dir: &Path) -> Vec<Vec<String>> {
+    let csv = std::fs::read_to_string(dir.join("sweep.csv"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    std::iter::once(header.iter().map(|h| h.to_string()).collect())
+        .chain(lines.map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| *i != wall)
+                .map(|(_, c)| c.to_string())
+                .collect()
+        }))
+        .collect()
+}
+
+/// μ of every point's `result.json`, by run folder, as bits.
+fn mu_bits(dir: &Path) -> Vec<(String, u64)> {
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+        .into_iter()
+        .map(|n| {
+            let r = read_json(&dir.join("runs").join(&n).join("result.json"));
+            (n, num(&r, "mu.mean").to_bits())
+        })
+        .collect()
+}
+
+/// The serial sweep of the small grid, run once per test binary into `dir`.
+fn serial_sweep(dir: &Path, scene: &Path) -> PathBuf {
+    let out = dir.join("serial");
+    let o = run(&sweep_args(scene, &out, &[]));
+    assert_success(&o, "the serial sweep");
+    out
+}
+
+#[test]
+fn two_groups_on_two_ranks_give_the_serial_sweep_bit_for_bit() {
+    let dir = scratch("cluster-groups");
+    let scene = small_scene(&dir);
+    let serial = serial_sweep(&dir, &scene);
+    let out = dir.join("groups");
+    let o = mpirun(2, &sweep_args(&scene, &out, &[]));
+    assert_success(&o, "the sweep on two groups");
+    let log = text(&o);
+    assert!(
+        log.contains("4 points to run on 2 groups of 1 rank(s)"),
+        "{log}"
+    );
+    assert!(
+        log.contains("[group 0] sweep") && log.contains("[group 1] sweep"),
+        "both groups ran points: {log}"
+    );
+    assert_eq!(table_without_times(&out), table_without_times(&serial));
+    assert_eq!(mu_bits(&out), mu_bits(&serial));
+    // One group of both ranks: the points one after the other, on two ranks each.
+    let whole = dir.join("whole");
+    let o = mpirun(2, &sweep_args(&scene, &whole, &["--ranks-per-point", "2"]));
+    assert_success(&o, "the sweep with two ranks per point");
+    assert!(!text(&o).contains("[group"), "{}", text(&o));
+    let (a, b) = (table_without_times(&whole), table_without_times(&serial));
+    assert_eq!(a.len(), b.len());
+    // On two ranks the sums go in another order: equal to rounding.
+    let mu = a[0].iter().position(|h| h == "mu_mean").unwrap();
+    for (x, y) in a[1..].iter().zip(&b[1..]) {
+        let (x, y): (f64, f64) = (x[mu].parse().unwrap(), y[mu].parse().unwrap());
+        assert!((x - y).abs() <= 1e-9 * y.abs(), "{x} against {y}");
+    }
+}
+
+#[test]
+fn ranks_per_point_and_shard_are_checked() {
+    let dir = scratch("cluster-bad-flags");
+    let scene = small_scene(&dir);
+    let out = dir.join("out");
+    for k in ["0", "3"] {
+        let o = mpirun(2, &sweep_args(&scene, &out, &["--ranks-per-point", k]));
+        assert!(!o.status.success());
+        assert!(
+            text(&o).contains(&format!("--ranks-per-point {k}: expected 1 … 2")),
+            "{}",
+            text(&o)
+        );
+    }
+    for bad in ["0/3", "4/3", "2", "a/b"] {
+        let o = run(&sweep_args(&scene, &out, &["--shard", bad]));
+        assert!(!o.status.success());
+        assert!(
+            text(&o).contains("--shard: expected I/N with 1 ≤ I ≤ N"),
+            "{}",
+            text(&o)
+        );
+    }
+}
+
+#[test]
+fn three_shards_merged_give_the_serial_sweep_and_mismatched_shards_are_refused() {
+    let dir = scratch("cluster-shards");
+    let scene = small_scene(&dir);
+    let serial = serial_sweep(&dir, &scene);
+    let shards: Vec<PathBuf> = (1..=3).map(|i| dir.join(format!("shard-{i}"))).collect();
+    for (i, out) in shards.iter().enumerate() {
+        let share = format!("{}/3", i + 1);
+        let o = run(&sweep_args(&scene, out, &["--shard", &share]));
+        assert_success(&o, &format!("shard {share}"));
+        assert!(out.join("shard.toml").exists());
+    }
+    // 4 points over 3 shards: 2, 1, 1.
+    let rows: Vec<usize> = shards
+        .iter()
+        .map(|d| table_without_times(d).len() - 1)
+        .collect();
+    assert_eq!(rows, [2, 1, 1]);
+    let merged = dir.join("merged");
+    let mut args = vec!["sweep", "--merge"];
+    args.extend(shards.iter().map(|p| s(p)));
+    args.extend(["--out", s(&merged)]);
+    let o = run(&args);
+    assert_success(&o, "the merge");
+    assert_eq!(table_without_times(&merged), table_without_times(&serial));
+    assert_eq!(mu_bits(&merged), mu_bits(&serial));
+    let table = run(&["table", s(&merged)]);
+    assert_success(&table, "the table of the merged sweep");
+
+    // Another scene, another grid, a share twice, a missing share.
+    let other_scene = dir.join("other.toml");
+    std::fs::write(
+        &other_scene,
+        with_sets(
+            &std::fs::read_to_string(&scene).unwrap(),
+            &[("geometry.height", Set::F(2.0))],
+            "other",
+        ),
+    )
+    .unwrap();
+    let other = dir.join("other-scene");
+    let mut a = sweep_args(&other_scene, &other, &["--shard", "3/3"]);
+    a[3] = "0.3";
+    assert_success(&run(&a), "a shard of another scene");
+    let o = run(&[
+        "sweep",
+        "--merge",
+        s(&shards[0]),
+        s(&other),
+        "--out",
+        s(&dir.join("m1")),
+    ]);
+    let log = text(&o);
+    assert!(!o.status.success(), "{log}");
+    assert!(
+        log.contains(&format!(
+            "{} was run with another scene than {}",
+            other.display(),
+            shards[0].display()
+        )) && log.contains("geometry.height"),
+        "{log}"
+    );
+    let o = run(&[
+        "sweep",
+        "--merge",
+        s(&shards[0]),
+        s(&shards[0]),
+        "--out",
+        s(&dir.join("m2")),
+    ]);
+    assert!(text(&o).contains("are both shard 1/3"), "{}", text(&o));
+    let coarse = dir.join("other-grid");
+    let mut a = sweep_args(&scene, &coarse, &["--shard", "2/3"]);
+    a[5] = "0.05";
+    assert_success(&run(&a), "a shard of another grid");
+    let o = run(&[
+        "sweep",
+        "--merge",
+        s(&shards[0]),
+        s(&coarse),
+        "--out",
+        s(&dir.join("m3")),
+    ]);
+    let log = text(&o);
+    assert!(!o.status.success(), "{log}");
+    assert!(
+        log.contains("has another grid than")
+            && log.contains("velocities [0.05, 0.2] against [0.05]"),
+        "{log}"
+    );
+    // Without shard 3 the merged folder lacks one point; --resume runs it.
+    let partial = dir.join("partial");
+    let o = run(&[
+        "sweep",
+        "--merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&partial),
+    ]);
+    let log = text(&o);
+    assert!(!o.status.success(), "{log}");
+    assert!(
+        log.contains("1 of the 4 grid points are in no shard"),
+        "{log}"
+    );
+    let o = run(&["sweep", "--resume", "--out", s(&partial)]);
+    assert_success(&o, "resuming the partial merge");
+    assert_eq!(text(&o).matches("kept from sweep.csv").count(), 3);
+    assert_eq!(table_without_times(&partial), table_without_times(&serial));
+}
+
+/// The fault injection `interrupt-after-step:5` raises SIGINT on both ranks in the fifth step
+/// of their first point: each group stops its point with a checkpoint, no group starts
+/// another, the sweep exits 130. `--resume` continues both points from their checkpoints and
+/// runs the others: the table of the uninterrupted serial sweep, bit for bit.
+#[test]
+fn a_signal_in_a_two_group_sweep_checkpoints_its_points_and_resume_completes_it() {
+    let dir = scratch("cluster-signal");
+    let scene = small_scene(&dir);
+    let serial = serial_sweep(&dir, &scene);
+    let out = dir.join("groups");
+    let o = Command::new("mpirun")
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RUBBERFRIC_FAULT", "interrupt-after-step:5")
+        .args(["-x", "RUBBERFRIC_FAULT", "-n", "2", "--oversubscribe"])
+        .arg(binary())
+        .args(sweep_args(&scene, &out, &[]))
+        .output()
+        .unwrap();
+    let log = text(&o);
+    assert_eq!(o.status.code(), Some(130), "{log}");
+    assert!(
+        log.contains("2 stopped with a checkpoint") && log.contains("sweep interrupted"),
+        "{log}"
+    );
+    for run in ["p00_v00", "p00_v01"] {
+        assert!(
+            out.join("runs")
+                .join(run)
+                .join("checkpoint/latest")
+                .exists(),
+            "{run}: {log}"
+        );
+    }
+    assert_eq!(table_without_times(&out).len(), 1, "no point done: {log}");
+    let o = mpirun(2, &["sweep", "--resume", "--out", s(&out)]);
+    let log = text(&o);
+    assert_success(&o, "resuming the two-group sweep");
+    assert_eq!(log.matches("from its checkpoint").count(), 2, "{log}");
+    assert_eq!(table_without_times(&out), table_without_times(&serial));
+    assert_eq!(mu_bits(&out), mu_bits(&serial));
+    assert!(
+        !out.join("runs/p00_v00/checkpoint").exists(),
+        "a finished point keeps no checkpoint"
+    );
+}
+
+/// SIGUSR1 to `mpirun` (which forwards it to the ranks; the Slurm `--signal=USR1@T` pattern)
+/// once a point is done: the sweep stops with exit 130, and `--resume` completes the table.
+#[test]
+fn sigusr1_to_mpirun_stops_a_two_group_sweep_that_resume_completes() {
+    let dir = scratch("cluster-sigusr1");
+    let scene = small_scene(&dir);
+    let out = dir.join("groups");
+    let mut child = Command::new("mpirun")
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .args(["-n", "2", "--oversubscribe"])
+        .arg(binary())
+        .args({
+            let mut a = sweep_args(&scene, &out, &[]);
+            a[3] = "0.3,0.45,0.6";
+            a
+        })
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let rows = |d: &Path| {
+        std::fs::read_to_string(d.join("sweep.csv")).map_or(0, |c| c.lines().count().max(1) - 1)
+    };
+    while rows(&out) < 1 {
+        assert!(start.elapsed() < Duration::from_secs(300), "no point done");
+        assert!(child.try_wait().unwrap().is_none(), "the sweep ended early");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGUSR1);
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let done = rows(&out);
+    assert!(
+        done < 6,
+        "the signal stopped the sweep before its end ({done} rows)"
+    );
+    let o = mpirun(2, &["sweep", "--resume", "--out", s(&out)]);
+    assert_success(&o, "resuming");
+    assert_eq!(rows(&out), 6);
+    // The schedule of the finished sweep on 1 and 2 groups.
+    let o = run(&["schedule", s(&out), "--groups", "1,2"]);
+    let log = text(&o);
+    assert_success(&o, "schedule");
+    assert!(
+        log.contains("6 points") && log.contains("1 group(s):") && log.contains("2 group(s):"),
+        "{log}"
+    );
+    assert!(
+        log.contains("critical path:") || log.contains("bounded by its slowest point"),
+        "{log}"
+    );
+}
+
+#[test]
+fn schedule_refuses_a_folder_without_a_sweep() {
+    let dir = scratch("cluster-schedule-empty");
+    let o = run(&["schedule", s(&dir)]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("no sweep.csv in it or in its folders"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&["schedule", s(&dir), "--groups", "0"]);
+    assert!(text(&o).contains("--groups: expected"), "{}", text(&o));
+}

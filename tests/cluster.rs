@@ -376,3 +376,36 @@ fn schedule_refuses_a_folder_without_a_sweep() {
     let o = run(&["schedule", s(&dir), "--groups", "0"]);
     assert!(text(&o).contains("--groups: expected"), "{}", text(&o));
 }
+
+/// `--costs-from DIR` orders the queue by an earlier sweep's measured times: the point that
+/// took longest there runs first (here the last grid point, made the slowest by hand).
+#[test]
+fn measured_costs_put_the_slowest_point_first() {
+    let dir = scratch("cluster-costs");
+    let scene = small_scene(&dir);
+    let pilot = serial_sweep(&dir, &scene);
+    let csv = std::fs::read_to_string(pilot.join("sweep.csv")).unwrap();
+    let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+    let wall = lines[0].split(',').position(|h| h == "wall_s").unwrap();
+    let last = lines.len() - 1;
+    let mut cells: Vec<String> = lines[last].split(',').map(String::from).collect();
+    cells[wall] = "1e6".into();
+    lines[last] = cells.join(",");
+    std::fs::write(pilot.join("sweep.csv"), lines.join("\n") + "\n").unwrap();
+    let out = dir.join("ordered");
+    let o = run(&sweep_args(&scene, &out, &["--costs-from", s(&pilot)]));
+    assert_success(&o, "the sweep ordered by measured costs");
+    let log = text(&o);
+    let first = log.lines().find(|l| l.starts_with("sweep ")).unwrap();
+    assert!(first.starts_with("sweep 4/4:"), "{log}");
+    let o = run(&sweep_args(
+        &scene,
+        &dir.join("x"),
+        &["--costs-from", s(&dir)],
+    ));
+    assert!(
+        text(&o).contains("--costs-from") && text(&o).contains("no finished points"),
+        "{}",
+        text(&o)
+    );
+}

@@ -291,7 +291,16 @@ pub fn sweep(
                 velocities: velocities.clone(),
                 temperatures: temperatures.clone(),
             };
-            let outcome = sweep::run_sweep_on(petsc, groups, &scene, &grid, out, resume, shard)?;
+            let costs = match &cluster.costs_from {
+                Some(dir) => Some(sweep::measured_costs(dir, &grid)?),
+                None => None,
+            };
+            let plan = sweep::SweepPlan {
+                resume,
+                shard,
+                costs,
+            };
+            let outcome = sweep::run_sweep_on(petsc, groups, &scene, &grid, out, &plan)?;
             let root = groups.world_rank() == 0;
             if outcome.runs > 0 && root {
                 // A resumed sweep with nothing left to run set up no solver.
@@ -343,6 +352,8 @@ pub struct SweepCluster {
     pub shard: Option<String>,
     /// Shard folders to join into `--out` (nothing runs).
     pub merge: Vec<PathBuf>,
+    /// An earlier sweep folder whose measured point times order the queue.
+    pub costs_from: Option<PathBuf>,
 }
 
 /// `rubberfric multiscale SCENE`: the recursion over the scales of a rough surface.

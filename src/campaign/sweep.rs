@@ -407,6 +407,48 @@ pub fn run_name(k: usize, velocities: usize, temperatures: usize) -> String {
     }
 }
 
+/// How a sweep runs its grid: resumed or not, which share, and the costs that order the
+/// queue.
+#[derive(Clone, Debug, Default)]
+pub struct SweepPlan {
+    /// Keep the points already in `sweep.csv`; continue checkpointed points.
+    pub resume: bool,
+    /// Run only this share of the grid.
+    pub shard: Option<Shard>,
+    /// The expected cost of each grid point (pressure-major, as `runs/` numbers them), e.g. the
+    /// measured seconds of an earlier sweep of the grid or of the previous scale; `None`: the
+    /// work model of [`super::session::predicted_seconds`].
+    pub costs: Option<Vec<f64>>,
+}
+
+/// The measured seconds (`wall_s`) of the points of an earlier sweep folder `dir` at the grid
+/// points of `grid`, in grid order; a point `dir` lacks gets the mean of the others.
+pub fn measured_costs(dir: &Path, grid: &SweepGrid) -> Result<Vec<f64>, String> {
+    let rows = read_points(dir)?;
+    if rows.is_empty() {
+        return Err(format!(
+            "--costs-from {}: no finished points in {}",
+            dir.display(),
+            dir.join(SWEEP_CSV).display()
+        ));
+    }
+    let mean = rows.iter().map(|r| r.wall_s).sum::<f64>() / rows.len() as f64;
+    let mut costs = Vec::new();
+    for &p in &grid.pressures {
+        for &v in &grid.velocities {
+            for t in temperature_axis(&grid.temperatures) {
+                let found = rows.iter().find(|r| {
+                    same_value(r.pressure, p)
+                        && same_value(r.velocity, v)
+                        && same_temperature(r.temperature, t)
+                });
+                costs.push(found.map_or(mean, |r| r.wall_s));
+            }
+        }
+    }
+    Ok(costs)
+}
+
 /// What the run of one grid point came to, as it crosses the work queue.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 enum PointOutcome {
@@ -436,8 +478,10 @@ pub fn run_sweep(
         base,
         &grid,
         out,
-        resume,
-        None,
+        &SweepPlan {
+            resume,
+            ..SweepPlan::default()
+        },
     )
 }
 
@@ -451,18 +495,18 @@ pub fn run_sweep(
 /// step with a checkpoint in its `runs/` folder (a steady point is finished), and no group
 /// starts another. With `resume`, the points already in `out/sweep.csv` are not run again (the
 /// folder's stored scene must be this one) and a point with a checkpoint continues from it.
-/// With `shard`, only that share of the grid runs. Collective on the world; every rank
-/// returns the same outcome.
+/// With a shard, only that share of the grid runs; with costs, they order the queue.
+/// Collective on the world; every rank returns the same outcome.
 pub fn run_sweep_on(
     petsc: &Petsc,
     groups: &super::groups::Groups,
     base: &Scene,
     grid: &SweepGrid,
     out: &Path,
-    resume: bool,
-    shard: Option<Shard>,
+    plan: &SweepPlan,
 ) -> Result<SweepOutcome, String> {
     use super::groups::{run_queue, Claim};
+    let (resume, shard) = (plan.resume, plan.shard);
     let (pressures, velocities, temperatures) = (
         &grid.pressures[..],
         &grid.velocities[..],
@@ -603,10 +647,20 @@ pub fn run_sweep_on(
         }
     };
     // The queue's order, the shard's share of it, and the points kept from earlier.
-    let costs: Vec<f64> = scenes
-        .iter()
-        .map(|(s, _, _)| super::session::predicted_seconds(s))
-        .collect();
+    let costs: Vec<f64> = match &plan.costs {
+        Some(c) if c.len() == scenes.len() => c.clone(),
+        Some(c) => {
+            return Err(format!(
+                "the sweep's costs have {} values for {} grid points",
+                c.len(),
+                scenes.len()
+            ))
+        }
+        None => scenes
+            .iter()
+            .map(|(s, _, _)| super::session::predicted_seconds(s))
+            .collect(),
+    };
     let order = super::groups::priority_order(&costs);
     let mut in_shard = vec![shard.is_none(); total];
     if let Some(s) = shard {

@@ -93,6 +93,10 @@ pub enum Command {
         /// another scene or grid.
         #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with_all = ["scene", "shard", "resume"])]
         merge: Vec<PathBuf>,
+        /// Order the points by the measured times of an earlier sweep folder (e.g. a coarse
+        /// pilot of the grid), most expensive first (default: the scene's work estimate).
+        #[arg(long, value_name = "DIR")]
+        costs_from: Option<PathBuf>,
     },
     /// Turns a sweep's results (SWEEP/sweep.csv) into a friction table μ(p, v): a CSV grid, MOOSE
     /// PiecewiseBilinear data files and Abaqus *FRICTION tables (period mean, steady estimate,
@@ -269,6 +273,7 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             ranks_per_point,
             shard,
             merge,
+            costs_from,
         } => commands::sweep(
             scene,
             velocity,
@@ -280,6 +285,7 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 ranks_per_point,
                 shard,
                 merge,
+                costs_from,
             },
             &petsc_options,
         ),

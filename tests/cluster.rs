@@ -377,6 +377,43 @@ fn schedule_refuses_a_folder_without_a_sweep() {
     assert!(text(&o).contains("--groups: expected"), "{}", text(&o));
 }
 
+/// The committed pressure sweep of docs/ (a sweep.csv of an earlier version, 7 points): on one
+/// group the prediction is the sum of its measured times, on 7 groups its slowest point.
+#[test]
+fn schedule_of_a_committed_sweep() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/pressure-sweep");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    let times: Vec<f64> = lines
+        .map(|l| l.split(',').nth(wall).unwrap().parse().unwrap())
+        .collect();
+    let o = run(&["schedule", s(&dir), "--groups", "1,7"]);
+    let log = text(&o);
+    assert_success(&o, "schedule");
+    let total: f64 = times.iter().sum();
+    let longest = times.iter().cloned().fold(0.0, f64::max);
+    let shown = |x: f64| {
+        if x < 120.0 {
+            format!("{x:.1} s")
+        } else {
+            format!("{:.1} min", x / 60.0)
+        }
+    };
+    assert!(
+        log.contains(&format!("1 group(s): {} predicted wall time", shown(total))),
+        "{log}"
+    );
+    assert!(
+        log.contains(&format!(
+            "7 group(s): {} predicted wall time",
+            shown(longest)
+        )) && log.contains("bounded by its slowest point"),
+        "{log}"
+    );
+}
+
 /// `--costs-from DIR` orders the queue by an earlier sweep's measured times: the point that
 /// took longest there runs first (here the last grid point, made the slowest by hand).
 #[test]

@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::sweep::{read_points, SWEEP_CSV};
+use super::sweep::SWEEP_CSV;
 
 /// One point of a stage: its name and measured seconds.
 #[derive(Clone, Debug, PartialEq)]
@@ -131,20 +131,60 @@ fn stages_under(dir: &Path, depth: usize, found: &mut Vec<PathBuf>) {
     }
 }
 
-/// The tasks of one sweep folder, named by their grid values.
+/// The tasks of one sweep folder, named by their grid values: the columns `pressure`,
+/// `velocity`, `wall_s` (and `temperature`, where there is one) of its `sweep.csv`, so that the
+/// sweeps of earlier versions count too.
 fn read_stage(dir: &Path) -> Result<Vec<Task>, String> {
-    let points = read_points(dir)?;
-    Ok(points
-        .iter()
-        .filter(|p| p.wall_s.is_finite() && p.wall_s >= 0.0)
-        .map(|p| Task {
-            name: match p.temperature {
-                Some(t) => format!("p = {:e}, v = {:e}, T = {t:e}", p.pressure, p.velocity),
-                None => format!("p = {:e}, v = {:e}", p.pressure, p.velocity),
-            },
-            seconds: p.wall_s,
-        })
-        .collect())
+    let path = dir.join(SWEEP_CSV);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let column = |name: &str| header.iter().position(|h| *h == name);
+    let need = |name: &str| {
+        column(name).ok_or_else(|| format!("{}: no column `{name}` in the header", path.display()))
+    };
+    let (p, v, w) = (need("pressure")?, need("velocity")?, need("wall_s")?);
+    let t = column("temperature");
+    let mut tasks = Vec::new();
+    for (k, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let value = |j: usize, name: &str| -> Result<f64, String> {
+            cells
+                .get(j)
+                .and_then(|c| c.parse::<f64>().ok())
+                .ok_or_else(|| {
+                    format!(
+                        "{} line {}: `{name}` is not a number",
+                        path.display(),
+                        k + 2
+                    )
+                })
+        };
+        let seconds = value(w, "wall_s")?;
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            continue;
+        }
+        let name = match t {
+            Some(j) => format!(
+                "p = {:e}, v = {:e}, T = {:e}",
+                value(p, "pressure")?,
+                value(v, "velocity")?,
+                value(j, "temperature")?
+            ),
+            None => format!(
+                "p = {:e}, v = {:e}",
+                value(p, "pressure")?,
+                value(v, "velocity")?
+            ),
+        };
+        tasks.push(Task { name, seconds });
+    }
+    Ok(tasks)
 }
 
 /// A duration for people: seconds, minutes or hours.

@@ -4,7 +4,7 @@
 //! Each sweep folder is a stage; stages run one after the other (the scales of the multiscale
 //! recursion), the points of a stage side by side. Within a stage the work queue hands out the
 //! points most expensive first to the group that is free first: with the measured times that is
-//! list scheduling in the longest-processing-time order (LPT), whose makespan is at most
+//! list scheduling in the longest-processing-time order (LPT, docs/theory.md §23), whose makespan is at most
 //! `4/3 − 1/(3N)` times the optimum and never below `max(total / N, longest point)`. The point
 //! that ends last is the stage's critical path; when the longest point exceeds `total / N`, it
 //! alone bounds the wall time and more groups do not help.

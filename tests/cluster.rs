@@ -446,3 +446,36 @@ fn measured_costs_put_the_slowest_point_first() {
         text(&o)
     );
 }
+
+/// A point that fails on one group (fault injection on grid point 3) is listed with its reason
+/// while the other points finish on both groups; `--resume` on two groups runs only that point.
+#[test]
+fn a_failed_point_on_one_group_is_listed_and_resume_runs_it() {
+    let dir = scratch("cluster-failure");
+    let scene = small_scene(&dir);
+    let out = dir.join("groups");
+    let o = Command::new("mpirun")
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RUBBERFRIC_FAULT", "fail-sweep-point:3")
+        .args(["-x", "RUBBERFRIC_FAULT", "-n", "2", "--oversubscribe"])
+        .arg(binary())
+        .args(sweep_args(&scene, &out, &[]))
+        .output()
+        .unwrap();
+    let log = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{log}");
+    assert!(log.contains("1 of the 4 sweep points failed"), "{log}");
+    let failures = std::fs::read_to_string(out.join("failures.txt")).unwrap();
+    assert!(
+        failures.starts_with("p = 6e-1, v = 5e-2: injected failure"),
+        "{failures}"
+    );
+    assert_eq!(table_without_times(&out).len(), 4, "three points done");
+    let o = mpirun(2, &["sweep", "--resume", "--out", s(&out)]);
+    let log = text(&o);
+    assert_success(&o, "resuming");
+    assert_eq!(log.matches("kept from sweep.csv").count(), 3, "{log}");
+    assert_eq!(table_without_times(&out).len(), 5);
+    assert!(!out.join("failures.txt").exists());
+}

@@ -295,6 +295,24 @@ impl Counter {
     }
 }
 
+/// The pause between two looks at a message or a barrier that is not there yet.
+const POLL: std::time::Duration = std::time::Duration::from_millis(5);
+
+/// A barrier that waits with pauses instead of spinning (a rank done with its items leaves
+/// the core to the ranks still solving).
+fn patient_barrier(comm: &SimpleCommunicator) {
+    let mut request = comm.immediate_barrier();
+    loop {
+        match request.test() {
+            Ok(_) => return,
+            Err(r) => {
+                request = r;
+                std::thread::sleep(POLL);
+            }
+        }
+    }
+}
+
 const NEXT: isize = 0;
 const STOP: isize = 1;
 
@@ -414,12 +432,15 @@ pub fn run_queue<R: Serialize + DeserializeOwned>(
         if error.is_some() {
             ledger.first_error = error.clone();
         }
-        // Every other group's first rank ends with `Finished`.
+        // Every other group's first rank ends with `Finished`. Polled with pauses: a blocking
+        // receive would spin and take a core from the groups still solving where ranks share
+        // cores.
         while ledger.finished_groups + 1 < groups.count {
-            let (bytes, _) = comm
-                .any_process()
-                .matched_probe()
-                .matched_receive_vec::<u8>();
+            let Some(probed) = comm.any_process().immediate_matched_probe() else {
+                std::thread::sleep(POLL);
+                continue;
+            };
+            let (bytes, _) = probed.matched_receive_vec::<u8>();
             let m: Message = serde_json::from_slice(&bytes)
                 .map_err(|e| format!("a message of the work queue: {e}"))?;
             ledger.record(m, on_result)?;
@@ -432,7 +453,7 @@ pub fn run_queue<R: Serialize + DeserializeOwned>(
     } else {
         false
     };
-    comm.barrier();
+    patient_barrier(&comm);
     counter.free();
     let text = if root {
         serde_json::to_string(&Final {

@@ -17,8 +17,10 @@
 //! multiscale driver loads. The tables are made from a sweep, and written in the MOOSE and Abaqus
 //! layouts as well, by the campaign layer (`crate::campaign::table`).
 //!
-//! [`FrictionTable::mu`] interpolates the steady estimate bilinearly in `(p, ln v)` (in `v` when
-//! a velocity is zero), constant beyond the grid's edges, like Abaqus.
+//! [`FrictionTable::mu`] interpolates the steady estimate by the table's [`Interpolation`]:
+//! bilinearly in `(p, ln v)` (in `v` when a velocity is zero), like Abaqus, or by monotone cubics
+//! of the friction stress `μ·p` in `(ln p, ln v)` (docs/theory.md §19); constant beyond the
+//! grid's edges either way.
 
 use std::path::Path;
 
@@ -52,6 +54,20 @@ impl Quantity {
     }
 }
 
+/// How a table interpolates between its grid points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Bilinear in `(p, ln v)` (in `v` when the grid has a zero velocity).
+    #[default]
+    Linear,
+    /// The friction stress `τ = μ·p` by monotone piecewise-cubic Hermite interpolation
+    /// (Fritsch–Carlson slopes, [`pchip`]) in `ln v` along each pressure row, then in `ln p`
+    /// across the rows; `μ = τ/p`. A law `μ ∝ 1/p` (linear full contact) is reproduced exactly,
+    /// and no overshoot is made between the grid points. Needs positive pressures and
+    /// velocities.
+    MonotoneCubic,
+}
+
 /// μ on a grid of pressures × velocities.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrictionTable {
@@ -63,6 +79,8 @@ pub struct FrictionTable {
     pub mean: Vec<f64>,
     pub steady: Vec<f64>,
     pub uncertainty: Vec<f64>,
+    /// The rule between the grid points ([`Interpolation::Linear`] unless set).
+    pub interpolation: Interpolation,
 }
 
 /// The file name of the CSV layout in a table folder.
@@ -155,6 +173,7 @@ impl FrictionTable {
             mean,
             steady,
             uncertainty,
+            interpolation: Interpolation::Linear,
         };
         for q in [Quantity::Mean, Quantity::Steady] {
             for (k, &m) in table.values(q).iter().enumerate() {
@@ -184,6 +203,22 @@ impl FrictionTable {
     }
 
     /// The table of the sweep in folder `dir` (its `sweep.csv`, with `grid.toml` naming the grid
+    /// The table with another interpolation rule; the monotone cubic needs positive pressures
+    /// and velocities.
+    pub fn with_interpolation(mut self, rule: Interpolation) -> Result<FrictionTable, String> {
+        if rule == Interpolation::MonotoneCubic
+            && (self.pressures[0] <= 0.0 || self.velocities[0] <= 0.0)
+        {
+            return Err(format!(
+                "the monotone cubic interpolation is in ln p and ln v: it needs positive \
+                 pressures and velocities, found p from {} and v from {}",
+                self.pressures[0], self.velocities[0]
+            ));
+        }
+        self.interpolation = rule;
+        Ok(self)
+    }
+
     /// The values of one quantity, pressure-major.
     pub fn values(&self, q: Quantity) -> &[f64] {
         match q {
@@ -225,6 +260,9 @@ impl FrictionTable {
         pressure: f64,
         velocity: f64,
     ) -> (f64, f64, f64) {
+        if self.interpolation == Interpolation::MonotoneCubic {
+            return self.cubic_with_slopes(q, pressure, velocity);
+        }
         let log = self.velocities[0] > 0.0;
         let map = |v: f64| {
             if log {
@@ -268,6 +306,42 @@ impl FrictionTable {
             0.0
         };
         (value, dmu_dp, dmu_dv)
+    }
+
+    /// [`Interpolation::MonotoneCubic`]: `τ = q·p` along `ln v` per pressure row, then along
+    /// `ln p` with the rows' slopes in `ln v` carried as tangents (forward differentiation of
+    /// the Fritsch–Carlson slopes), so that both slopes are those of the interpolant; zero
+    /// across an edge the point lies beyond.
+    fn cubic_with_slopes(&self, q: Quantity, pressure: f64, velocity: f64) -> (f64, f64, f64) {
+        let (np, nv) = (self.pressures.len(), self.velocities.len());
+        let ([p0, p1], [v0, v1]) = self.range();
+        let (p, v) = (pressure.clamp(p0, p1), velocity.clamp(v0, v1));
+        let lv: Vec<f64> = self.velocities.iter().map(|v| v.ln()).collect();
+        let lp: Vec<f64> = self.pressures.iter().map(|p| p.ln()).collect();
+        // Per row: τ_i(v) and ∂τ_i/∂ln v, as value and tangent.
+        let rows: Vec<Dual> = (0..np)
+            .map(|i| {
+                let values: Vec<Dual> = (0..nv)
+                    .map(|j| Dual::constant(self.at(q, i, j) * self.pressures[i]))
+                    .collect();
+                let (t, dt) = pchip(&lv, &values, v.ln());
+                Dual {
+                    value: t.value,
+                    tangent: dt.value,
+                }
+            })
+            .collect();
+        let (tau, dtau_dlnp) = pchip(&lp, &rows, p.ln());
+        let mu = tau.value / p;
+        let inside_p = np > 1 && pressure >= p0 && pressure < p1;
+        let inside_v = nv > 1 && velocity >= v0 && velocity < v1;
+        let dmu_dp = if inside_p {
+            (dtau_dlnp.value - tau.value) / (p * p)
+        } else {
+            0.0
+        };
+        let dmu_dv = if inside_v { tau.tangent / (p * v) } else { 0.0 };
+        (mu, dmu_dp, dmu_dv)
     }
 
     /// The grid's range `([p_min, p_max], [v_min, v_max])`.
@@ -446,6 +520,137 @@ impl FrictionTable {
         FrictionTable::new(pressures, velocities, column(2), column(3), column(4))
             .map_err(|e| format!("{}: {e}", path.display()))
     }
+}
+
+/// A number with one directional derivative (forward differentiation of [`pchip`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dual {
+    pub value: f64,
+    pub tangent: f64,
+}
+
+impl Dual {
+    pub fn constant(value: f64) -> Dual {
+        Dual {
+            value,
+            tangent: 0.0,
+        }
+    }
+    fn add(self, o: Dual) -> Dual {
+        Dual {
+            value: self.value + o.value,
+            tangent: self.tangent + o.tangent,
+        }
+    }
+    fn sub(self, o: Dual) -> Dual {
+        Dual {
+            value: self.value - o.value,
+            tangent: self.tangent - o.tangent,
+        }
+    }
+    fn scale(self, a: f64) -> Dual {
+        Dual {
+            value: a * self.value,
+            tangent: a * self.tangent,
+        }
+    }
+    fn mul(self, o: Dual) -> Dual {
+        Dual {
+            value: self.value * o.value,
+            tangent: self.tangent * o.value + self.value * o.tangent,
+        }
+    }
+    fn div(self, o: Dual) -> Dual {
+        Dual {
+            value: self.value / o.value,
+            tangent: (self.tangent * o.value - self.value * o.tangent) / (o.value * o.value),
+        }
+    }
+}
+
+/// The Fritsch–Carlson slope at an interior node between the secants `d0` (over `h0`) and `d1`
+/// (over `h1`): the weighted harmonic mean, zero where the secants differ in sign (a local
+/// extremum stays at the node).
+fn interior_slope(h0: f64, h1: f64, d0: Dual, d1: Dual) -> Dual {
+    if d0.value * d1.value <= 0.0 {
+        return Dual::constant(0.0);
+    }
+    let (w1, w2) = (2.0 * h1 + h0, h1 + 2.0 * h0);
+    // (w1 + w2) / (w1/d0 + w2/d1) = (w1 + w2) d0 d1 / (w1 d1 + w2 d0)
+    d0.mul(d1)
+        .scale(w1 + w2)
+        .div(d1.scale(w1).add(d0.scale(w2)))
+}
+
+/// The end slope: the three-point one-sided difference, zero if it has the sign opposite to the
+/// first secant, and at most three times that secant where the first two secants differ in sign.
+fn end_slope(h0: f64, h1: f64, d0: Dual, d1: Dual) -> Dual {
+    let d = d0
+        .scale(2.0 * h0 + h1)
+        .sub(d1.scale(h0))
+        .scale(1.0 / (h0 + h1));
+    if d.value * d0.value <= 0.0 {
+        Dual::constant(0.0)
+    } else if d0.value * d1.value <= 0.0 && d.value.abs() > 3.0 * d0.value.abs() {
+        d0.scale(3.0)
+    } else {
+        d
+    }
+}
+
+/// Monotone piecewise-cubic Hermite interpolation (Fritsch and Carlson 1980; the slopes of
+/// Fritsch and Butland, as in SciPy's `PchipInterpolator`) of the values `y` at the ascending
+/// nodes `x`, at `t` (clamped to the nodes' range): `(y(t), dy/dt(t))`, each a [`Dual`] whose
+/// tangent is the derivative with respect to the tangents given with `y`. Two nodes give the
+/// straight line, one node the constant. Between nodes the interpolant lies within the range of
+/// the two node values.
+pub fn pchip(x: &[f64], y: &[Dual], t: f64) -> (Dual, Dual) {
+    let n = x.len();
+    if n == 1 {
+        return (y[0], Dual::constant(0.0));
+    }
+    let t = t.clamp(x[0], x[n - 1]);
+    let i = (x.partition_point(|&a| a <= t).max(1) - 1).min(n - 2);
+    let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+    let secant = |k: usize| y[k + 1].sub(y[k]).scale(1.0 / h[k]);
+    let slope = |k: usize| -> Dual {
+        if n == 2 {
+            secant(0)
+        } else if k == 0 {
+            end_slope(h[0], h[1], secant(0), secant(1))
+        } else if k == n - 1 {
+            end_slope(h[n - 2], h[n - 3], secant(n - 2), secant(n - 3))
+        } else {
+            interior_slope(h[k - 1], h[k], secant(k - 1), secant(k))
+        }
+    };
+    let (m0, m1) = (slope(i), slope(i + 1));
+    let hk = h[i];
+    let s = (t - x[i]) / hk;
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    let value = y[i]
+        .scale(h00)
+        .add(m0.scale(h10 * hk))
+        .add(y[i + 1].scale(h01))
+        .add(m1.scale(h11 * hk));
+    let (d00, d10, d01, d11) = (
+        (6.0 * s2 - 6.0 * s) / hk,
+        3.0 * s2 - 4.0 * s + 1.0,
+        (-6.0 * s2 + 6.0 * s) / hk,
+        3.0 * s2 - 2.0 * s,
+    );
+    let slope_t = y[i]
+        .scale(d00)
+        .add(m0.scale(d10))
+        .add(y[i + 1].scale(d01))
+        .add(m1.scale(d11));
+    (value, slope_t)
 }
 
 /// The cell of ascending `axis` that holds `x` and the position in it, `(i, t)` with

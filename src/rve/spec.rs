@@ -176,8 +176,12 @@ pub fn friction_of(scene: &Scene) -> Result<Option<Friction>, SpecError> {
         Some(scene::FrictionLawSpec::Constant { coefficient }) => {
             FrictionLaw::Constant { mu: *coefficient }
         }
-        Some(scene::FrictionLawSpec::Table { file, outside }) => FrictionLaw::Table {
-            table: read_table(file)?,
+        Some(scene::FrictionLawSpec::Table {
+            file,
+            outside,
+            interpolation,
+        }) => FrictionLaw::Table {
+            table: read_table(file, *interpolation)?,
             outside: match outside {
                 scene::OutsidePolicy::Clamp => Outside::Clamp,
                 scene::OutsidePolicy::Error => Outside::Error,
@@ -194,8 +198,18 @@ pub fn friction_of(scene: &Scene) -> Result<Option<Friction>, SpecError> {
 /// The friction table in `file` (read when the spec is built, i.e. once per run).
 fn read_table(
     file: &std::path::Path,
+    interpolation: scene::TableInterpolation,
 ) -> Result<std::sync::Arc<crate::contact::table::FrictionTable>, SpecError> {
-    crate::contact::table::FrictionTable::read(file)
+    use crate::contact::table::{FrictionTable, Interpolation};
+    let rule = match interpolation {
+        scene::TableInterpolation::Linear => Interpolation::Linear,
+        scene::TableInterpolation::MonotoneCubic => Interpolation::MonotoneCubic,
+    };
+    FrictionTable::read(file)
+        .and_then(|t| {
+            t.with_interpolation(rule)
+                .map_err(|e| format!("{}: {e}", file.display()))
+        })
         .map(std::sync::Arc::new)
         .map_err(|e| SpecError(format!("contact.friction: {e}")))
 }

@@ -32,6 +32,6 @@ pub use reader::SceneFile;
 pub use schema::{
     Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic, LoadMethod,
     Loading, Locking, Material, Output, OutsidePolicy, Predictor, Scene, Solver, SteadyTangent,
-    Surface, Units, DEFAULT_SCENE, SCENE_VERSION,
+    Surface, TableInterpolation, Units, DEFAULT_SCENE, SCENE_VERSION,
 };
 pub use temperature::{Arrhenius, ShiftLaw, TemperatureShift, Wlf};

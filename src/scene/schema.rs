@@ -342,12 +342,31 @@ pub enum FrictionLawSpec {
     Constant { coefficient: f64 },
     /// `μ(p, v)` from a friction table CSV (the layout `rubberfric table` writes), relative to
     /// the scene file's folder; `outside` the table's range: hold the edge value and count
-    /// (`"clamp"`) or stop (`"error"`).
+    /// (`"clamp"`) or stop (`"error"`); `interpolation` between its grid points: bilinear in
+    /// `(p, ln v)` (`"linear"`) or monotone cubic in `(ln p, ln v)` of `μ·p`
+    /// (`"monotone_cubic"`).
     Table {
         file: std::path::PathBuf,
         #[serde(default)]
         outside: OutsidePolicy,
+        #[serde(default, skip_serializing_if = "TableInterpolation::is_linear")]
+        interpolation: TableInterpolation,
     },
+}
+
+/// How a friction table interpolates between its grid points.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TableInterpolation {
+    #[default]
+    Linear,
+    MonotoneCubic,
+}
+
+impl TableInterpolation {
+    fn is_linear(&self) -> bool {
+        *self == TableInterpolation::Linear
+    }
 }
 
 /// What a friction table does beyond its grid.

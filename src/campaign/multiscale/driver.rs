@@ -1,51 +1,48 @@
 //! The recursion driver: the pressure pass (top-down, frictionless) finds the local pressures
 //! each scale hands to the next finer one; the table pass (bottom-up) builds each scale's
-//! μ(p, v) table with the finer table as its interface law; the coarsest scale at the
-//! macroscopic pressure gives μ(v) (docs/theory.md, "Multiscale recursion").
+//! μ(p, v) table with the finer table as its interface law, refining its pressure axis until the
+//! interpolation meets `multiscale.table_tolerance` ([`super::refine`]) and widening it to the
+//! pressures the coarser scale's frictional runs hand down; the coarsest scale at the
+//! macroscopic pressure gives μ(v), with its error bar propagated from every scale
+//! ([`super::errors`]) and the scale-separation checks (docs/theory.md, "Multiscale recursion").
 //!
 //! Folder layout of a run (`OUT`):
 //!
 //! ```text
-//! OUT/scene.toml                      the multiscale scene as given
-//! OUT/pressure_pass/scale_K/          frictionless probe sweeps (scale K = 2 … N)
-//! OUT/scale_K/sweep/                  the table sweep of scale K (a `rubberfric sweep` folder)
-//! OUT/scale_K/table/friction_table.csv    its table (scales 1 … N−1), the interface of scale K+1
+//! OUT/scene.toml                           the multiscale scene as given
+//! OUT/pressure_pass/scale_K/points/…       frictionless probes (scale K = 2 … N)
+//! OUT/scale_K/points/p<p>_v<v>/            one grid point of scale K (its scene and result.json)
+//! OUT/scale_K/table/friction_table.csv     its table (scales 1 … N−1), the interface of scale K+1
 //! OUT/multiscale.json, OUT/mu_vs_velocity.csv, OUT/mu_vs_velocity.svg
 //! ```
 //!
-//! Every sweep keeps the points it finished (`sweep --resume`), so a run that stopped continues
-//! where it was. A scale's scene names the fingerprint of its interface table in its title:
-//! when a finer table changed, the coarser sweeps no longer match their stored scene, and their
-//! folders are moved aside (`sweep.stale`, `sweep.stale.2`, …) rather than reused.
+//! Every pass is a list of independent points ([`super::points`]); a point whose folder holds its
+//! scene is kept, so a run that stopped continues where it was. A scale's scene names the
+//! fingerprint of its interface table in its title: when a finer table changed, the coarser
+//! points no longer match their stored scene and run again.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::campaign::sweep::{self, run_sweep};
 use crate::campaign::table::{FrictionTable, CSV_FILE};
-use crate::contact::PRESSURE_QUANTILE_LEVELS;
 use crate::output::plot::Plot;
 use crate::output::{write_atomic, Csv};
 use crate::petsc::Petsc;
 use crate::scene::Scene;
 
+use super::errors::{propagate, Propagation, ScaleErrors};
+use super::points::{evaluate_all, job, PointJob, PointState};
+use super::refine::AdaptiveAxis;
 use super::scene::{scale_scene, MultiscaleScene};
 
-/// What one run of a grid point reported that the recursion uses (from its `result.json`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct PointState {
+/// One grid point as run, for the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct PointReport {
     pub pressure: f64,
     pub velocity: f64,
     pub mu: f64,
-    /// The share of μ carried by the interface law (0 on a frictionless scale).
-    pub mu_interface: f64,
-    /// Mean local contact pressure over the contact zone.
-    pub contact_pressure_mean: f64,
-    /// Local contact pressure at `multiscale.pressure_quantile` and its largest value.
-    pub contact_pressure_low: f64,
-    pub contact_pressure_max: f64,
     pub contact_fraction: f64,
     pub newton_iterations: usize,
     pub wall_s: f64,
@@ -60,20 +57,50 @@ pub struct ScaleReport {
     pub amplitude: f64,
     /// The pressures of its table (the macroscopic pressure alone for the coarsest scale).
     pub pressures: Vec<f64>,
-    /// The local pressures its frictional runs hand to the finer scale, `[low quantile, max]`
-    /// over all its points (null for the finest scale).
+    /// Rounds of midpoint tests of its pressure axis; the largest interpolation error estimated
+    /// (relative, of μ·p) and whether every interval met `multiscale.table_tolerance` (null for
+    /// the coarsest scale).
+    pub refinement_rounds: usize,
+    pub interpolation_error: Option<f64>,
+    pub table_tolerance_met: Option<bool>,
+    /// Whether its axis was widened to the pressures the coarser scale's frictional runs hand
+    /// down (the coarser scale then ran again with the widened table).
+    pub widened: bool,
+    /// The local pressures its frictional runs hand to the finer scale, `[low quantile, upper
+    /// quantile]` over all its points (null for the finest scale).
     pub pressures_handed_down: Option<[f64; 2]>,
     /// The interface table it used (null for the finest scale).
     pub interface_table: Option<String>,
     pub runs: usize,
     pub newton_iterations: usize,
-    /// Wall time of its table sweep and of its probes in the pressure pass (s), in this
-    /// invocation (points reused from an earlier one cost nothing).
+    /// Wall time of its points and of its probes in the pressure pass (s), in this invocation
+    /// (points reused from an earlier one cost nothing).
     pub wall_s: f64,
     pub pressure_pass_wall_s: f64,
     /// CPU time of the first rank for the same (s).
     pub cpu_s: f64,
     pub pressure_pass_cpu_s: f64,
+    /// Every point of its final grid, pressure-major.
+    pub points: Vec<PointReport>,
+}
+
+/// One failed scale-separation check (docs/theory.md §19, "Scale separation").
+#[derive(Clone, Debug, Serialize)]
+pub struct SeparationIssue {
+    /// The coarser scale of the pair (1 is the finest).
+    pub scale: usize,
+    /// `patch_width`: its contact patch spans fewer than `multiscale.separation_wavelengths`
+    /// wavelengths of the finer scale; `pressure_range`: it hands down local pressures outside
+    /// the finer table.
+    pub check: String,
+    /// Points of its grid that fail, of all.
+    pub points: usize,
+    pub of: usize,
+    /// The worst value: the patch width in finer wavelengths, or the handed-down range.
+    pub worst: Vec<f64>,
+    /// Velocities at which a failing point lies.
+    pub velocities: Vec<f64>,
+    pub message: String,
 }
 
 /// The macroscopic result.
@@ -83,6 +110,11 @@ pub struct MultiscaleReport {
     pub velocities: Vec<f64>,
     /// μ(v) of the coarsest scale at the macroscopic pressure: the recursion's result.
     pub mu: Vec<f64>,
+    /// One standard bar of `mu` (absolute), propagated from every scale ([`super::errors`]).
+    pub mu_error: Vec<f64>,
+    /// The bar's sources, their signed parts of μ and shares of the variance, the macroscopic
+    /// μ's sensitivity to each table, and the terms without a size.
+    pub error: Propagation,
     /// Per scale (finest first), its share of `mu` at each velocity; the shares add up to `mu`
     /// ([`contributions`]).
     pub contributions: Vec<Vec<f64>>,
@@ -92,8 +124,9 @@ pub struct MultiscaleReport {
     pub scales: Vec<ScaleReport>,
     /// The analytic theories for the same spectrum and rubber (scenes with `[roughness]`).
     pub theories: Option<Theories>,
-    /// Table-range checks: where a scale's runs handed the finer table local pressures outside
-    /// its range (held at the edge value).
+    /// The scale-separation checks that failed.
+    pub separation: Vec<SeparationIssue>,
+    /// Every warning printed (separation, refinement stopped at its largest table).
     pub warnings: Vec<String>,
     pub wall_s: f64,
     pub cpu_s: f64,
@@ -180,161 +213,80 @@ pub fn log_spaced(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The quantile of the local contact pressure at `level`, interpolated linearly between the
-/// quantiles `result.json` lists.
-fn quantile_at(quantiles: &[f64], level: f64) -> f64 {
-    let levels = &PRESSURE_QUANTILE_LEVELS;
-    let k = levels
-        .windows(2)
-        .position(|w| level <= w[1])
-        .unwrap_or(levels.len() - 2);
-    let t = ((level - levels[k]) / (levels[k + 1] - levels[k])).clamp(0.0, 1.0);
-    quantiles[k] * (1.0 - t) + quantiles[k + 1] * t
-}
-
-/// Reads the numbers the recursion needs from one point's `result.json`.
-fn read_point(path: &Path, quantile: f64) -> Result<PointState, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let json: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    let num = |ptr: &str| {
-        json.pointer(ptr)
-            .and_then(serde_json::Value::as_f64)
-            .ok_or_else(|| format!("{}: no number at {ptr}", path.display()))
-    };
-    let quantiles: Vec<f64> = json
-        .pointer("/contact/pressure/quantiles")
-        .and_then(serde_json::Value::as_array)
-        .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
-        .unwrap_or_default();
-    if quantiles.len() != PRESSURE_QUANTILE_LEVELS.len() {
-        return Err(format!(
-            "{}: contact.pressure.quantiles has {} values, expected {}",
-            path.display(),
-            quantiles.len(),
-            PRESSURE_QUANTILE_LEVELS.len()
-        ));
-    }
-    Ok(PointState {
-        pressure: num("/scene/scene/loading/pressure")?,
-        velocity: num("/scene/scene/loading/velocity")?,
-        mu: num("/mu/mean")?,
-        mu_interface: num("/mu/interface").unwrap_or(0.0),
-        contact_pressure_mean: num("/contact/pressure/mean")?,
-        contact_pressure_low: quantile_at(&quantiles, quantile),
-        contact_pressure_max: quantiles[quantiles.len() - 1],
-        contact_fraction: num("/contact/fraction").unwrap_or(f64::NAN),
-        newton_iterations: num("/solver/newton_iterations").unwrap_or(0.0) as usize,
-        wall_s: num("/timing/wall_s").unwrap_or(0.0),
-    })
-}
-
-/// The grid of one sweep, as run: `points[ip][iv]`.
-struct SweepResult {
-    points: Vec<Vec<PointState>>,
+/// The points of one scale: rows of ascending pressure, each with every velocity.
+#[derive(Clone, Debug, Default)]
+struct Grid {
+    rows: Vec<(f64, Vec<PointState>)>,
     runs: usize,
     wall_s: f64,
-    /// CPU time of this rank during the sweep.
     cpu_s: f64,
 }
 
-impl SweepResult {
+impl Grid {
     fn all(&self) -> impl Iterator<Item = &PointState> {
-        self.points.iter().flatten()
+        self.rows.iter().flat_map(|r| r.1.iter())
     }
 
-    /// `[lowest low quantile, largest max]` of the local contact pressure over all points.
-    fn handed_down(&self) -> [f64; 2] {
+    fn points(&self) -> Vec<Vec<PointState>> {
+        self.rows.iter().map(|r| r.1.clone()).collect()
+    }
+
+    /// Adds rows, keeping the pressures ascending.
+    fn insert(&mut self, rows: Vec<(f64, Vec<PointState>)>) {
+        self.rows.extend(rows);
+        self.rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+
+    /// `[lowest low quantile, largest upper quantile]` of the local contact pressure over all
+    /// points.
+    fn handed_down(&self, low: f64, high: f64) -> [f64; 2] {
         let lo = self
             .all()
-            .map(|p| p.contact_pressure_low)
+            .map(|p| p.pressure_at(low))
             .filter(|p| *p > 0.0)
             .fold(f64::INFINITY, f64::min);
-        let hi = self
-            .all()
-            .map(|p| p.contact_pressure_max)
-            .fold(0.0, f64::max);
+        let hi = self.all().map(|p| p.pressure_at(high)).fold(0.0, f64::max);
         [lo, hi]
     }
 }
 
-/// A folder name that does not exist yet: `base`, then `base.2`, `base.3`, …
-fn free_name(base: &Path) -> PathBuf {
-    if !base.exists() {
-        return base.to_path_buf();
-    }
-    (2..)
-        .map(|k| PathBuf::from(format!("{}.{k}", base.display())))
-        .find(|p| !p.exists())
-        .expect("an unused name")
-}
-
-/// Runs (or resumes) the sweep of `scene` over the grid in `dir` and reads every point's state.
-fn sweep_grid(
+/// Runs (or keeps) the points of `scene` at `pressures` × `velocities` under `base`: the rows.
+fn run_rows(
     petsc: &Petsc,
     scene: &Scene,
     pressures: &[f64],
     velocities: &[f64],
-    dir: &Path,
-    quantile: f64,
+    base: &Path,
+    spatial: bool,
     what: &str,
-) -> Result<SweepResult, String> {
+    grid: &mut Grid,
+) -> Result<Vec<(f64, Vec<PointState>)>, String> {
     let start = Instant::now();
     let cpu = cpu_seconds();
-    if petsc.rank() == 0 {
-        if let Some(stored) = sweep::read_scene(dir)? {
-            if &stored != scene {
-                let stale = free_name(&dir.with_extension("stale"));
-                std::fs::rename(dir, &stale).map_err(|e| {
-                    format!(
-                        "moving the outdated {what} results {} aside: {e}",
-                        dir.display()
-                    )
-                })?;
-                println!(
-                    "{what}: the results in {} were made with another scene or interface table; moved to {}",
-                    dir.display(),
-                    stale.display()
-                );
-            }
-        }
-        std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-    }
-    petsc.barrier();
-    let outcome = run_sweep(petsc, scene, pressures, velocities, &[], dir, true)
-        .map_err(|e| format!("{what}: {e}"))?;
-    if !outcome.failures.is_empty() {
-        let first = &outcome.failures[0];
-        return Err(format!(
-            "{what}: {} of the {} grid points failed (reasons in {}); the first, p = {:e}, v = {:e}: {}\n\
-             the recursion needs every point; rerunning the same command resumes",
-            outcome.failures.len(),
-            pressures.len() * velocities.len(),
-            dir.join(sweep::FAILURES_FILE).display(),
-            first.pressure,
-            first.velocity,
-            first.reason
-        ));
-    }
-    petsc.barrier();
-    let mut points = Vec::with_capacity(pressures.len());
-    for ip in 0..pressures.len() {
-        let mut row = Vec::with_capacity(velocities.len());
-        for iv in 0..velocities.len() {
-            let file = dir
-                .join("runs")
-                .join(format!("p{ip:02}_v{iv:02}"))
-                .join("result.json");
-            row.push(read_point(&file, quantile).map_err(|e| format!("{what}: {e}"))?);
-        }
-        points.push(row);
-    }
-    Ok(SweepResult {
-        points,
-        runs: outcome.runs,
-        wall_s: start.elapsed().as_secs_f64(),
-        cpu_s: cpu_seconds() - cpu,
-    })
+    let jobs: Vec<PointJob> = pressures
+        .iter()
+        .flat_map(|&p| {
+            velocities
+                .iter()
+                .map(move |&v| job(what, scene, p, v, base, spatial))
+        })
+        .collect();
+    let (states, runs) = evaluate_all(petsc, &jobs)?;
+    grid.runs += runs;
+    grid.wall_s += start.elapsed().as_secs_f64();
+    grid.cpu_s += cpu_seconds() - cpu;
+    let nv = velocities.len();
+    Ok(pressures
+        .iter()
+        .enumerate()
+        .map(|(ip, &p)| (p, states[ip * nv..(ip + 1) * nv].to_vec()))
+        .collect())
+}
+
+fn mu_rows(rows: &[(f64, Vec<PointState>)]) -> Vec<(f64, Vec<f64>)> {
+    rows.iter()
+        .map(|(p, r)| (*p, r.iter().map(|s| s.mu).collect()))
+        .collect()
 }
 
 /// The velocities the pressure pass probes: the ends of the list and its middle.
@@ -380,8 +332,104 @@ fn scale_base(
     Ok(scene)
 }
 
+/// The margin by which a table is widened beyond the pressures the coarser scale's frictional
+/// runs hand down (so that the rerun with the widened table, whose pressures move a little,
+/// stays inside).
+pub const WIDEN_MARGIN: f64 = 0.02;
+
+/// The table file of scale `k` (0 is the finest).
+fn table_file(out: &Path, k: usize) -> PathBuf {
+    out.join(format!("scale_{}", k + 1))
+        .join("table")
+        .join(CSV_FILE)
+}
+
+/// Writes the table of scale `k` from its axis (rank 0), all ranks wait.
+fn write_table(
+    petsc: &Petsc,
+    ms: &MultiscaleScene,
+    out: &Path,
+    k: usize,
+    axis: &AdaptiveAxis,
+) -> Result<(), String> {
+    if petsc.rank() == 0 {
+        let t = axis.table()?;
+        let table = FrictionTable::new(
+            t.pressures.clone(),
+            t.velocities.clone(),
+            t.mean.clone(),
+            t.steady.clone(),
+            t.uncertainty.clone(),
+        )?;
+        let dir = table_file(out, k)
+            .parent()
+            .expect("the table folder")
+            .to_path_buf();
+        table.write_all(
+            &dir,
+            &[format!(
+                "rubberfric multiscale: scale {}/{} (wavelength {:e}, amplitude {:e})",
+                k + 1,
+                ms.scales.len(),
+                ms.scales[k].wavelength,
+                ms.scales[k].amplitude
+            )],
+        )?;
+    }
+    petsc.barrier();
+    Ok(())
+}
+
+/// Refines `axis` (the table of `scene`'s scale) by rounds of midpoint runs until every
+/// interval meets the tolerance or the table is full; returns the rounds.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    petsc: &Petsc,
+    axis: &mut AdaptiveAxis,
+    scene: &Scene,
+    dir: &Path,
+    spatial: bool,
+    what: &str,
+    grid: &mut Grid,
+) -> Result<usize, String> {
+    let mut rounds = 0;
+    let velocities = axis.velocities.clone();
+    loop {
+        let mids = axis.next_midpoints();
+        if mids.is_empty() {
+            let (worst, met) = axis.worst();
+            if petsc.rank() == 0 {
+                println!(
+                    "multiscale: {what}: table of {} pressures, interpolation error ≤ {:.3e}{}",
+                    axis.rows.len(),
+                    worst,
+                    if met {
+                        ""
+                    } else {
+                        " (not every interval met the tolerance)"
+                    }
+                );
+            }
+            return Ok(rounds);
+        }
+        rounds += 1;
+        if petsc.rank() == 0 {
+            println!(
+                "multiscale: {what}: refinement round {rounds}: midpoints {}",
+                mids.iter()
+                    .map(|p| format!("{p:.4e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        let rows = run_rows(petsc, scene, &mids, &velocities, dir, spatial, what, grid)?;
+        grid.insert(rows.clone());
+        axis.insert_midpoints(mu_rows(&rows))?;
+    }
+}
+
 /// Runs the recursion of `ms` into `out` and writes its outputs; returns the macroscopic
-/// report. Everything finished earlier in `out` with the same scene is reused.
+/// report. Every point finished earlier in `out` with the same scene is reused.
 pub fn run_multiscale(
     petsc: &Petsc,
     ms: &MultiscaleScene,
@@ -391,12 +439,15 @@ pub fn run_multiscale(
     let cpu = cpu_seconds();
     let n = ms.scales.len();
     let s = &ms.section;
-    let q = s.pressure_quantile;
+    let (q_lo, q_hi) = (s.pressure_quantile, s.pressure_upper_quantile);
+    let spatial = s.spatial_error;
     let say = |line: &str| {
         if petsc.rank() == 0 {
             println!("{line}");
         }
     };
+    // After PETSc's initialization, which installs its own SIGTERM handler.
+    crate::friction::interrupt::install()?;
     if petsc.rank() == 0 {
         std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))?;
         write_atomic(&out.join("scene.toml"), ms.text.as_bytes())
@@ -424,19 +475,25 @@ pub fn run_multiscale(
             probes
         ));
         let base = scale_base(ms, k, probes[0], None)?;
-        let dir = out.join("pressure_pass").join(format!("scale_{}", k + 1));
-        let result = sweep_grid(
+        let dir = out
+            .join("pressure_pass")
+            .join(format!("scale_{}", k + 1))
+            .join("points");
+        let mut grid = Grid::default();
+        let rows = run_rows(
             petsc,
             &base,
             &probes,
             &probe_velocities(&s.velocities),
             &dir,
-            q,
+            false,
             &format!("pressure pass, scale {}", k + 1),
+            &mut grid,
         )?;
-        pass_wall[k] = result.wall_s;
-        pass_cpu[k] = result.cpu_s;
-        let [lo, hi] = result.handed_down();
+        grid.insert(rows);
+        pass_wall[k] = grid.wall_s;
+        pass_cpu[k] = grid.cpu_s;
+        let [lo, hi] = grid.handed_down(q_lo, q_hi);
         if !(lo.is_finite() && hi > 0.0) {
             return Err(format!(
                 "pressure pass, scale {}: no contact pressure to hand down (results in {})",
@@ -449,11 +506,15 @@ pub fn run_multiscale(
     }
 
     // Table pass, finest to coarsest.
-    let mut reports = Vec::with_capacity(n);
-    let mut interface: Option<PathBuf> = None;
-    let mut grids: Vec<SweepResult> = Vec::with_capacity(n);
-    let mut tables: Vec<Vec<f64>> = Vec::with_capacity(n);
-    for k in 0..n {
+    let mut axes: Vec<Option<AdaptiveAxis>> = vec![None; n];
+    let mut grids: Vec<Grid> = (0..n).map(|_| Grid::default()).collect();
+    let mut widened = vec![false; n];
+    let mut rounds = vec![0usize; n];
+    let mut interfaces: Vec<Option<PathBuf>> = vec![None; n];
+    let mut k = 0;
+    while k < n {
+        let interface = (k > 0).then(|| table_file(out, k - 1));
+        let what = format!("scale {}", k + 1);
         let pressures = match ranges[k] {
             Some([lo, hi]) => log_spaced(lo, hi, s.table_pressures as usize),
             None => vec![s.pressure],
@@ -469,88 +530,186 @@ pub fn run_multiscale(
                 .unwrap_or_default()
         ));
         let base = scale_base(ms, k, pressures[0], interface.as_deref())?;
-        let dir = out.join(format!("scale_{}", k + 1));
-        let result = sweep_grid(
+        let dir = out.join(format!("scale_{}", k + 1)).join("points");
+        grids[k].rows.clear();
+        let rows = run_rows(
             petsc,
             &base,
             &pressures,
             &s.velocities,
-            &dir.join("sweep"),
-            q,
-            &format!("scale {}", k + 1),
+            &dir,
+            spatial,
+            &what,
+            &mut grids[k],
         )?;
-        let handed = (k > 0).then(|| result.handed_down());
-        reports.push(ScaleReport {
-            index: k + 1,
-            wavelength: ms.scales[k].wavelength,
-            amplitude: ms.scales[k].amplitude,
-            pressures: pressures.clone(),
-            pressures_handed_down: handed,
-            interface_table: interface.as_ref().map(|p| p.display().to_string()),
-            runs: result.runs,
-            newton_iterations: result.all().map(|p| p.newton_iterations).sum(),
-            wall_s: result.wall_s,
-            pressure_pass_wall_s: pass_wall[k],
-            cpu_s: result.cpu_s,
-            pressure_pass_cpu_s: pass_cpu[k],
-        });
+        grids[k].insert(rows.clone());
         if k + 1 < n {
-            let table_dir = dir.join("table");
-            if petsc.rank() == 0 {
-                let table = FrictionTable::from_sweep(&dir.join("sweep"))?;
-                table.write_all(
-                    &table_dir,
-                    &[format!(
-                        "rubberfric multiscale: scale {}/{n} (wavelength {:e}, amplitude {:e})",
-                        k + 1,
-                        ms.scales[k].wavelength,
-                        ms.scales[k].amplitude
-                    )],
-                )?;
-            }
-            petsc.barrier();
-            interface = Some(table_dir.join(CSV_FILE));
+            let mut axis = AdaptiveAxis::new(
+                s.velocities.clone(),
+                mu_rows(&rows),
+                s.table_tolerance,
+                s.max_table_pressures as usize,
+            );
+            rounds[k] = refine(petsc, &mut axis, &base, &dir, spatial, &what, &mut grids[k])?;
+            write_table(petsc, ms, out, k, &axis)?;
+            axes[k] = Some(axis);
         }
-        tables.push(pressures);
-        grids.push(result);
+        interfaces[k] = interface;
+        // The frictional runs against the range of the finer table: widen it once.
+        if k > 0 && !widened[k - 1] {
+            let [lo, hi] = grids[k].handed_down(q_lo, q_hi);
+            let p = axes[k - 1].as_ref().expect("the finer axis").pressures();
+            let (tlo, thi) = (p[0], p[p.len() - 1]);
+            let mut new = Vec::new();
+            if lo < tlo * (1.0 - 1e-9) {
+                new.push(lo / (1.0 + WIDEN_MARGIN));
+            }
+            if hi > thi * (1.0 + 1e-9) {
+                new.push(hi * (1.0 + WIDEN_MARGIN));
+            }
+            if !new.is_empty() {
+                say(&format!(
+                    "multiscale: scale {}: its frictional runs hand down local pressures {lo:.4e} … \
+                     {hi:.4e}, beyond the table of scale {k} ({tlo:.4e} … {thi:.4e}): widening that \
+                     table to {} and running scale {} again",
+                    k + 1,
+                    new.iter()
+                        .map(|p| format!("{p:.4e}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    k + 1
+                ));
+                let fine_what = format!("scale {k}");
+                let fine_base = scale_base(ms, k - 1, new[0], interfaces[k - 1].as_deref())?;
+                let fine_dir = out.join(format!("scale_{k}")).join("points");
+                let rows = run_rows(
+                    petsc,
+                    &fine_base,
+                    &new,
+                    &s.velocities,
+                    &fine_dir,
+                    spatial,
+                    &fine_what,
+                    &mut grids[k - 1],
+                )?;
+                grids[k - 1].insert(rows.clone());
+                let mut axis = axes[k - 1].take().expect("the finer axis");
+                for (p, mu) in mu_rows(&rows) {
+                    axis.extend(p, mu);
+                }
+                rounds[k - 1] += refine(
+                    petsc,
+                    &mut axis,
+                    &fine_base,
+                    &fine_dir,
+                    spatial,
+                    &fine_what,
+                    &mut grids[k - 1],
+                )?;
+                write_table(petsc, ms, out, k - 1, &axis)?;
+                axes[k - 1] = Some(axis);
+                widened[k - 1] = true;
+                continue;
+            }
+        }
+        k += 1;
     }
 
     let mut warnings = Vec::new();
-    for k in 1..n {
-        if let Some([lo, hi]) = reports[k].pressures_handed_down {
-            let table = &tables[k - 1];
-            let (tlo, thi) = (table[0], table[table.len() - 1]);
-            if lo < tlo * (1.0 - 1e-9) || hi > thi * (1.0 + 1e-9) {
+    for (k, axis) in axes.iter().enumerate() {
+        if let Some(axis) = axis {
+            let (worst, met) = axis.worst();
+            let untested = axis
+                .intervals
+                .iter()
+                .any(|i| matches!(i, super::refine::Interval::Pending(None)));
+            if !met {
                 warnings.push(format!(
-                    "scale {}: its frictional runs hand down local pressures {lo:.4e} … {hi:.4e} \
-                     (quantile {q} to max); the table of scale {} covers {tlo:.4e} … {thi:.4e} and \
-                     holds its edge values beyond",
+                    "scale {}: its table stopped at multiscale.max_table_pressures = {} pressures {}",
                     k + 1,
-                    k
+                    axis.rows.len(),
+                    if untested {
+                        "with intervals not tested at their midpoints (no interpolation error)"
+                            .to_string()
+                    } else {
+                        format!(
+                            "with interpolation errors up to {worst:.3e} (tolerance {:e})",
+                            s.table_tolerance
+                        )
+                    }
                 ));
             }
         }
     }
+    let separation = separation_checks(ms, &grids, &axes);
+    warnings.extend(separation.iter().map(|i| i.message.clone()));
     for w in &warnings {
         say(&format!("multiscale: warning: {w}"));
     }
 
-    let coarsest = &grids[n - 1].points[0];
+    let points: Vec<Vec<Vec<PointState>>> = grids.iter().map(Grid::points).collect();
+    let error = propagate(
+        &(0..n)
+            .map(|k| ScaleErrors {
+                points: &points[k],
+                axis: axes[k].as_ref(),
+            })
+            .collect::<Vec<_>>(),
+    )?;
+    let coarsest = &grids[n - 1].rows[0].1;
     let mu: Vec<f64> = coarsest.iter().map(|p| p.mu).collect();
-    let contributions = contributions(&grids, &tables);
+    let contributions = contributions(&grids);
     let mu_linear_sum = s
         .velocities
         .iter()
         .map(|&v| linear_sum(ms, v))
         .collect::<Result<Vec<_>, _>>()?;
+    let reports = (0..n)
+        .map(|k| {
+            let g = &grids[k];
+            let axis = axes[k].as_ref();
+            ScaleReport {
+                index: k + 1,
+                wavelength: ms.scales[k].wavelength,
+                amplitude: ms.scales[k].amplitude,
+                pressures: g.rows.iter().map(|r| r.0).collect(),
+                refinement_rounds: rounds[k],
+                interpolation_error: axis.map(|a| a.worst().0),
+                table_tolerance_met: axis.map(|a| a.worst().1),
+                widened: widened[k],
+                pressures_handed_down: (k > 0).then(|| g.handed_down(q_lo, q_hi)),
+                interface_table: interfaces[k].as_ref().map(|p| p.display().to_string()),
+                runs: g.runs,
+                newton_iterations: g.all().map(|p| p.newton_iterations).sum(),
+                wall_s: g.wall_s,
+                pressure_pass_wall_s: pass_wall[k],
+                cpu_s: g.cpu_s,
+                pressure_pass_cpu_s: pass_cpu[k],
+                points: g
+                    .all()
+                    .map(|p| PointReport {
+                        pressure: p.pressure,
+                        velocity: p.velocity,
+                        mu: p.mu,
+                        contact_fraction: p.contact_fraction,
+                        newton_iterations: p.newton_iterations,
+                        wall_s: p.wall_s,
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
     let report = MultiscaleReport {
         pressure: s.pressure,
         velocities: s.velocities.clone(),
         mu,
+        mu_error: error.mu_error.clone(),
+        error,
         contributions,
         mu_linear_sum,
         scales: reports,
         theories: theories(ms)?,
+        separation,
         warnings,
         wall_s: start.elapsed().as_secs_f64(),
         cpu_s: cpu_seconds() - cpu,
@@ -558,15 +717,32 @@ pub fn run_multiscale(
     if petsc.rank() == 0 {
         write_outputs(&report, out)?;
         for (iv, v) in report.velocities.iter().enumerate() {
+            let dominant = report
+                .error
+                .sources
+                .iter()
+                .filter(|d| d.share[iv] > 0.0)
+                .max_by(|a, b| a.share[iv].total_cmp(&b.share[iv]))
+                .map(|d| format!(", mostly scale {} {}", d.scale, d.source))
+                .unwrap_or_default();
             println!(
-                "multiscale: v = {v:.4e}: mu = {:.6} (linear sum of the scales {:.6})",
-                report.mu[iv], report.mu_linear_sum[iv]
+                "multiscale: v = {v:.4e}: mu = {:.6} ± {:.2e} ({:.2} %{dominant}) (linear sum of the scales {:.6})",
+                report.mu[iv],
+                report.mu_error[iv],
+                100.0 * report.mu_error[iv] / report.mu[iv],
+                report.mu_linear_sum[iv]
+            );
+        }
+        if !report.error.not_estimated.is_empty() {
+            println!(
+                "multiscale: not in the error bar (no size): {}",
+                report.error.not_estimated.join("; ")
             );
         }
         for s in &report.scales {
             println!(
-                "multiscale: scale {}: {} runs, {} Newton iterations, {:.1} s wall ({:.1} s CPU), pressure pass {:.1} s wall ({:.1} s CPU)",
-                s.index, s.runs, s.newton_iterations, s.wall_s, s.cpu_s, s.pressure_pass_wall_s, s.pressure_pass_cpu_s
+                "multiscale: scale {}: {} pressures, {} runs, {} Newton iterations, {:.1} s wall ({:.1} s CPU), pressure pass {:.1} s wall ({:.1} s CPU)",
+                s.index, s.pressures.len(), s.runs, s.newton_iterations, s.wall_s, s.cpu_s, s.pressure_pass_wall_s, s.pressure_pass_cpu_s
             );
         }
         println!(
@@ -578,6 +754,101 @@ pub fn run_multiscale(
         );
     }
     Ok(report)
+}
+
+/// The scale-separation checks of every scale against the next finer one (docs/theory.md §19,
+/// "Scale separation"): its contact patch, `contact fraction × λ_k`, must span at least
+/// `multiscale.separation_wavelengths` wavelengths `λ_{k−1}`, and the local pressures it hands
+/// down (quantiles `pressure_quantile` … `pressure_upper_quantile`) must lie inside the finer
+/// table.
+fn separation_checks(
+    ms: &MultiscaleScene,
+    grids: &[Grid],
+    axes: &[Option<AdaptiveAxis>],
+) -> Vec<SeparationIssue> {
+    let s = &ms.section;
+    let mut issues = Vec::new();
+    for k in 1..ms.scales.len() {
+        let (coarse, fine) = (ms.scales[k].wavelength, ms.scales[k - 1].wavelength);
+        let all: Vec<&PointState> = grids[k].all().collect();
+        let velocities_of = |bad: &[&PointState]| {
+            let mut v: Vec<f64> = bad.iter().map(|p| p.velocity).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v
+        };
+        let width = |p: &PointState| p.contact_fraction * coarse / fine;
+        let narrow: Vec<&PointState> = all
+            .iter()
+            .copied()
+            .filter(|p| width(p) < s.separation_wavelengths)
+            .collect();
+        if let Some(w) = narrow
+            .iter()
+            .copied()
+            .min_by(|a, b| width(a).total_cmp(&width(b)))
+        {
+            issues.push(SeparationIssue {
+                scale: k + 1,
+                check: "patch_width".into(),
+                points: narrow.len(),
+                of: all.len(),
+                worst: vec![width(w)],
+                velocities: velocities_of(&narrow),
+                message: format!(
+                    "scale {}: no scale separation at {} of its {} points: its contact patch \
+                     (contact fraction × λ = {:.4e} at the narrowest) spans fewer than \
+                     multiscale.separation_wavelengths = {} wavelengths of scale {} (λ = {:.4e}): \
+                     {:.2} at p = {:.4e}, v = {:.4e}, contact fraction {:.3}",
+                    k + 1,
+                    narrow.len(),
+                    all.len(),
+                    w.contact_fraction * coarse,
+                    s.separation_wavelengths,
+                    k,
+                    fine,
+                    width(w),
+                    w.pressure,
+                    w.velocity,
+                    w.contact_fraction
+                ),
+            });
+        }
+        let Some(axis) = &axes[k - 1] else { continue };
+        let p = axis.pressures();
+        let (tlo, thi) = (p[0], p[p.len() - 1]);
+        let (lo_q, hi_q) = (s.pressure_quantile, s.pressure_upper_quantile);
+        let outside: Vec<&PointState> = all
+            .iter()
+            .copied()
+            .filter(|p| {
+                let (lo, hi) = (p.pressure_at(lo_q), p.pressure_at(hi_q));
+                (lo > 0.0 && lo < tlo * (1.0 - 1e-9)) || hi > thi * (1.0 + 1e-9)
+            })
+            .collect();
+        if !outside.is_empty() {
+            let [lo, hi] = grids[k].handed_down(lo_q, hi_q);
+            issues.push(SeparationIssue {
+                scale: k + 1,
+                check: "pressure_range".into(),
+                points: outside.len(),
+                of: all.len(),
+                worst: vec![lo, hi],
+                velocities: velocities_of(&outside),
+                message: format!(
+                    "scale {}: scale separation: at {} of its {} points its frictional runs hand \
+                     down local pressures outside the table of scale {} ({lo:.4e} … {hi:.4e}, \
+                     quantile {lo_q} to {hi_q}, against {tlo:.4e} … {thi:.4e}); the table holds \
+                     its edge values beyond",
+                    k + 1,
+                    outside.len(),
+                    all.len(),
+                    k
+                ),
+            });
+        }
+    }
+    issues
 }
 
 /// Sum over the scales of the linear full-contact prediction at the macroscopic pressure.
@@ -655,18 +926,18 @@ pub fn contributions_of(
     shares
 }
 
-fn contributions(grids: &[SweepResult], tables: &[Vec<f64>]) -> Vec<Vec<f64>> {
+fn contributions(grids: &[Grid]) -> Vec<Vec<f64>> {
     let triple = |p: &PointState| (p.mu, p.mu_interface, p.contact_pressure_mean);
     let n = grids.len();
-    let coarsest: Vec<(f64, f64, f64)> = grids[n - 1].points[0].iter().map(triple).collect();
+    let coarsest: Vec<(f64, f64, f64)> = grids[n - 1].rows[0].1.iter().map(triple).collect();
     let finer: Vec<(Vec<f64>, Vec<Vec<(f64, f64, f64)>>)> = (0..n - 1)
         .map(|k| {
             (
-                tables[k].clone(),
+                grids[k].rows.iter().map(|r| r.0).collect(),
                 grids[k]
-                    .points
+                    .rows
                     .iter()
-                    .map(|row| row.iter().map(triple).collect())
+                    .map(|r| r.1.iter().map(triple).collect())
                     .collect(),
             )
         })
@@ -681,7 +952,12 @@ fn write_outputs(report: &MultiscaleReport, out: &Path) -> Result<(), String> {
     let json = serde_json::to_string_pretty(report).map_err(|e| text(&e))?;
     write_atomic(&out.join("multiscale.json"), json.as_bytes()).map_err(|e| text(&e))?;
     let n = report.scales.len();
-    let mut header: Vec<String> = vec!["velocity".into(), "mu".into(), "mu_linear_sum".into()];
+    let mut header: Vec<String> = vec![
+        "velocity".into(),
+        "mu".into(),
+        "mu_error".into(),
+        "mu_linear_sum".into(),
+    ];
     header.extend((1..=n).map(|k| format!("share_scale_{k}")));
     if report.theories.is_some() {
         header.extend(
@@ -697,7 +973,12 @@ fn write_outputs(report: &MultiscaleReport, out: &Path) -> Result<(), String> {
     let names: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut csv = Csv::new(&names);
     for (iv, &v) in report.velocities.iter().enumerate() {
-        let mut row = vec![v, report.mu[iv], report.mu_linear_sum[iv]];
+        let mut row = vec![
+            v,
+            report.mu[iv],
+            report.mu_error[iv],
+            report.mu_linear_sum[iv],
+        ];
         row.extend(report.contributions.iter().map(|c| c[iv]));
         if let Some(t) = &report.theories {
             row.extend([
@@ -726,6 +1007,16 @@ fn write_outputs(report: &MultiscaleReport, out: &Path) -> Result<(), String> {
     )
     .log_x()
     .line("recursion (all scales)", xy(&report.mu))
+    .error_bars(
+        "recursion ± one standard bar (propagated)",
+        report
+            .velocities
+            .iter()
+            .zip(&report.mu)
+            .zip(&report.mu_error)
+            .map(|((&v, &m), &e)| (v, m, e))
+            .collect(),
+    )
     .line(
         "sum of single-scale linear predictions",
         xy(&report.mu_linear_sum),
@@ -757,14 +1048,6 @@ mod tests {
         );
         let w = log_spaced(1.0, 1.0, 2);
         assert!(w[0] < 1.0 && w[1] > 1.0);
-    }
-
-    #[test]
-    fn quantiles_interpolate_between_the_listed_levels() {
-        let q: Vec<f64> = PRESSURE_QUANTILE_LEVELS.iter().map(|l| 10.0 * l).collect();
-        assert!((quantile_at(&q, 0.05) - 0.5).abs() < 1e-12);
-        assert!((quantile_at(&q, 0.3) - 3.0).abs() < 1e-12);
-        assert!((quantile_at(&q, 1.0) - 10.0).abs() < 1e-12);
     }
 
     #[test]

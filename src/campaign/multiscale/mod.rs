@@ -8,11 +8,18 @@
 //! scale at the macroscopic pressure gives `μ(v)` (Wriggers and Reinelt 2009).
 //!
 //! - [`scene`]: the multiscale scene (a plain scene as template, `[multiscale]`, the scales);
-//! - [`driver`]: the pressure pass, the table pass, the macroscopic result and its outputs;
+//! - [`driver`]: the pressure pass, the table pass, the macroscopic result and its outputs, the
+//!   scale-separation checks;
+//! - [`points`]: one grid point (its RVE run, stored and reused), the unit every pass is a list of;
+//! - [`refine`]: the adaptive pressure axis of a table;
+//! - [`errors`]: the error bar of μ(v), propagated from every scale;
 //! - [`interface`]: the finer table as the contact law of a scale.
 
 pub mod driver;
+pub mod errors;
 pub mod interface;
+pub mod points;
+pub mod refine;
 pub mod scene;
 
 pub use driver::{run_multiscale, MultiscaleReport, ScaleReport};

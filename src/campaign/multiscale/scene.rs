@@ -9,8 +9,13 @@
 //! [multiscale]
 //! pressure = 0.2                 # macroscopic nominal pressure p0
 //! velocities = [1e-3, 1e-2, 0.1] # sliding velocities of the macroscopic μ(v)
-//! table_pressures = 5            # pressures per interface table
+//! table_pressures = 5            # pressures per interface table to start from
+//! table_tolerance = 0.01         # interpolation error of μ·p at the midpoints (relative)
+//! max_table_pressures = 12       # the refinement stops there
 //! pressure_quantile = 0.05       # lowest local pressure a table covers (quantile over the contact zone)
+//! pressure_upper_quantile = 1.0  # highest (1: the largest local pressure)
+//! spatial_error = true           # the spatial error of every point (companions one mesh coarser)
+//! separation_wavelengths = 2.0   # a contact patch must span this many finer wavelengths
 //! harmonics = [{ wavelength = 1.0, amplitude = 0.05 }, { wavelength = 0.1, amplitude = 0.004 }]
 //! ```
 //!
@@ -44,9 +49,29 @@ pub struct MultiscaleSection {
     pub pressure: f64,
     /// Sliding velocities (velocity), ascending; every table has this velocity axis.
     pub velocities: Vec<f64>,
-    /// Pressures per interface table, log-spaced over the local pressures the next scale sees.
+    /// Pressures per interface table to start from, log-spaced over the local pressures the
+    /// next scale sees; the axis is then refined (`table_tolerance`).
     #[serde(default = "default_table_pressures")]
     pub table_pressures: u32,
+    /// The interpolation error of μ·p a table may have at the midpoints of its pressure
+    /// intervals, relative to μ·p there; intervals above it are halved (in ln p).
+    #[serde(default = "default_table_tolerance")]
+    pub table_tolerance: f64,
+    /// The most pressures a table is refined to.
+    #[serde(default = "default_max_table_pressures")]
+    pub max_table_pressures: u32,
+    /// Upper end of a table's pressure range: this quantile of the local contact pressure (1:
+    /// the largest), so that a tiny tail of the pressure distribution does not set the grid.
+    #[serde(default = "default_upper_quantile")]
+    pub pressure_upper_quantile: f64,
+    /// Whether every point's error budget gets its spatial term (companion runs on a mesh
+    /// halved once, and twice where it keeps 8 elements per wavelength).
+    #[serde(default = "default_spatial_error")]
+    pub spatial_error: bool,
+    /// The fewest wavelengths of the finer scale a contact patch must span for the scales to
+    /// count as separated; below it the recursion warns.
+    #[serde(default = "default_separation")]
+    pub separation_wavelengths: f64,
     /// Lower end of a table's pressure range: this quantile of the local contact pressure over
     /// the contact zone of the coarser scale (the rest of the zone is held at the edge value).
     #[serde(default = "default_quantile")]
@@ -68,6 +93,21 @@ fn default_table_pressures() -> u32 {
 }
 fn default_quantile() -> f64 {
     0.05
+}
+fn default_table_tolerance() -> f64 {
+    0.01
+}
+fn default_max_table_pressures() -> u32 {
+    12
+}
+fn default_upper_quantile() -> f64 {
+    1.0
+}
+fn default_spatial_error() -> bool {
+    true
+}
+fn default_separation() -> f64 {
+    2.0
 }
 fn default_probes() -> u32 {
     3
@@ -214,6 +254,33 @@ impl MultiscaleScene {
                 format!("expected at least 2, found {}", s.table_pressures),
             );
         }
+        if !(s.table_tolerance.is_finite() && s.table_tolerance > 0.0) {
+            return fail(
+                "multiscale.table_tolerance",
+                format!(
+                    "expected a positive relative error (e.g. 0.01), found {}",
+                    s.table_tolerance
+                ),
+            );
+        }
+        if s.max_table_pressures < s.table_pressures {
+            return fail(
+                "multiscale.max_table_pressures",
+                format!(
+                    "expected at least multiscale.table_pressures = {}, found {}",
+                    s.table_pressures, s.max_table_pressures
+                ),
+            );
+        }
+        if !(s.separation_wavelengths.is_finite() && s.separation_wavelengths >= 0.0) {
+            return fail(
+                "multiscale.separation_wavelengths",
+                format!(
+                    "expected a number of wavelengths ≥ 0, found {}",
+                    s.separation_wavelengths
+                ),
+            );
+        }
         if s.probe_pressures < 1 {
             return fail(
                 "multiscale.probe_pressures",
@@ -226,6 +293,15 @@ impl MultiscaleScene {
                 format!(
                     "expected a quantile in [0, 1), found {}",
                     s.pressure_quantile
+                ),
+            );
+        }
+        if !(s.pressure_upper_quantile > s.pressure_quantile && s.pressure_upper_quantile <= 1.0) {
+            return fail(
+                "multiscale.pressure_upper_quantile",
+                format!(
+                    "expected a quantile above multiscale.pressure_quantile = {} and at most 1, found {}",
+                    s.pressure_quantile, s.pressure_upper_quantile
                 ),
             );
         }
@@ -428,6 +504,13 @@ mod tests {
             ("[multiscale]\npressure = 1\nvelocities = [1.0]\nharmonics = [{ wavelength = 1.0, amplitude = 0.0 }]", "multiscale.harmonics[0].amplitude"),
             ("[multiscale]\npressure = 1\nvelocities = [1.0]\ntable_pressures = 1\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.table_pressures"),
             ("[multiscale]\npressure = 1\nvelocities = [1.0]\nbogus = 1\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\ntable_tolerance = 0.0\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.table_tolerance"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\ntable_tolerance = nan\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.table_tolerance"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\ntable_pressures = 5\nmax_table_pressures = 4\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.max_table_pressures"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\npressure_upper_quantile = 0.01\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.pressure_upper_quantile"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\npressure_upper_quantile = 1.5\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.pressure_upper_quantile"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\nseparation_wavelengths = -1\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.separation_wavelengths"),
+            ("[multiscale]\npressure = 1\nvelocities = [1.0]\nspatial_error = \"yes\"\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }]", "multiscale.spatial_error"),
             ("[multiscale]\npressure = 1\nvelocities = [1.0]\nharmonics = [{ wavelength = 1.0, amplitude = 0.05 }, { wavelength = 1.0, amplitude = 0.01 }]", "multiscale.harmonics"),
         ];
         for (extra, field) in cases {

@@ -1,0 +1,246 @@
+//! One grid point of a scale: its RVE run, stored in a folder of its own and reused when that
+//! folder holds the same scene.
+//!
+//! Every pass of the recursion is a list of independent points ([`PointJob`]), each evaluated by
+//! [`evaluate_point`] alone: its folder (`OUT/scale_K/points/p<p>_v<v>/`) holds the scene it was
+//! run with (`scene.toml`), the run's `result.json`, and with `multiscale.spatial_error` the
+//! spatial term of its error budget from the companion runs on coarser meshes
+//! (`crate::campaign::companions`). A list may be run in any order, or shared out to groups of
+//! ranks; [`evaluate_all`] runs it in order on all ranks.
+
+use std::path::{Path, PathBuf};
+
+use crate::contact::PRESSURE_QUANTILE_LEVELS;
+use crate::petsc::Petsc;
+use crate::rve::RveSpec;
+use crate::scene::Scene;
+
+/// What one run of a grid point reported that the recursion uses (from its `result.json`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointState {
+    pub pressure: f64,
+    pub velocity: f64,
+    pub mu: f64,
+    /// The share of μ carried by the interface law (0 on a frictionless scale).
+    pub mu_interface: f64,
+    /// Mean local contact pressure over the contact zone.
+    pub contact_pressure_mean: f64,
+    /// The quantiles of the local contact pressure at [`PRESSURE_QUANTILE_LEVELS`].
+    pub contact_pressure_quantiles: Vec<f64>,
+    pub contact_fraction: f64,
+    /// The relative terms of the run's error budget (`error_budget` in `result.json`), signed,
+    /// `None` where the run gives no size: spatial, time integration, transient, contact.
+    pub budget: [Option<f64>; 4],
+    pub newton_iterations: usize,
+    pub wall_s: f64,
+}
+
+/// The names of [`PointState::budget`]'s terms, in order.
+pub const BUDGET_TERMS: [&str; 4] = ["spatial", "time_integration", "transient", "contact"];
+
+impl PointState {
+    /// The local contact pressure at quantile `level`, interpolated linearly between the listed
+    /// quantiles.
+    pub fn pressure_at(&self, level: f64) -> f64 {
+        quantile_at(&self.contact_pressure_quantiles, level)
+    }
+}
+
+/// The quantile of the local contact pressure at `level`, interpolated linearly between the
+/// quantiles `result.json` lists.
+pub fn quantile_at(quantiles: &[f64], level: f64) -> f64 {
+    let levels = &PRESSURE_QUANTILE_LEVELS;
+    let k = levels
+        .windows(2)
+        .position(|w| level <= w[1])
+        .unwrap_or(levels.len() - 2);
+    let t = ((level - levels[k]) / (levels[k + 1] - levels[k])).clamp(0.0, 1.0);
+    quantiles[k] * (1.0 - t) + quantiles[k + 1] * t
+}
+
+/// Reads the numbers the recursion needs from one point's `result.json`.
+pub fn read_point(path: &Path) -> Result<PointState, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let num = |ptr: &str| {
+        json.pointer(ptr)
+            .and_then(serde_json::Value::as_f64)
+            .ok_or_else(|| format!("{}: no number at {ptr}", path.display()))
+    };
+    let quantiles: Vec<f64> = json
+        .pointer("/contact/pressure/quantiles")
+        .and_then(serde_json::Value::as_array)
+        .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
+        .unwrap_or_default();
+    if quantiles.len() != PRESSURE_QUANTILE_LEVELS.len() {
+        return Err(format!(
+            "{}: contact.pressure.quantiles has {} values, expected {}",
+            path.display(),
+            quantiles.len(),
+            PRESSURE_QUANTILE_LEVELS.len()
+        ));
+    }
+    let term = |name: &str| num(&format!("/error_budget/{name}/relative")).ok();
+    Ok(PointState {
+        pressure: num("/scene/scene/loading/pressure")?,
+        velocity: num("/scene/scene/loading/velocity")?,
+        mu: num("/mu/mean")?,
+        mu_interface: num("/mu/interface").unwrap_or(0.0),
+        contact_pressure_mean: num("/contact/pressure/mean")?,
+        contact_pressure_quantiles: quantiles,
+        contact_fraction: num("/contact/fraction").unwrap_or(f64::NAN),
+        budget: BUDGET_TERMS.map(term),
+        newton_iterations: num("/solver/newton_iterations").unwrap_or(0.0) as usize,
+        wall_s: num("/timing/wall_s").unwrap_or(0.0),
+    })
+}
+
+/// One point of a pass: the RVE scene at its pressure and velocity, and its folder.
+#[derive(Clone, Debug)]
+pub struct PointJob {
+    /// For messages: `scale 2`, `pressure pass, scale 3`.
+    pub what: String,
+    pub scene: Scene,
+    pub dir: PathBuf,
+    /// Whether the spatial term of the error budget is measured (companion runs).
+    pub spatial_error: bool,
+}
+
+/// The folder of the point at `(p, v)` under `base` (named by the values, so that points
+/// inserted into a grid keep their folders).
+pub fn point_dir(base: &Path, p: f64, v: f64) -> PathBuf {
+    base.join(format!("p{p:.9e}_v{v:.9e}"))
+}
+
+/// The job of `scene` at `(p, v)` in `base`.
+pub fn job(what: &str, scene: &Scene, p: f64, v: f64, base: &Path, spatial: bool) -> PointJob {
+    let mut s = scene.clone();
+    s.loading.pressure = p;
+    s.loading.velocity = v;
+    PointJob {
+        what: what.to_string(),
+        scene: s,
+        dir: point_dir(base, p, v),
+        spatial_error: spatial,
+    }
+}
+
+/// Whether the folder of `job` holds a finished run of its scene (with the spatial term when
+/// it is asked for).
+fn finished(job: &PointJob) -> bool {
+    let Ok(Some(stored)) = super::super::sweep::read_scene(&job.dir) else {
+        return false;
+    };
+    if stored != job.scene {
+        return false;
+    }
+    match read_point(&job.dir.join("result.json")) {
+        Ok(s) => !job.spatial_error || s.budget[0].is_some(),
+        Err(_) => false,
+    }
+}
+
+/// Runs the point of `job` (every rank takes part), or reuses its folder's run; returns its
+/// state and whether it was run. Every rank reads the stored files, so that all take the same
+/// decision.
+pub fn evaluate_point(petsc: &Petsc, job: &PointJob) -> Result<(PointState, bool), String> {
+    let say = |line: &str| {
+        if petsc.rank() == 0 {
+            println!("{line}");
+        }
+    };
+    let (p, v) = (job.scene.loading.pressure, job.scene.loading.velocity);
+    let at = format!("{}: p = {p:.6e}, v = {v:.6e}", job.what);
+    let result = job.dir.join("result.json");
+    if finished(job) {
+        let s = read_point(&result)?;
+        say(&format!(
+            "{at}: done (mu = {:.6}, {} Newton iterations), kept from {}",
+            s.mu,
+            s.newton_iterations,
+            job.dir.display()
+        ));
+        return Ok((s, false));
+    }
+    petsc.barrier();
+    say(&at);
+    job.scene
+        .validate()
+        .map_err(|(field, msg)| format!("{at}: {field}: {msg}"))?;
+    let spec = RveSpec::from_scene(&job.scene).map_err(|e| format!("{at}: {e}"))?;
+    let summary = crate::friction::simulate(petsc, &spec, &mut |line| say(line))
+        .map_err(|e| format!("{at}: {e}"))?;
+    if petsc.rank() == 0 {
+        std::fs::create_dir_all(&job.dir)
+            .map_err(|e| format!("creating {}: {e}", job.dir.display()))?;
+        crate::report::results::write_all(&spec, &summary, &job.dir)
+            .map_err(|e| format!("writing {}: {e}", job.dir.display()))?;
+    }
+    petsc.barrier();
+    if job.spatial_error {
+        crate::campaign::companions::run_companions(petsc, &job.scene, &job.dir)
+            .map_err(|e| format!("{at}: the spatial error: {e}"))?;
+    }
+    // The scene last: a folder with its scene holds a finished point.
+    if petsc.rank() == 0 {
+        let text = toml::to_string(&job.scene).map_err(|e| e.to_string())?;
+        crate::output::write_atomic(
+            &job.dir.join(crate::campaign::sweep::SCENE_FILE),
+            text.as_bytes(),
+        )
+        .map_err(|e| format!("writing the scene into {}: {e}", job.dir.display()))?;
+    }
+    petsc.barrier();
+    let s = read_point(&result)?;
+    say(&format!(
+        "  mu = {:.6}, contact {:.3}, {} Newton iterations, {:.1} s{}",
+        s.mu,
+        s.contact_fraction,
+        s.newton_iterations,
+        s.wall_s,
+        s.budget[0]
+            .map(|r| format!(", spatial error {:+.3} %", 100.0 * r))
+            .unwrap_or_default()
+    ));
+    Ok((s, true))
+}
+
+/// Evaluates the jobs in order; returns their states and how many were run.
+pub fn evaluate_all(petsc: &Petsc, jobs: &[PointJob]) -> Result<(Vec<PointState>, usize), String> {
+    let mut states = Vec::with_capacity(jobs.len());
+    let mut runs = 0;
+    for job in jobs {
+        if crate::friction::interrupt::requested_on_any_rank() {
+            return Err(format!(
+                "{}: stopped by a signal; rerunning the same command keeps the points done",
+                job.what
+            ));
+        }
+        let (s, ran) = evaluate_point(petsc, job)?;
+        runs += ran as usize;
+        states.push(s);
+    }
+    Ok((states, runs))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate_between_the_listed_levels() {
+        let q: Vec<f64> = PRESSURE_QUANTILE_LEVELS.iter().map(|l| 10.0 * l).collect();
+        assert!((quantile_at(&q, 0.05) - 0.5).abs() < 1e-12);
+        assert!((quantile_at(&q, 0.3) - 3.0).abs() < 1e-12);
+        assert!((quantile_at(&q, 1.0) - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn point_folders_are_named_by_their_values() {
+        let a = point_dir(Path::new("x"), 0.1, 1.0);
+        let b = point_dir(Path::new("x"), 0.1 * (1.0 + 1e-12), 1.0);
+        assert_eq!(a, b);
+        assert_ne!(a, point_dir(Path::new("x"), 0.2, 1.0));
+    }
+}

@@ -666,3 +666,139 @@ fn cell(axis: &[f64], x: f64) -> (usize, f64) {
     let i = axis.partition_point(|&a| a <= x) - 1;
     (i, (x - axis[i]) / (axis[i + 1] - axis[i]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(
+        law: &dyn Fn(f64, f64) -> f64,
+        pressures: &[f64],
+        velocities: &[f64],
+    ) -> FrictionTable {
+        let mu: Vec<f64> = pressures
+            .iter()
+            .flat_map(|&p| velocities.iter().map(move |&v| law(p, v)))
+            .collect();
+        let n = mu.len();
+        FrictionTable::new(
+            pressures.to_vec(),
+            velocities.to_vec(),
+            mu.clone(),
+            mu,
+            vec![0.0; n],
+        )
+        .unwrap()
+        .with_interpolation(Interpolation::MonotoneCubic)
+        .unwrap()
+    }
+
+    #[test]
+    fn the_cubic_of_the_friction_stress_is_exact_for_mu_inverse_in_p() {
+        // Linear full contact: μ = C(v)/p; C of any shape along ln v that the cubic holds
+        // (linear in ln v here), so μ·p is reproduced between the rows.
+        let law = |p: f64, v: f64| (0.01 + 0.002 * v.ln()) / p;
+        let t = table(&law, &[0.1, 0.4, 3.0, 10.0], &[1.0, 10.0, 100.0]);
+        for &(p, v) in &[(0.2, 3.0), (1.7, 50.0), (9.0, 1.5)] {
+            let got = t.mu(p, v);
+            assert!(
+                (got / law(p, v) - 1.0).abs() < 1e-12,
+                "p = {p}, v = {v}: {got}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_cubic_neither_overshoots_nor_leaves_the_grid_values() {
+        // A step: monotone data stay monotone between the rows, no value beyond the data.
+        let law = |p: f64, _v: f64| if p < 1.0 { 0.1 } else { 0.3 };
+        let t = table(&law, &[0.1, 0.5, 2.0, 8.0], &[1.0, 2.0]);
+        let rows = [0.1, 0.5, 2.0, 8.0];
+        let mut last = 0.0;
+        for k in 0..200 {
+            let p = 0.1 * 80f64.powf(k as f64 / 199.0);
+            let tau = t.mu(p, 1.5) * p;
+            assert!(tau >= last - 1e-15, "τ not monotone at p = {p}");
+            last = tau;
+            // Within the values of μ·p at the two rows around p.
+            let i = rows.partition_point(|&r| r <= p).clamp(1, 3) - 1;
+            let (a, b) = (
+                law(rows[i], 1.0) * rows[i],
+                law(rows[i + 1], 1.0) * rows[i + 1],
+            );
+            assert!(
+                tau >= a - 1e-15 && tau <= b + 1e-15,
+                "p = {p}: τ = {tau} outside [{a}, {b}]"
+            );
+        }
+        // Held at the edge values beyond the grid, with zero slopes.
+        let (mu, dp, dv) = t.mu_with_slopes(100.0, 1.5);
+        assert!(
+            (mu - 0.3).abs() < 1e-15 && dp == 0.0 && dv == 0.0,
+            "{mu} {dp} {dv}"
+        );
+        let (mu, dp, dv) = t.mu_with_slopes(0.01, 5.0);
+        assert!(
+            (mu - 0.1).abs() < 1e-15 && dp == 0.0 && dv == 0.0,
+            "{mu} {dp} {dv}"
+        );
+    }
+
+    #[test]
+    fn the_cubic_slopes_are_the_derivatives_of_its_values() {
+        let law = |p: f64, v: f64| 0.05 + 0.02 * (p.ln()).tanh() + 0.01 * (v.ln() - 1.0).sin();
+        let t = table(&law, &[0.05, 0.2, 0.9, 4.0, 20.0], &[0.1, 1.0, 5.0, 30.0]);
+        for &(p, v) in &[(0.1, 0.5), (0.7, 2.0), (3.0, 20.0), (15.0, 0.2)] {
+            let (_, dp, dv) = t.mu_with_slopes(p, v);
+            let h = 1e-6;
+            let fd_p = (t.mu(p * (1.0 + h), v) - t.mu(p * (1.0 - h), v)) / (2.0 * h * p);
+            let fd_v = (t.mu(p, v * (1.0 + h)) - t.mu(p, v * (1.0 - h))) / (2.0 * h * v);
+            assert!(
+                (dp - fd_p).abs() <= 1e-6 * fd_p.abs().max(1e-3),
+                "∂μ/∂p at {p}, {v}: {dp} vs {fd_p}"
+            );
+            assert!(
+                (dv - fd_v).abs() <= 1e-6 * fd_v.abs().max(1e-3),
+                "∂μ/∂v at {p}, {v}: {dv} vs {fd_v}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_cubic_needs_positive_axes_and_the_linear_rule_stays_the_default() {
+        let t = FrictionTable::new(
+            vec![0.0, 1.0],
+            vec![1.0],
+            vec![0.1, 0.2],
+            vec![0.1, 0.2],
+            vec![0.0; 2],
+        )
+        .unwrap();
+        assert_eq!(t.interpolation, Interpolation::Linear);
+        assert!((t.mu(0.5, 1.0) - 0.15).abs() < 1e-15);
+        let e = t
+            .with_interpolation(Interpolation::MonotoneCubic)
+            .unwrap_err();
+        assert!(e.contains("positive"), "{e}");
+    }
+
+    #[test]
+    fn pchip_matches_the_fritsch_carlson_slopes_of_a_small_case() {
+        // x = 0, 1, 2, 3; y = 0, 1, 1, 2: interior slopes 0 (a flat secant beside each), the
+        // end slope the three-point ((2h₀ + h₁)δ₀ − h₀δ₁)/(h₀ + h₁) = 1.5, below 3δ₀.
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let y: Vec<Dual> = [0.0, 1.0, 1.0, 2.0]
+            .iter()
+            .map(|&v| Dual::constant(v))
+            .collect();
+        let (_, d0) = pchip(&x, &y, 0.0);
+        assert!((d0.value - 1.5).abs() < 1e-15, "{d0:?}");
+        let (v, d1) = pchip(&x, &y, 1.0);
+        assert!((v.value - 1.0).abs() < 1e-15 && d1.value.abs() < 1e-15);
+        let (mid, _) = pchip(&x, &y, 1.5);
+        assert!(
+            (mid.value - 1.0).abs() < 1e-15,
+            "flat between equal values: {mid:?}"
+        );
+    }
+}

@@ -233,3 +233,104 @@ pub fn propagate(scales: &[ScaleErrors]) -> Result<Propagation, String> {
         not_estimated,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::multiscale::refine::Interval;
+
+    fn point(p: f64, mu: f64, iota: f64, quantiles: [f64; 9], spatial: f64) -> PointState {
+        PointState {
+            pressure: p,
+            velocity: 1.0,
+            mu,
+            mu_interface: iota,
+            contact_pressure_mean: quantiles[4],
+            contact_pressure_quantiles: quantiles.to_vec(),
+            contact_fraction: 1.0,
+            budget: [Some(spatial), Some(0.0), Some(0.0), Some(0.0)],
+            newton_iterations: 0,
+            wall_s: 0.0,
+        }
+    }
+
+    #[test]
+    fn uniform_errors_of_a_finer_table_pass_on_as_its_interface_share() {
+        // Fine table: μ·p = 0.1 p at p = 0.5, 1, 2 (one velocity); its points carry a spatial
+        // error of +2 %, its first interval an interpolation error of −5 %, its second none.
+        let fine: Vec<Vec<PointState>> = [0.5, 1.0, 2.0]
+            .iter()
+            .map(|&p| vec![point(p, 0.1, 0.0, [p; 9], 0.02)])
+            .collect();
+        let mut axis = AdaptiveAxis::new(
+            vec![1.0],
+            fine.iter().map(|r| (r[0].pressure, vec![0.1])).collect(),
+            0.1,
+            3,
+        );
+        axis.intervals = vec![
+            Interval::Estimated(vec![-0.05]),
+            Interval::Estimated(vec![0.0]),
+        ];
+        // Coarse point: μ = 0.3 of which ι = 0.1 from the fine table, local pressures inside
+        // the first interval, its own spatial error +1 %.
+        let q = [0.6, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95];
+        let coarse = vec![vec![point(0.7, 0.3, 0.1, q, 0.01)]];
+        let p = propagate(&[
+            ScaleErrors {
+                points: &fine,
+                axis: Some(&axis),
+            },
+            ScaleErrors {
+                points: &coarse,
+                axis: None,
+            },
+        ])
+        .unwrap();
+        let by = |scale: usize, source: &str| {
+            p.sources
+                .iter()
+                .find(|s| s.scale == scale && s.source == source)
+                .map(|s| s.mu_error[0])
+                .unwrap()
+        };
+        assert!((by(1, "spatial") - 0.1 * 0.02).abs() < 1e-15);
+        assert!((by(1, "interpolation") + 0.1 * 0.05).abs() < 1e-15);
+        assert!((by(2, "spatial") - 0.3 * 0.01).abs() < 1e-15);
+        let total = (0.002f64.powi(2) + 0.005f64.powi(2) + 0.003f64.powi(2)).sqrt();
+        assert!((p.mu_error[0] - total).abs() < 1e-15);
+        let shares: f64 = p.sources.iter().map(|s| s.share[0]).sum();
+        assert!((shares - 1.0).abs() < 1e-12);
+        // ∂μ/∂ln μ_1 is the interface part.
+        assert!((p.sensitivity[0][0] - 0.1).abs() < 1e-15);
+        assert!(p.not_estimated.is_empty(), "{:?}", p.not_estimated);
+    }
+
+    #[test]
+    fn the_mean_over_the_contact_is_weighted_by_the_friction_stress() {
+        // Two rows, μ·p = 0.1 at p = 0.5 and 0.4 at p = 4: the cubic between two rows is the
+        // straight line in ln p, τ(p) = 0.1 + 0.3 ln(p/0.5)/ln 8. Half the face at p̂ = 1, a
+        // quarter at p̂ = 2 (the band from 1 to 3 around the median), a quarter at p̂ = 3:
+        // ⟨r⟩ = Σ ΔF_j τ(p̂_j) r(p̂_j) / Σ ΔF_j τ(p̂_j).
+        let fine = FrictionTable::new(
+            vec![0.5, 4.0],
+            vec![1.0],
+            vec![0.2, 0.1],
+            vec![0.2, 0.1],
+            vec![0.0; 2],
+        )
+        .unwrap()
+        .with_interpolation(crate::contact::table::Interpolation::MonotoneCubic)
+        .unwrap();
+        let tau = |p: f64| 0.1 + 0.3 * (p / 0.5).ln() / 8f64.ln();
+        let q = [1.0, 1.0, 1.0, 1.0, 1.0, 3.0, 3.0, 3.0, 3.0];
+        let pt = point(1.0, 0.2, 0.1, q, 0.0);
+        let r = |p: f64| if p < 2.0 { 1.0 } else { 0.0 };
+        let (w1, w2, w3) = (0.5 * tau(1.0), 0.25 * tau(2.0), 0.25 * tau(3.0));
+        let expected = w1 / (w1 + w2 + w3);
+        let got = over_contact(&pt, &fine, &r);
+        assert!((got - expected).abs() < 1e-12, "{got} vs {expected}");
+        // A uniform field passes unchanged.
+        assert!((over_contact(&pt, &fine, &|_| 0.3) - 0.3).abs() < 1e-15);
+    }
+}

@@ -5,7 +5,8 @@
 //! [`evaluate_point`] alone: its folder (`OUT/scale_K/points/p<p>_v<v>/`) holds the scene it was
 //! run with (`scene.toml`), the run's `result.json`, and with `multiscale.spatial_error` the
 //! spatial term of its error budget from the companion runs on coarser meshes
-//! (`crate::campaign::companions`). A list may be run in any order, or shared out to groups of
+//! (`crate::campaign::companions`; where a companion fails, the point stands without it and
+//! `no_spatial_error.txt` says why). A list may be run in any order, or shared out to groups of
 //! ranks; [`evaluate_all`] runs it in order on all ranks.
 
 use std::path::{Path, PathBuf};
@@ -126,6 +127,10 @@ pub fn job(what: &str, scene: &Scene, p: f64, v: f64, base: &Path, spatial: bool
     }
 }
 
+/// The file of a point folder that says why its spatial term is missing (a companion run
+/// failed); the point is kept without it.
+pub const NO_SPATIAL_FILE: &str = "no_spatial_error.txt";
+
 /// Whether the folder of `job` holds a finished run of its scene (with the spatial term when
 /// it is asked for).
 fn finished(job: &PointJob) -> bool {
@@ -136,7 +141,9 @@ fn finished(job: &PointJob) -> bool {
         return false;
     }
     match read_point(&job.dir.join("result.json")) {
-        Ok(s) => !job.spatial_error || s.budget[0].is_some(),
+        Ok(s) => {
+            !job.spatial_error || s.budget[0].is_some() || job.dir.join(NO_SPATIAL_FILE).exists()
+        }
         Err(_) => false,
     }
 }
@@ -174,13 +181,23 @@ pub fn evaluate_point(petsc: &Petsc, job: &PointJob) -> Result<(PointState, bool
     if petsc.rank() == 0 {
         std::fs::create_dir_all(&job.dir)
             .map_err(|e| format!("creating {}: {e}", job.dir.display()))?;
+        let _ = std::fs::remove_file(job.dir.join(NO_SPATIAL_FILE));
         crate::report::results::write_all(&spec, &summary, &job.dir)
             .map_err(|e| format!("writing {}: {e}", job.dir.display()))?;
     }
     petsc.barrier();
     if job.spatial_error {
-        crate::campaign::companions::run_companions(petsc, &job.scene, &job.dir)
-            .map_err(|e| format!("{at}: the spatial error: {e}"))?;
+        if let Err(e) = crate::campaign::companions::run_companions(petsc, &job.scene, &job.dir) {
+            if e.starts_with(crate::campaign::companions::STOPPED_BY_SIGNAL) {
+                return Err(format!("{at}: {e}"));
+            }
+            // The point stands; its spatial term is left out of the bar (and listed).
+            say(&format!("  warning: no spatial error for this point: {e}"));
+            if petsc.rank() == 0 {
+                crate::output::write_atomic(&job.dir.join(NO_SPATIAL_FILE), e.as_bytes())
+                    .map_err(|e| format!("writing into {}: {e}", job.dir.display()))?;
+            }
+        }
     }
     // The scene last: a folder with its scene holds a finished point.
     if petsc.rank() == 0 {

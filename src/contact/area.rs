@@ -48,6 +48,11 @@ pub struct FaceSamples {
     /// `∂g/∂x` at each sample (the unit surface normal at the foot point for closest-point gaps;
     /// empty where the caller gives none).
     pub gap_gradient: Vec<[f64; 3]>,
+    /// Reference position of each sample (empty where the caller gives none).
+    pub reference: Vec<[f64; 3]>,
+    /// Reference width along x and z of the element each sample lies in (empty: the elements
+    /// are uniform, `period·samples_per_element/shape`).
+    pub element_width: Vec<[f64; 2]>,
 }
 
 /// The measure of `{φ > 0}` on the face.
@@ -92,6 +97,22 @@ pub struct PressureDistribution {
 }
 
 impl FaceSamples {
+    /// The reference width along x (`direction = 0`) or z (`1`) of the element of sample `k`.
+    pub fn width_at(&self, k: usize, direction: usize) -> f64 {
+        match self.element_width.get(k) {
+            Some(w) => w[direction],
+            None => {
+                self.period[direction] * self.samples_per_element as f64
+                    / self.shape[direction] as f64
+            }
+        }
+    }
+
+    /// Whether the face elements are of equal widths (no widths given, or all the same).
+    pub fn is_uniform(&self) -> bool {
+        self.element_width.windows(2).all(|w| w[0] == w[1])
+    }
+
     fn check(&self, phi: &[f64]) -> Result<(), SampleError> {
         let n = self.shape[0] * self.shape[1];
         if n == 0 || self.position.len() != n || phi.len() != n {
@@ -205,7 +226,7 @@ impl FaceSamples {
                 phi: phi.clone(),
                 gap: self.gap.clone(),
                 length: lx,
-                width: lx * self.samples_per_element as f64 / nx as f64,
+                widths: (0..nx).map(|k| self.width_at(k, 0)).collect(),
             };
             let (grown, edges) = line.refined_edges();
             area.fraction = (area.fraction + grown / lx).clamp(0.0, 1.0);
@@ -220,7 +241,6 @@ impl FaceSamples {
             } else {
                 (nz, nx, lz, lx)
             };
-            let width = length * self.samples_per_element as f64 / n_line as f64;
             let index = |i: usize, j: usize| if along_x { j * nx + i } else { i * nx + j };
             let coord = |k: usize| {
                 if along_x {
@@ -237,7 +257,10 @@ impl FaceSamples {
                     phi: ks.iter().map(|&k| phi[k]).collect(),
                     gap: ks.iter().map(|&k| self.gap[k]).collect(),
                     length,
-                    width,
+                    widths: ks
+                        .iter()
+                        .map(|&k| self.width_at(k, if along_x { 0 } else { 1 }))
+                        .collect(),
                 };
                 let crossing = profile_measure(
                     &line
@@ -382,8 +405,8 @@ struct Line {
     phi: Vec<f64>,
     gap: Vec<f64>,
     length: f64,
-    /// Element width along the line.
-    width: f64,
+    /// Reference width along the line of each sample's element.
+    widths: Vec<f64>,
 }
 
 impl Line {
@@ -405,9 +428,14 @@ impl Line {
             }
             let t = p0 / (p0 - p1);
             let xc = x0 + t * (x1 - x0);
-            // The open side is towards x1 when x0 is in contact.
-            let direction = if p0 > 0.0 { 1.0 } else { -1.0 };
-            let shift = self.edge_shift(xc, direction).unwrap_or(0.0);
+            // The open side is towards x1 when x0 is in contact; the windows count in widths of
+            // the first open sample's element.
+            let (direction, width) = if p0 > 0.0 {
+                (1.0, self.widths[j])
+            } else {
+                (-1.0, self.widths[i])
+            };
+            let shift = self.edge_shift(xc, direction, width).unwrap_or(0.0);
             grown += shift;
             edges.push((xc + direction * shift).rem_euclid(self.length));
         }
@@ -419,9 +447,9 @@ impl Line {
     /// side: the zero of the quadratic fit of `g^{2/3}` over [`QUADRATIC_WINDOW`], else (that
     /// window not all open, or its fit failing) of the linear fit over [`LINEAR_WINDOW`]
     /// (docs/theory.md §13); `None` when neither applies.
-    fn edge_shift(&self, xc: f64, direction: f64) -> Option<f64> {
-        self.window_fit(xc, direction, QUADRATIC_WINDOW, 2)
-            .or_else(|| self.window_fit(xc, direction, LINEAR_WINDOW, 1))
+    fn edge_shift(&self, xc: f64, direction: f64, width: f64) -> Option<f64> {
+        self.window_fit(xc, direction, width, QUADRATIC_WINDOW, 2)
+            .or_else(|| self.window_fit(xc, direction, width, LINEAR_WINDOW, 1))
     }
 
     /// The shift of the edge by the least-squares polynomial of `degree` (1 or 2) in the distance
@@ -429,8 +457,15 @@ impl Line {
     /// `window`, evaluated at its zero of positive slope. `None` when a sample up to the window's
     /// end is in contact (or not open), the fit has fewer than `degree + 2` points, its slope is
     /// not positive over the window and at the zero, or the shift exceeds [`MAX_SHIFT`] elements.
-    fn window_fit(&self, xc: f64, direction: f64, window: [f64; 2], degree: usize) -> Option<f64> {
-        let (length, width) = (self.length, self.width);
+    fn window_fit(
+        &self,
+        xc: f64,
+        direction: f64,
+        width: f64,
+        window: [f64; 2],
+        degree: usize,
+    ) -> Option<f64> {
+        let length = self.length;
         let mut points = Vec::new();
         for k in 0..self.coordinate.len() {
             let d = direction * (self.coordinate[k] - xc);

@@ -479,7 +479,24 @@ impl<'p> ContactFace<'p> {
             pressure: vec![0.0; total],
             weight: vec![0.0; total],
             gap_gradient: vec![[0.0; 3]; total],
+            reference: vec![[0.0; 3]; total],
+            element_width: Vec::new(),
         };
+        // The reference widths of the face elements along x and z (the patch maps the knots
+        // linearly onto the periods), given where they differ.
+        let widths = |d: usize| -> Vec<f64> {
+            let kv = patch.knot_vector(d);
+            kv.elements()
+                .iter()
+                .map(|e| (e.upper - e.lower) * period[if d == 0 { 0 } else { 1 }])
+                .collect()
+        };
+        let wx = widths(0);
+        let wz = if dim == 3 { widths(2) } else { vec![0.0] };
+        let graded = wx.windows(2).any(|w| w[0] != w[1]) || wz.windows(2).any(|w| w[0] != w[1]);
+        if graded {
+            samples.element_width = vec![[0.0; 2]; total];
+        }
         let pressures = self.mortar.pressures();
         let mut u = Vec::new();
         for f in 0..fine.n_items() {
@@ -501,6 +518,10 @@ impl<'p> ContactFace<'p> {
                     .point_gap(&self.surface, dim, x)
                     .map_err(|e| EvalError::Domain(format!("contact gap: {e}")))?;
                 samples.position[k] = x;
+                samples.reference[k] = qp.position;
+                if graded {
+                    samples.element_width[k] = [wx[ix], wz[iz.min(wz.len() - 1)]];
+                }
                 samples.gap[k] = gap.gap;
                 samples.weight[k] = qp.weight;
                 samples.gap_gradient[k] = [

@@ -19,6 +19,7 @@
 //! without changing a result. What a run writes (results, VTK, checkpoint files) belongs to the
 //! report layer, which reaches the load path through [`Observer`] and [`CheckpointStore`].
 
+pub mod adapt;
 pub mod homogenize;
 pub mod interrupt;
 pub mod observe;
@@ -201,6 +202,20 @@ pub fn simulate(
 /// and checkpoints, resumption and interruption as `control` asks; also returns what the run
 /// measured for its error budget ([`Measured`]).
 pub fn simulate_with(
+    petsc: &Petsc,
+    spec: &RveSpec,
+    snapshots: &mut dyn Observer,
+    control: &RunControl,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(RunSummary, Measured), String> {
+    if spec.contact_adaptation.is_some() && spec.load.method == crate::rve::LoadMethod::Steady {
+        return adapt::adapted(petsc, spec, snapshots, control, progress);
+    }
+    simulate_on_mesh(petsc, spec, snapshots, control, progress)
+}
+
+/// [`simulate_with`] on the mesh the spec describes (no contact adaptation).
+fn simulate_on_mesh(
     petsc: &Petsc,
     spec: &RveSpec,
     snapshots: &mut dyn Observer,

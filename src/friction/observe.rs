@@ -27,6 +27,10 @@ pub trait Observer {
     /// The run resumes from a checkpoint after `steps`; `root`: on the first rank.
     fn resume(&mut self, _steps: &[StepRecord], _root: bool) {}
 
+    /// The run starts again on another mesh (the contact adaptation of steady sliding): what was
+    /// observed so far belongs to a state that is not the run's; `root`: on the first rank.
+    fn restart(&mut self, _root: bool) {}
+
     /// The final state of a run as step `number` (steady sliding solves no steps): an observer
     /// that samples the steps at an interval takes this one whatever the interval.
     fn final_state(

@@ -287,6 +287,8 @@ pub struct SteadyReport {
     /// Linear-solver iterations over all solves (GMRES iterations of the Jacobian-free solve;
     /// one per Newton iteration with the factored line tangent).
     pub linear_iterations: usize,
+    /// How the knots were placed on the contact edges (`discretization.adapt = "contact"`).
+    pub adaptation: Option<super::adapt::Adaptation>,
 }
 
 /// In full contact the element-passing ripple vanishes: over six full-contact steady states of a
@@ -338,6 +340,7 @@ pub(super) fn load_path(
             surface_positions: 1,
             tangent: spec.steady_tangent,
             linear_iterations: 0,
+            adaptation: None,
         },
         Err(e) if c.problem.is_steady() && !c.interrupted => {
             (c.progress)(&format!(
@@ -353,6 +356,7 @@ pub(super) fn load_path(
                 surface_positions: 1,
                 tangent: spec.steady_tangent,
                 linear_iterations: 0,
+                adaptation: None,
             }
         }
         Err(e) => return Err(e),

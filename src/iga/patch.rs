@@ -313,13 +313,28 @@ impl Patch {
         grading_y: &Grading,
         periodic_x: bool,
     ) -> Result<Self, PatchError> {
-        let kx = if periodic_x {
-            KnotVector::periodic_uniform(degree, elements[0])
-        } else {
-            KnotVector::open_uniform(degree, elements[0])
-        }
-        .map_err(kerr(0))?;
-        let ky = KnotVector::open_graded(degree, elements[1], grading_y).map_err(kerr(1))?;
+        Patch::rectangle_graded(
+            length,
+            height,
+            degree,
+            elements,
+            [&Grading::Uniform, grading_y],
+            periodic_x,
+        )
+    }
+
+    /// [`Patch::rectangle`] with the breakpoints along x spaced by `grading[0]` as well (a
+    /// periodic x takes [`Grading::Uniform`] or [`Grading::Breakpoints`]).
+    pub fn rectangle_graded(
+        length: f64,
+        height: f64,
+        degree: usize,
+        elements: [usize; 2],
+        grading: [&Grading; 2],
+        periodic_x: bool,
+    ) -> Result<Self, PatchError> {
+        let kx = lateral_knots(degree, elements[0], grading[0], periodic_x).map_err(kerr(0))?;
+        let ky = KnotVector::open_graded(degree, elements[1], grading[1]).map_err(kerr(1))?;
         Patch::tensor_block(&[length, height], vec![kx, ky])
     }
 
@@ -332,17 +347,27 @@ impl Patch {
         grading_y: &Grading,
         periodic_xz: bool,
     ) -> Result<Self, PatchError> {
-        let lateral = |d: usize| {
-            if periodic_xz {
-                KnotVector::periodic_uniform(degree, elements[d])
-            } else {
-                KnotVector::open_uniform(degree, elements[d])
-            }
-            .map_err(kerr(d))
-        };
-        let kx = lateral(0)?;
-        let ky = KnotVector::open_graded(degree, elements[1], grading_y).map_err(kerr(1))?;
-        let kz = lateral(2)?;
+        Patch::cuboid_graded(
+            extents,
+            degree,
+            elements,
+            [&Grading::Uniform, grading_y, &Grading::Uniform],
+            periodic_xz,
+        )
+    }
+
+    /// [`Patch::cuboid`] with the breakpoints along x and z spaced by `grading[0]` and
+    /// `grading[2]` as well.
+    pub fn cuboid_graded(
+        extents: [f64; 3],
+        degree: usize,
+        elements: [usize; 3],
+        grading: [&Grading; 3],
+        periodic_xz: bool,
+    ) -> Result<Self, PatchError> {
+        let kx = lateral_knots(degree, elements[0], grading[0], periodic_xz).map_err(kerr(0))?;
+        let ky = KnotVector::open_graded(degree, elements[1], grading[1]).map_err(kerr(1))?;
+        let kz = lateral_knots(degree, elements[2], grading[2], periodic_xz).map_err(kerr(2))?;
         Patch::tensor_block(&extents, vec![kx, ky, kz])
     }
 
@@ -805,5 +830,19 @@ mod tests {
         }
         let plane = Patch::rectangle(1.0, 1.0, 2, [6, 3], &Grading::Uniform, true).unwrap();
         assert_eq!(ProcessGrid::for_patch(&plane, 4).unwrap().parts, [4, 1, 1]);
+    }
+}
+
+/// The knot vector of a lateral direction: periodic or open, uniform or spaced by `grading`.
+fn lateral_knots(
+    degree: usize,
+    elements: usize,
+    grading: &Grading,
+    periodic: bool,
+) -> Result<KnotVector, KnotError> {
+    match (periodic, grading) {
+        (true, Grading::Uniform) => KnotVector::periodic_uniform(degree, elements),
+        (true, g) => KnotVector::periodic(degree, &g.breakpoints(elements)?),
+        (false, g) => KnotVector::open_graded(degree, elements, g),
     }
 }

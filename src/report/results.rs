@@ -212,6 +212,46 @@ pub struct SteadySolve {
     pub tangent: &'static str,
     /// Linear-solver iterations over all solves.
     pub linear_iterations: u64,
+    /// The knots placed on the contact edges (`discretization.adapt = "contact"`; absent
+    /// otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptation: Option<AdaptationRecord>,
+}
+
+/// How the mesh was adapted to the contact zone (docs/theory.md § "Meshes that follow the
+/// contact zone").
+#[derive(Clone, Debug, Serialize)]
+pub struct AdaptationRecord {
+    /// Growth ratio of the element widths away from each edge.
+    pub ratio: f64,
+    /// Whether every edge ended within `misfit_tolerance` of its knot.
+    pub converged: bool,
+    /// The largest distance of an edge from its knot, in widths of its smaller neighbouring
+    /// element.
+    pub misfit: f64,
+    pub misfit_tolerance: f64,
+    /// The contact edges of the final state (reference x, length unit).
+    pub edges: Vec<f64>,
+    /// Elements along x, the narrowest and the widest (length unit).
+    pub elements: usize,
+    pub narrowest_element: f64,
+    pub widest_element: f64,
+    /// The breakpoints of the final mesh along x (reference x, from 0 to L).
+    pub breakpoints: Vec<f64>,
+    /// Each solve, the pilot on uniform knots first.
+    pub solves: Vec<AdaptationSolveRecord>,
+}
+
+/// One solve of the adaptation.
+#[derive(Clone, Debug, Serialize)]
+pub struct AdaptationSolveRecord {
+    pub mu: Option<f64>,
+    pub newton_iterations: usize,
+    /// The edges' distance from the knots placed for them (null for the pilot).
+    pub misfit: Option<f64>,
+    /// Its contact edges (reference x).
+    pub edges: Vec<f64>,
+    pub wall_s: f64,
 }
 
 /// The `result.json` document of a run whose output folder holds `files`.
@@ -239,6 +279,16 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
         RunStatus::Complete if s.periods.is_empty() => {
             "no sliding phase (loading.velocity = 0): mu and the sliding quantities are null".into()
         }
+        RunStatus::Complete
+            if s
+                .steady_report
+                .as_ref()
+                .is_some_and(|r| r.adaptation.is_some()) =>
+        {
+            "the steady sliding state solved directly (docs/theory.md §16) on knots placed on its \
+             contact edges (steady_solve.adaptation), at one surface position"
+                .into()
+        }
         RunStatus::Complete if s.steady_report.is_some() => format!(
             "the steady sliding state solved directly (docs/theory.md §16) at {} surface positions \
              across one element: mu is their mean, mu.min/max the element-passing ripple",
@@ -258,6 +308,28 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
             surface_positions: r.surface_positions as u32,
             tangent: r.tangent.name(),
             linear_iterations: r.linear_iterations as u64,
+            adaptation: r.adaptation.as_ref().map(|a| AdaptationRecord {
+                ratio: a.ratio,
+                converged: a.converged,
+                misfit: a.misfit,
+                misfit_tolerance: crate::rve::adapt::EDGE_TOLERANCE,
+                edges: a.edges.clone(),
+                elements: a.elements,
+                narrowest_element: a.narrowest,
+                widest_element: a.widest,
+                breakpoints: a.breakpoints.clone(),
+                solves: a
+                    .solves
+                    .iter()
+                    .map(|x| AdaptationSolveRecord {
+                        mu: x.mu.is_finite().then_some(x.mu),
+                        newton_iterations: x.newton_iterations,
+                        misfit: x.misfit.filter(|m| m.is_finite()),
+                        edges: x.edges.clone(),
+                        wall_s: x.wall_s,
+                    })
+                    .collect(),
+            }),
         }),
         title: spec.title.clone(),
         units: Units {

@@ -129,6 +129,27 @@ pub fn remove_frames(dir: &Path, which: impl Fn(usize) -> bool) {
 }
 
 impl Observer for VtkSnapshots<'_> {
+    /// Removes the frames written so far (on the first rank; the other ranks' pieces too) and
+    /// forgets them.
+    fn restart(&mut self, root: bool) {
+        if let (Some(dir), true) = (self.dir, root) {
+            let numbers: Vec<usize> = self
+                .written
+                .iter()
+                .filter_map(|(_, _, name)| {
+                    let digits: String = name
+                        .trim_start_matches(|c: char| !c.is_ascii_digit())
+                        .chars()
+                        .take_while(char::is_ascii_digit)
+                        .collect();
+                    digits.parse().ok()
+                })
+                .collect();
+            remove_frames(dir, |n| numbers.contains(&n));
+        }
+        self.written.clear();
+    }
+
     /// Continues the snapshots of a run resumed after `steps`: the collection lists the frames
     /// written up to there, and on the first rank (`root`) the frames the interrupted run wrote
     /// after its checkpoint are removed.

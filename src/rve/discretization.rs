@@ -45,16 +45,16 @@ impl Rve {
     pub fn partitioned(spec: &RveSpec, ranks: usize) -> Result<Rve, SpecError> {
         let dim = spec.dim;
         let patch = if dim == 2 {
-            Patch::rectangle(
+            Patch::rectangle_graded(
                 spec.length,
                 spec.height,
                 spec.degree,
                 [spec.elements[0], spec.elements[1]],
-                &spec.grading,
+                [&spec.lateral_grading[0], &spec.grading],
                 true,
             )
         } else {
-            Patch::cuboid(
+            Patch::cuboid_graded(
                 [
                     spec.length,
                     spec.height,
@@ -62,7 +62,11 @@ impl Rve {
                 ],
                 spec.degree,
                 [spec.elements[0], spec.elements[1], spec.elements[2]],
-                &spec.grading,
+                [
+                    &spec.lateral_grading[0],
+                    &spec.grading,
+                    &spec.lateral_grading[1],
+                ],
                 true,
             )
         }

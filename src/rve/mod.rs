@@ -4,6 +4,7 @@
 //! |---|---|
 //! | [`spec`] | [`RveSpec`]: the scene resolved once (geometry, law, surface, `ε`, `δ`, tolerances, load path, warnings) |
 //! | [`discretization`] | [`Rve`]: NURBS patch and DOF space (periodic in x/z, rigid top plate) |
+//! | [`adapt`] | knots along x on the contact edges, graded toward them (`discretization.adapt = "contact"`) |
 //! | [`problem`] | [`RveProblem`]: residual, Jacobian, history and contact state on plain slices; its volume integrator (solid, mixed u/p, steady), contact and Uzawa state, fields and summaries |
 //! | [`profile`] | [`profile::ContactProfile`]: the contact pressure and gap along the face of a converged state, in the surface frame |
 //! | [`steady`] | [`steady::SteadyLines`]: the material lines of quadrature points of steady sliding and their history |
@@ -12,6 +13,7 @@
 //! Nothing here knows PETSc or MPI: [`RveProblem`] implements [`crate::assembly::NonlinearSystem`],
 //! which [`crate::petsc::GhostedSystem`] hands to SNES, and which tests drive in-process.
 
+pub mod adapt;
 pub mod discretization;
 pub mod line_tangent;
 pub mod problem;

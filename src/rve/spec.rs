@@ -112,6 +112,12 @@ pub struct RveSpec {
     /// Elements along x, y (and z).
     pub elements: Vec<usize>,
     pub grading: Grading,
+    /// Spacing of the breakpoints along x and z ([`Grading::Uniform`], or the breakpoints of a
+    /// mesh adapted to the contact zone, [`crate::rve::adapt`]).
+    pub lateral_grading: [Grading; 2],
+    /// `discretization.adapt = "contact"`: the growth ratio of the element widths away from the
+    /// contact edges (`None`: the knots stay where `lateral_grading` puts them).
+    pub contact_adaptation: Option<f64>,
     pub locking: Locking,
     pub material: MaterialLaw,
     /// The rigid surface in its own frame.
@@ -443,6 +449,14 @@ impl RveSpec {
             degree: d.degree as usize,
             elements,
             grading,
+            lateral_grading: [Grading::Uniform, Grading::Uniform],
+            contact_adaptation: match d.adapt {
+                Some(scene::Adapt::Contact) => Some(
+                    d.adapt_ratio
+                        .unwrap_or(scene::Discretization::DEFAULT_ADAPT_RATIO),
+                ),
+                Some(scene::Adapt::None) | None => None,
+            },
             locking,
             material: material_of(scene)?,
             surface: surface_of(scene)?,

@@ -161,6 +161,30 @@ pub struct Discretization {
     /// Treatment of near-incompressibility.
     #[serde(default)]
     pub locking: Locking,
+    /// Knots along x that follow the contact zone (`loading.method = "steady"`, 2D;
+    /// docs/theory.md § "Meshes that follow the contact zone"); unset: uniform knots.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adapt: Option<Adapt>,
+    /// `adapt = "contact"`: the growth ratio of the element widths away from each contact edge
+    /// (default [`Discretization::DEFAULT_ADAPT_RATIO`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adapt_ratio: Option<f64>,
+}
+
+impl Discretization {
+    /// The default growth ratio of `adapt = "contact"`.
+    pub const DEFAULT_ADAPT_RATIO: f64 = 1.3;
+}
+
+/// How the knots along the sliding direction are placed.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Adapt {
+    /// Uniform knots.
+    None,
+    /// A knot on every contact edge of a pilot solve, the elements graded geometrically toward
+    /// the edges, the edges and knots iterated to a fixed point.
+    Contact,
 }
 
 fn unit_grading() -> f64 {

@@ -23,8 +23,34 @@ impl Scene {
         validate_loading(&self.loading)?;
         validate_solver(&self.solver)?;
         validate_output(&self.output)?;
+        validate_adaptation(self)?;
         check_feasibility(self)
     }
+}
+
+/// `discretization.adapt = "contact"`: a steady 2D run (the contact zone is stationary in the
+/// surface frame only in steady sliding; in 3D the knots follow no single edge line).
+fn validate_adaptation(scene: &Scene) -> Check {
+    if scene.discretization.adapt != Some(super::Adapt::Contact) {
+        return Ok(());
+    }
+    if scene.loading.method != LoadMethod::Steady {
+        return err(
+            "discretization.adapt",
+            "\"contact\" places knots on the contact edges of the steady state and needs \
+             loading.method = \"steady\"; use adapt = \"none\" with time stepping"
+                .into(),
+        );
+    }
+    if scene.geometry.dim != 2 {
+        return err(
+            "discretization.adapt",
+            "\"contact\" is available in 2D (geometry.dim = 2); a 3D RVE takes uniform knots \
+             (adapt = \"none\")"
+                .into(),
+        );
+    }
+    Ok(())
 }
 
 fn err(field: &str, msg: String) -> Check {
@@ -190,6 +216,23 @@ fn validate_discretization(d: &Discretization, g: &Geometry) -> Check {
                 d.grading
             ),
         );
+    }
+    if let Some(r) = d.adapt_ratio {
+        if !(r.is_finite() && (1.0..=3.0).contains(&r)) {
+            return err(
+                "discretization.adapt_ratio",
+                format!(
+                    "expected a growth ratio from 1 to 3 between neighbouring elements, found {r}"
+                ),
+            );
+        }
+        if d.adapt != Some(super::Adapt::Contact) {
+            return err(
+                "discretization.adapt_ratio",
+                "is the grading of adapt = \"contact\"; set discretization.adapt = \"contact\" or remove it"
+                    .into(),
+            );
+        }
     }
     Ok(())
 }

@@ -312,15 +312,16 @@ fn fraction_with_fit(s: &FaceSamples, window: [f64; 2], degree: usize) -> f64 {
         phi: phi.clone(),
         gap: s.gap.clone(),
         length: s.period[0],
-        width: s.period[0] * s.samples_per_element as f64 / s.shape[0] as f64,
+        widths: vec![s.period[0] * s.samples_per_element as f64 / s.shape[0] as f64; s.shape[0]],
     };
+    let width = line.widths[0];
     let crossing = s.measure(&phi).unwrap();
     let mut grown = 0.0;
     for (i, &xc) in crossing.edges.iter().enumerate() {
         // Edges alternate: the zone |x| < a about 0 ends at the first edge (open side +x).
         let direction = if i == 0 { 1.0 } else { -1.0 };
         grown += line
-            .window_fit(xc, direction, window, degree)
+            .window_fit(xc, direction, width, window, degree)
             .unwrap_or(0.0);
     }
     crossing.fraction + grown / s.period[0]
@@ -433,16 +434,16 @@ fn edge_refinement_falls_back_to_the_line_where_the_quadratic_window_meets_conta
         phi,
         gap: s.gap.clone(),
         length: 1.0,
-        width: w,
+        widths: vec![w; s.position.len()],
     };
     // The inner edge of the first zone, open towards +x.
     let xc = c1 + r;
-    assert_eq!(line.window_fit(xc, 1.0, QUADRATIC_WINDOW, 2), None);
-    let linear = line.window_fit(xc, 1.0, LINEAR_WINDOW, 1).unwrap();
-    assert_eq!(line.edge_shift(xc, 1.0), Some(linear));
+    assert_eq!(line.window_fit(xc, 1.0, w, QUADRATIC_WINDOW, 2), None);
+    let linear = line.window_fit(xc, 1.0, w, LINEAR_WINDOW, 1).unwrap();
+    assert_eq!(line.edge_shift(xc, 1.0, w), Some(linear));
     // The outer edge has an open quadratic window; d^{3/2} exactly: the edge found to 1e-3
     // elements by the quadratic.
-    let outer = line.edge_shift(c1 - r, -1.0).unwrap();
+    let outer = line.edge_shift(c1 - r, -1.0, w).unwrap();
     assert!(outer.abs() < 1e-3 * w, "{}", outer / w);
 }
 

@@ -1,0 +1,202 @@
+//! Steady sliding on knots that follow the contact zone (`discretization.adapt = "contact"`,
+//! docs/theory.md §16.2): the edges end on knots, the knot vector stays periodic, the adapted
+//! run agrees with a finer uniform run within its discretization error, two ranks equal one,
+//! full contact keeps the uniform knots, and the scene checks.
+//!
+//! Base scene: `tests/scenes/verification/steady_partial_contact.toml` (the finite-strain
+//! benchmark, 16 × 12 elements of degree 2, Lagrange multipliers, about a fifth in contact).
+
+mod support;
+
+use serde_json::Value;
+use support::*;
+
+const SCENE: &str = "steady_partial_contact.toml";
+
+fn adaptation(r: &Value) -> &Value {
+    &r["steady_solve"]["adaptation"]
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn contact_edges_end_on_knots_of_a_periodic_graded_mesh() {
+    let r = run_scene("adapt-edges", &scene(SCENE, &[]), 1);
+    let a = adaptation(&r);
+    assert_eq!(a["converged"], Value::Bool(true), "{a:#}");
+    let misfit = a["misfit"].as_f64().unwrap();
+    assert!(misfit <= a["misfit_tolerance"].as_f64().unwrap(), "{a:#}");
+    let edges = floats(&a["edges"]);
+    let knots = floats(&a["breakpoints"]);
+    assert_eq!(edges.len(), 2, "one contact patch: {a:#}");
+    // Periodic over [0, L]: the breakpoints run from 0 to L = 1, increasing.
+    assert_eq!(knots[0], 0.0);
+    assert_eq!(*knots.last().unwrap(), 1.0);
+    assert!(knots.windows(2).all(|w| w[1] > w[0]), "{knots:?}");
+    // Same number of elements as the uniform mesh (one more where 0 falls inside one).
+    let n = knots.len() - 1;
+    assert!(n == 16 || n == 17, "{n} elements");
+    assert_eq!(a["elements"].as_u64().unwrap() as usize, n);
+    // Every edge within the tolerance of the narrower neighbour of its nearest knot.
+    for &e in &edges {
+        let (i, d) = knots
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (i, (k - e).abs()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        let left = if i == 0 {
+            knots[n] - knots[n - 1]
+        } else {
+            knots[i] - knots[i - 1]
+        };
+        let right = if i == n {
+            knots[1] - knots[0]
+        } else {
+            knots[i + 1] - knots[i]
+        };
+        assert!(
+            d <= 0.05 * left.min(right) + 1e-12,
+            "edge {e}: {d} from knot {}",
+            knots[i]
+        );
+    }
+    // Graded toward the edges: the narrowest elements touch an edge, and (16 elements in two
+    // segments do not reach the far field) the widest is more than r³ = 2.2 times wider.
+    let (narrow, wide) = (
+        a["narrowest_element"].as_f64().unwrap(),
+        a["widest_element"].as_f64().unwrap(),
+    );
+    assert!(wide / narrow > 1.3f64.powi(3), "{narrow} .. {wide}");
+    let widths: Vec<f64> = knots.windows(2).map(|w| w[1] - w[0]).collect();
+    let at_edge = |i: usize| {
+        edges
+            .iter()
+            .any(|e| (knots[i] - e).abs() < 1e-3 || (knots[i + 1] - e).abs() < 1e-3)
+    };
+    let narrowest = (0..n)
+        .min_by(|&i, &j| widths[i].total_cmp(&widths[j]))
+        .unwrap();
+    assert!(
+        at_edge(narrowest),
+        "narrowest element {narrowest} of {knots:?}"
+    );
+    // The pilot plus at least one placement, each with its μ; one surface position.
+    let solves = a["solves"].as_array().unwrap();
+    assert!(solves.len() >= 2, "{a:#}");
+    assert!(solves[0]["misfit"].is_null());
+    assert_eq!(r["steady_solve"]["surface_positions"].as_u64(), Some(1));
+    let total: u64 = solves
+        .iter()
+        .map(|s| s["newton_iterations"].as_u64().unwrap())
+        .sum();
+    assert_eq!(num(&r, "solver.newton_iterations") as u64, total);
+    assert_eq!(
+        mu(&r),
+        solves.last().unwrap()["mu"].as_f64().unwrap(),
+        "μ is the final mesh's"
+    );
+}
+
+/// The adapted run at n = 16 and the uniform one at n = 32 (eight surface positions) differ by
+/// less than the uniform n = 16 error against the benchmark's extrapolated μ (about 1 %).
+#[test]
+fn an_adapted_run_agrees_with_a_finer_uniform_run() {
+    let adapted = mu(&run_scene("adapt-vs-uniform-a", &scene(SCENE, &[]), 1));
+    let uniform = mu(&run_scene(
+        "adapt-vs-uniform-u",
+        &scene(
+            SCENE,
+            &[
+                ("discretization.adapt", Set::S("none")),
+                ("discretization.elements_per_wavelength", Set::I(32)),
+                ("discretization.elements_height", Set::I(24)),
+                ("loading.steady_shifts", Set::I(8)),
+            ],
+        ),
+        1,
+    ));
+    let gap = (adapted / uniform - 1.0).abs();
+    assert!(
+        gap < 0.01,
+        "adapted {adapted} vs uniform n = 32 {uniform}: {gap:e}"
+    );
+}
+
+#[test]
+fn two_ranks_equal_serial_on_an_adapted_mesh() {
+    let text = scene(SCENE, &[]);
+    let serial = run_scene("adapt-serial", &text, 1);
+    let parallel = run_scene("adapt-two-ranks", &text, 2);
+    let (a, b) = (mu(&serial), mu(&parallel));
+    assert!((a / b - 1.0).abs() < 1e-9, "serial {a} vs two ranks {b}");
+    assert_eq!(
+        floats(&adaptation(&serial)["breakpoints"]).len(),
+        floats(&adaptation(&parallel)["breakpoints"]).len()
+    );
+}
+
+/// In full contact there are no edges: the pilot's uniform knots stay and it is the only solve.
+#[test]
+fn full_contact_keeps_the_uniform_knots() {
+    let r = run_scene(
+        "adapt-full-contact",
+        &scene(
+            "steady_linear_limit.toml",
+            &[("discretization.adapt", Set::S("contact"))],
+        ),
+        1,
+    );
+    let a = adaptation(&r);
+    assert_eq!(a["solves"].as_array().unwrap().len(), 1, "{a:#}");
+    assert!(floats(&a["edges"]).is_empty());
+    let knots = floats(&a["breakpoints"]);
+    let n = knots.len() - 1;
+    for (i, k) in knots.iter().enumerate() {
+        assert!((k - i as f64 / n as f64).abs() < 1e-12, "{knots:?}");
+    }
+}
+
+#[test]
+fn the_scene_checks_name_the_adaptation_keys() {
+    let cases: [(&[(&str, Set)], &str, &str); 4] = [
+        (
+            &[("loading.method", Set::S("transient"))],
+            "discretization.adapt",
+            "loading.method = \"steady\"",
+        ),
+        (
+            &[("discretization.adapt_ratio", Set::F(0.5))],
+            "discretization.adapt_ratio",
+            "from 1 to 3",
+        ),
+        (
+            &[
+                ("discretization.adapt", Set::S("none")),
+                ("discretization.adapt_ratio", Set::F(1.2)),
+            ],
+            "discretization.adapt_ratio",
+            "adapt = \"contact\"",
+        ),
+        (
+            &[("discretization.adapt", Set::S("everywhere"))],
+            "adapt",
+            "contact",
+        ),
+    ];
+    for (i, (sets, field, words)) in cases.iter().enumerate() {
+        let dir = scratch(&format!("adapt-bad-{i}"));
+        let file = dir.join("scene.toml");
+        std::fs::write(&file, scene(SCENE, sets)).unwrap();
+        let o = run(&["validate", file.to_str().unwrap()]);
+        let t = text(&o);
+        assert!(!o.status.success(), "case {i} validated:\n{t}");
+        assert!(t.contains(field) && t.contains(words), "case {i}: {t}");
+    }
+}

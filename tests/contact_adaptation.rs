@@ -200,3 +200,34 @@ fn the_scene_checks_name_the_adaptation_keys() {
         assert!(t.contains(field) && t.contains(words), "case {i}: {t}");
     }
 }
+
+/// A uniform mesh of 16 elements per wavelength leaves about 3.3 elements across the contact
+/// patch: the run warns and result.json says so; the same scene on 32 elements does not.
+#[test]
+fn an_under_resolved_contact_zone_is_reported() {
+    let coarse = [
+        ("discretization.adapt", Set::S("none")),
+        ("loading.steady_shifts", Set::I(2)),
+    ];
+    let (r, log) = run_scene_with("adapt-under-resolved", &scene(SCENE, &coarse), 1, &[]);
+    let spatial = &r["error_budget"]["spatial"];
+    let across = spatial["elements_across_contact"].as_f64().unwrap();
+    assert!((2.5..4.0).contains(&across), "{spatial}");
+    assert_eq!(spatial["under_resolved"], Value::Bool(true));
+    assert!(
+        log.contains("under-resolved") && log.contains("adapt = \"contact\""),
+        "{log}"
+    );
+    let fine = [
+        ("discretization.adapt", Set::S("none")),
+        ("discretization.elements_per_wavelength", Set::I(32)),
+        ("discretization.elements_height", Set::I(24)),
+        ("loading.steady_shifts", Set::I(2)),
+    ];
+    let (r, log) = run_scene_with("adapt-resolved", &scene(SCENE, &fine), 1, &[]);
+    assert_eq!(
+        r["error_budget"]["spatial"]["under_resolved"],
+        Value::Bool(false)
+    );
+    assert!(!log.contains("under-resolved"), "{log}");
+}

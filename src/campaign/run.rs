@@ -343,6 +343,21 @@ pub fn run_scene(
                     .map(|(name, _)| format!("; dominant: {}", name.replace('_', " ")))
                     .unwrap_or_default()
             );
+            if let Some(r) = budget.resolution.filter(|r| r.under_resolved()) {
+                println!(
+                    "  warning: the contact zone is under-resolved: its narrowest patch spans {:.1} \
+                     elements (fewer than {}); μ may be off by several per cent. Refine the mesh \
+                     (discretization.elements_per_wavelength){} or estimate the spatial error \
+                     with --error-estimate (result.json error_budget.spatial.elements_across_contact)",
+                    r.elements_across,
+                    error_budget::UNDER_RESOLVED_ELEMENTS,
+                    if spec.load.method == LoadMethod::Steady && spec.dim == 2 && spec.contact_adaptation.is_none() {
+                        ", place knots on the contact edges (discretization.adapt = \"contact\")"
+                    } else {
+                        ""
+                    }
+                );
+            }
         }
         let mut listed = written;
         for sub in ["vtk", "checkpoint"] {

@@ -61,6 +61,105 @@ pub struct ErrorBudget {
     pub time_integration: Term,
     pub transient: Term,
     pub contact: Term,
+    /// How many elements span the narrowest contact patch of the final state (2D partial
+    /// contact; `None` otherwise), [`contact_resolution`].
+    pub resolution: Option<Resolution>,
+}
+
+/// The resolution of the contact zone by the mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolution {
+    /// Elements across the narrowest contact patch (the patch's overlap with each element, in
+    /// that element's width, summed).
+    pub elements_across: f64,
+    /// Contact patches over the RVE.
+    pub patches: usize,
+}
+
+impl Resolution {
+    /// Whether the narrowest patch spans fewer than [`UNDER_RESOLVED_ELEMENTS`] elements.
+    pub fn under_resolved(&self) -> bool {
+        self.elements_across < UNDER_RESOLVED_ELEMENTS
+    }
+}
+
+/// A contact patch spanned by fewer elements counts as under-resolved: on the finite-strain
+/// benchmark at p = 2 a patch of 3.2 elements (n = 16 per wavelength) leaves μ −1.1 % off with a
+/// 5.8 % ripple over surface positions, one of 6.4 elements −0.1 % (docs/steady-sliding.md), and
+/// patches of 2–3 elements of a broad Prony series have been seen to leave μ tens of per cent low.
+pub const UNDER_RESOLVED_ELEMENTS: f64 = 4.0;
+
+/// [`Resolution`] of the final state of a 2D run in partial contact, from its contact profile:
+/// the contact edges on the reference face ([`crate::rve::adapt::reference_edges`]), the
+/// intervals between them alternately in and out of contact (the parity whose length is nearer
+/// the contact fraction), each contact interval measured in the widths of the elements it
+/// overlaps (the breakpoints of a contact-adapted mesh, uniform ones otherwise).
+pub fn contact_resolution(spec: &RveSpec, s: &RunSummary) -> Option<Resolution> {
+    if spec.dim != 2 {
+        return None;
+    }
+    let samples = &s.contact_profiles.last()?.samples;
+    let area = samples.contact_area().ok()?;
+    let edges = crate::rve::adapt::reference_edges(samples).ok()??;
+    if edges.len() < 2 || edges.len() % 2 != 0 || area.fraction >= 1.0 {
+        return None;
+    }
+    let length = spec.length;
+    let knots: Vec<f64> = match s.steady_report.as_ref().and_then(|r| r.adaptation.as_ref()) {
+        Some(a) => a.breakpoints.clone(),
+        None => {
+            let n = spec.elements[0];
+            (0..=n).map(|i| length * i as f64 / n as f64).collect()
+        }
+    };
+    let m = edges.len();
+    let interval = |i: usize| {
+        let a = edges[i];
+        let b = if i + 1 < m {
+            edges[i + 1]
+        } else {
+            edges[0] + length
+        };
+        (a, b)
+    };
+    let total = |parity: usize| -> f64 {
+        (parity..m)
+            .step_by(2)
+            .map(|i| {
+                let (a, b) = interval(i);
+                b - a
+            })
+            .sum()
+    };
+    let target = area.fraction * length;
+    let parity = if (total(0) - target).abs() <= (total(1) - target).abs() {
+        0
+    } else {
+        1
+    };
+    // The overlap of [a, b] (b may exceed L) with the elements, in element widths.
+    let across = |a: f64, b: f64| -> f64 {
+        let mut sum = 0.0;
+        for shift in [0.0, length] {
+            for w in knots.windows(2) {
+                let (lo, hi) = (w[0] + shift, w[1] + shift);
+                let overlap = (hi.min(b) - lo.max(a)).max(0.0);
+                sum += overlap / (hi - lo);
+            }
+        }
+        sum
+    };
+    let narrowest = (parity..m)
+        .step_by(2)
+        .map(|i| {
+            let (a, b) = interval(i);
+            across(a, b)
+        })
+        .fold(f64::INFINITY, f64::min);
+    narrowest.is_finite().then_some(Resolution {
+        elements_across: narrowest,
+        patches: m / 2,
+    })
 }
 
 impl ErrorBudget {
@@ -92,7 +191,12 @@ impl ErrorBudget {
             "transient": term(&self.transient),
             "contact": term(&self.contact),
             "dominant": self.dominant().map(|(name, _)| name),
-            "spatial": { "relative": null, "how": "needs a companion run one level coarser (not computed)" },
+            "spatial": {
+                "relative": null,
+                "how": "needs a companion run one level coarser (not computed)",
+                "elements_across_contact": self.resolution.map(|r| r.elements_across),
+                "under_resolved": self.resolution.map(|r| r.under_resolved()),
+            },
         })
     }
 }
@@ -184,6 +288,7 @@ pub fn error_budget_with(spec: &RveSpec, s: &RunSummary, measured: &Measured) ->
         time_integration,
         transient,
         contact,
+        resolution: contact_resolution(spec, s),
     }
 }
 

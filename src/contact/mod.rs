@@ -17,6 +17,7 @@
 //! | file | job |
 //! |---|---|
 //! | [`surface`] | rigid analytic surfaces: value, gradient and Hessian of `s`; translation (sliding) |
+//! | [`rough_surface`] | rough periodic surfaces: a spectrum's seeded Fourier realization, periodic (bi)cubic splines of data |
 //! | [`projection`] | closest-point projection, gap `g`, `∂g/∂x = n` and `∂²g/∂x²` (curvature terms) |
 //! | [`mortar`] | weighted gaps, nodal areas, enforcement, residual, tangent, sparsity, forces |
 //! | [`face`] | the contact-face integrator feeding the mortar kernels |
@@ -39,6 +40,7 @@ pub mod face;
 pub mod friction;
 pub mod mortar;
 pub mod projection;
+pub mod rough_surface;
 pub mod surface;
 pub mod table;
 
@@ -53,6 +55,7 @@ pub use projection::{
     closest_point, vertical_gap, GapMethod, IllPosedAt, NormalGap, ProjectionError,
     ProjectionParams,
 };
+pub use rough_surface::{FourierSurface, PeriodicSpline, RoughSurfaceError, SurfaceStatistics};
 pub use surface::{
     EggBox, Flat, Ridges, RigidSurface, Sinusoid, SinusoidSum, SurfaceJet, SurfaceShape, Translated,
 };

@@ -368,6 +368,10 @@ pub enum SurfaceShape {
     Sum(SinusoidSum),
     Ridges(Ridges),
     EggBox(EggBox),
+    /// A Fourier sum (a spectrum's realization, [`super::rough_surface`]).
+    Fourier(super::rough_surface::FourierSurface),
+    /// A periodic spline through data ([`super::rough_surface`]).
+    Spline(super::rough_surface::PeriodicSpline),
 }
 
 impl SurfaceShape {
@@ -378,6 +382,19 @@ impl SurfaceShape {
             SurfaceShape::Sum(s) => s,
             SurfaceShape::Ridges(s) => s,
             SurfaceShape::EggBox(s) => s,
+            SurfaceShape::Fourier(s) => s,
+            SurfaceShape::Spline(s) => s,
+        }
+    }
+}
+
+impl SurfaceShape {
+    /// The statistics of a rough surface (`None` for the analytic ones).
+    pub fn rough_statistics(&self) -> Option<super::rough_surface::SurfaceStatistics> {
+        match self {
+            SurfaceShape::Fourier(s) => Some(s.statistics()),
+            SurfaceShape::Spline(s) => Some(s.statistics()),
+            _ => None,
         }
     }
 }

@@ -29,11 +29,12 @@
 //!
 //! Submodules, one concern each: [`spec`] (the scene section and its validation), [`spectrum`]
 //! (self-affine and line spectra), [`fft`] (radix-2 and Bluestein DFT), [`profile`] (CSV profiles
-//! and their periodogram), [`scales`] (the decomposition into harmonics), [`nodes`] (quadrature
+//! and their periodogram), [`height_map`] (height grids of a 3D surface), [`scales`] (the decomposition into harmonics), [`nodes`] (quadrature
 //! nodes of the spectral measure, for the analytic theories), [`error`].
 
 pub mod error;
 pub mod fft;
+pub mod height_map;
 pub mod nodes;
 pub mod profile;
 pub mod scales;

@@ -5,6 +5,7 @@
 //! | [`spec`] | [`RveSpec`]: the scene resolved once (geometry, law, surface, `ε`, `δ`, tolerances, load path, warnings) |
 //! | [`discretization`] | [`Rve`]: NURBS patch and DOF space (periodic in x/z, rigid top plate) |
 //! | [`problem`] | [`RveProblem`]: residual, Jacobian, history and contact state on plain slices; its volume integrator (solid, mixed u/p, steady), contact and Uzawa state, fields and summaries |
+//! | [`rough`] | rough surfaces resolved with the RVE: realization, splines of data, statistics, resolution warnings |
 //! | [`profile`] | [`profile::ContactProfile`]: the contact pressure and gap along the face of a converged state, in the surface frame |
 //! | [`steady`] | [`steady::SteadyLines`]: the material lines of quadrature points of steady sliding and their history |
 //! | [`line_tangent`] | [`line_tangent::LineTangent`]: the steady Jacobian's coupling along those lines |
@@ -16,6 +17,7 @@ pub mod discretization;
 pub mod line_tangent;
 pub mod problem;
 pub mod profile;
+pub mod rough;
 pub mod spec;
 pub mod steady;
 

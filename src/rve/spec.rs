@@ -164,6 +164,8 @@ pub struct RveSpec {
     pub excitation: Option<Vec<(f64, f64)>>,
     /// Small-deformation predictions for a single sinusoid (docs/theory.md §3).
     pub analytic: Analytic,
+    /// A rough surface's statistics and resolution (`None` for the analytic surfaces).
+    pub rough: Option<super::rough::RoughInfo>,
     /// The scene with every default filled in, as `scene --resolve` prints it under `scene`.
     pub resolved_scene: serde_json::Value,
 }
@@ -206,6 +208,9 @@ fn err<E: std::fmt::Display>(what: &str) -> impl Fn(E) -> SpecError + '_ {
 
 /// The rigid surface of a scene in its own frame (before the sliding shift).
 pub fn surface_of(scene: &Scene) -> Result<SurfaceShape, SpecError> {
+    if let Some(rough) = super::rough::surface_of(scene)? {
+        return Ok(rough);
+    }
     let lambda = scene.geometry.wavelength;
     let e = |x: crate::contact::ParameterError| SpecError(format!("surface: {x}"));
     Ok(match &scene.surface {
@@ -227,6 +232,9 @@ pub fn surface_of(scene: &Scene) -> Result<SurfaceShape, SpecError> {
         scene::Surface::EggBox { amplitude } => {
             SurfaceShape::EggBox(EggBox::new(*amplitude, lambda, lambda).map_err(e)?)
         }
+        scene::Surface::Spectrum { .. }
+        | scene::Surface::Profile { .. }
+        | scene::Surface::HeightMap { .. } => unreachable!("rough surfaces are resolved above"),
     })
 }
 
@@ -334,8 +342,18 @@ impl RveSpec {
             }
         };
 
+        let surface = surface_of(scene)?;
+        let rough = surface
+            .rough_statistics()
+            .map(|st| super::rough::info(scene, &surface, st));
+        if let Some(r) = &rough {
+            super::rough::check(scene, r)?;
+        }
         let eps = scene.penalty_stiffness();
-        let gap_scale = scene.gap_scale();
+        // A rough surface's gap scale and drop are its realization's largest height.
+        let gap_scale = rough
+            .as_ref()
+            .map_or(scene.gap_scale(), |r| r.max_height.max(f64::MIN_POSITIVE));
         let mut contact = match scene.contact.enforcement {
             scene::Enforcement::Penalty => ContactParams::penalty(eps),
             scene::Enforcement::AugmentedLagrangian => {
@@ -373,10 +391,15 @@ impl RveSpec {
             steady_shifts: l.steady_shifts as usize,
         };
         let first = l.pressure / l.pressure_steps as f64;
-        let surface_drop = scene.surface.max_height();
+        let surface_drop = rough
+            .as_ref()
+            .map_or(scene.surface.max_height(), |r| r.max_height);
 
         let curvature = curvature_warning(scene);
         let mut warnings: Vec<String> = curvature.iter().cloned().collect();
+        if let Some(r) = &rough {
+            warnings.extend(super::rough::warnings(scene, r));
+        }
         let elements_per_wavelength = d.elements_per_wavelength;
         let transient = l.method == crate::scene::LoadMethod::Transient;
         let linear = linear_params(scene);
@@ -445,7 +468,8 @@ impl RveSpec {
             grading,
             locking,
             material: material_of(scene)?,
-            surface: surface_of(scene)?,
+            analytic: analytic_with(scene, &linear, &surface),
+            surface,
             surface_drop,
             gap_scale,
             contact,
@@ -483,7 +507,7 @@ impl RveSpec {
             force_scale: scene.force_scale(),
             groups: scene.dimensionless_groups(),
             size: scene.size_estimate(),
-            analytic: analytic_with(scene, &linear),
+            rough,
             linear,
             excitation,
             resolved_scene,
@@ -539,6 +563,7 @@ impl RveSpec {
                 "surface_drop": self.surface_drop,
                 "sliding_time_step": self.load.sliding_time_step,
                 "first_contact_margin": self.first_contact_margin,
+                "rough_surface": self.rough,
                 "dimensionless": dimensionless,
             },
             "warnings": self.warnings,
@@ -576,20 +601,46 @@ pub fn resolved_scene_json(scene: &Scene, file: &str) -> Result<serde_json::Valu
 
 /// The small-deformation predictions of a scene ([`Analytic`]).
 pub fn analytic(scene: &Scene) -> Analytic {
-    analytic_with(scene, &linear_params(scene))
+    match surface_of(scene) {
+        Ok(surface) => analytic_with(scene, &linear_params(scene), &surface),
+        Err(_) => Analytic::default(),
+    }
 }
 
-/// [`analytic`] with the scene's rubber `params`.
-fn analytic_with(scene: &Scene, params: &ViscoelasticParams) -> Analytic {
-    let scene::Surface::Sinusoid { amplitude, .. } = scene.surface else {
-        return Analytic::default();
-    };
+/// [`analytic`] with the scene's rubber `params` and its resolved `surface`. A profile of
+/// several harmonics `(k_i, h_i)` (a sum, or a spectrum's realization in 2D) adds their
+/// contributions: `μ = Σ (k_i h_i)² Im E*(k_i v)/(4 p0)`, with the full-contact pressure bounded
+/// by `Σ k_i h_i |E*(k_i v)|/2` (each harmonic's pressure amplitude; their sum is sufficient
+/// for full contact, and exact for one sinusoid); docs/theory.md §5.
+fn analytic_with(scene: &Scene, params: &ViscoelasticParams, surface: &SurfaceShape) -> Analytic {
+    use crate::material::prony::{linear_full_contact_mu, linear_full_contact_pressure};
     let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
+    let harmonics: Vec<(f64, f64)> = match (&scene.surface, surface) {
+        (scene::Surface::Sinusoid { amplitude, .. }, _) => vec![(k, *amplitude)],
+        (scene::Surface::Sum { .. }, SurfaceShape::Sum(sum)) => sum
+            .terms()
+            .iter()
+            .map(|t| (t.wavenumber(), t.amplitude()))
+            .collect(),
+        (scene::Surface::Spectrum { .. }, SurfaceShape::Fourier(f)) if scene.geometry.dim == 2 => f
+            .modes()
+            .iter()
+            .map(|m| (m.wavevector[0], m.amplitude))
+            .collect(),
+        _ => return Analytic::default(),
+    };
     let v = scene.loading.velocity;
-    let p_full = crate::material::prony::linear_full_contact_pressure(params, k, amplitude, v);
+    let p_full: f64 = harmonics
+        .iter()
+        .map(|&(k, h)| linear_full_contact_pressure(params, k, h, v))
+        .sum();
     let p0 = scene.loading.pressure;
-    let mu = (p0 >= p_full && scene.geometry.dim == 2)
-        .then(|| crate::material::prony::linear_full_contact_mu(params, k, amplitude, p0, v));
+    let mu = (p0 >= p_full && scene.geometry.dim == 2).then(|| {
+        harmonics
+            .iter()
+            .map(|&(k, h)| linear_full_contact_mu(params, k, h, p0, v))
+            .sum()
+    });
     Analytic {
         full_contact_pressure: Some(p_full),
         mu_linear: mu,
@@ -609,7 +660,8 @@ pub fn material_linear_params(material: &scene::Material) -> ViscoelasticParams 
     ViscoelasticParams::of_scene_material(material)
 }
 
-/// The harmonics `(k_j, h_j)` of a surface invariant in z (`None` otherwise).
+/// The harmonics `(k_j, h_j)` of a surface invariant in z (a spectrum's realization in 2D
+/// included; `None` otherwise).
 pub fn surface_harmonics(scene: &Scene) -> Option<Vec<(f64, f64)>> {
     let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
     match &scene.surface {
@@ -622,7 +674,20 @@ pub fn surface_harmonics(scene: &Scene) -> Option<Vec<(f64, f64)>> {
                 .map(|c| (k * c.harmonic as f64, c.amplitude))
                 .collect(),
         ),
-        scene::Surface::Flat | scene::Surface::EggBox { .. } => None,
+        scene::Surface::Spectrum { .. } if scene.geometry.dim == 2 => match surface_of(scene) {
+            Ok(SurfaceShape::Fourier(f)) => Some(
+                f.modes()
+                    .iter()
+                    .map(|m| (m.wavevector[0], m.amplitude))
+                    .collect(),
+            ),
+            _ => None,
+        },
+        scene::Surface::Flat
+        | scene::Surface::EggBox { .. }
+        | scene::Surface::Spectrum { .. }
+        | scene::Surface::Profile { .. }
+        | scene::Surface::HeightMap { .. } => None,
     }
 }
 

@@ -22,6 +22,8 @@ impl Surface {
             | Surface::Ridges { amplitude }
             | Surface::EggBox { amplitude } => amplitude.abs(),
             Surface::Sum { components } => components.iter().map(|c| c.amplitude.abs()).sum(),
+            // Known once realized: the resolved RVE checks and uses the realization's.
+            Surface::Spectrum { .. } | Surface::Profile { .. } | Surface::HeightMap { .. } => 0.0,
         }
     }
 
@@ -39,6 +41,8 @@ impl Surface {
                 .iter()
                 .map(|c| c.amplitude.abs() * (c.harmonic as f64 * k).powi(2))
                 .sum(),
+            // Known once realized (the resolved RVE's resolution warning).
+            Surface::Spectrum { .. } | Surface::Profile { .. } | Surface::HeightMap { .. } => 0.0,
         }
     }
 }

@@ -31,7 +31,7 @@ pub use error::{echo, SceneError};
 pub use reader::SceneFile;
 pub use schema::{
     Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic, LoadMethod,
-    Loading, Locking, Material, Output, OutsidePolicy, Predictor, Scene, Solver, SteadyTangent,
-    Surface, Units, DEFAULT_SCENE, SCENE_VERSION,
+    Loading, Locking, Material, Output, OutsidePolicy, PeriodicRule, Predictor, Scene, Solver,
+    SteadyTangent, Surface, Units, DEFAULT_SCENE, SCENE_VERSION,
 };
 pub use temperature::{Arrhenius, ShiftLaw, TemperatureShift, Wlf};

@@ -56,6 +56,13 @@ impl Scene {
                 *file = folder.join(&*file);
             }
         }
+        if let super::Surface::Profile { file, .. } | super::Surface::HeightMap { file } =
+            &mut self.surface
+        {
+            if file.is_relative() {
+                *file = folder.join(&*file);
+            }
+        }
     }
 
     /// The embedded default scene.

@@ -33,6 +33,10 @@ pub struct Scene {
     pub solver: Solver,
     #[serde(default)]
     pub output: Output,
+    /// The roughness spectrum that `[surface] type = "spectrum"` realizes (the keys of the
+    /// roughness section, checked when the RVE is resolved, where the spectrum's type is known).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roughness: Option<toml::Table>,
 }
 
 /// Unit labels (informational; the computation is unit-free).
@@ -111,6 +115,27 @@ pub enum Surface {
     Ridges { amplitude: f64 },
     /// 3D: `s = h·cos(2πx/λ)·cos(2πz/λ)`.
     EggBox { amplitude: f64 },
+    /// A seeded realization of the `[roughness]` spectrum, periodic over the RVE (a profile in
+    /// 2D, an isotropic surface in 3D; docs/theory.md, "Rough surfaces in one RVE").
+    Spectrum { seed: u64 },
+    /// A measured line scan (the CSV of `[roughness] type = "profile"`) as a periodic cubic
+    /// spline; `periodic` states how a record whose ends differ is made periodic.
+    Profile {
+        file: std::path::PathBuf,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        periodic: Option<PeriodicRule>,
+    },
+    /// 3D: a grid of heights over one period (rows of constant z) as a periodic bicubic spline.
+    HeightMap { file: std::path::PathBuf },
+}
+
+/// How a measured profile is made periodic over its record.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PeriodicRule {
+    /// Subtract the line through the first and the last sample, then drop the last sample: the
+    /// period is `x_{N−1} − x_0`.
+    EndLine,
 }
 
 /// One term of a sum of sinusoids.
@@ -126,7 +151,18 @@ pub struct Harmonic {
 impl Surface {
     /// Whether the surface varies in z (needs `geometry.dim = 3`).
     pub(super) fn needs_3d(&self) -> bool {
-        matches!(self, Surface::Ridges { .. } | Surface::EggBox { .. })
+        matches!(
+            self,
+            Surface::Ridges { .. } | Surface::EggBox { .. } | Surface::HeightMap { .. }
+        )
+    }
+
+    /// Whether the surface is rough (a realization or data, resolved with the RVE).
+    pub fn is_rough(&self) -> bool {
+        matches!(
+            self,
+            Surface::Spectrum { .. } | Surface::Profile { .. } | Surface::HeightMap { .. }
+        )
     }
 
     /// The `type` of the surface in scenes.
@@ -137,6 +173,9 @@ impl Surface {
             Surface::Sum { .. } => "sum",
             Surface::Ridges { .. } => "ridges",
             Surface::EggBox { .. } => "egg_box",
+            Surface::Spectrum { .. } => "spectrum",
+            Surface::Profile { .. } => "profile",
+            Surface::HeightMap { .. } => "height_map",
         }
     }
 }

@@ -17,6 +17,7 @@ impl Scene {
         validate_version(self.version)?;
         validate_geometry(&self.geometry)?;
         validate_surface(&self.surface, &self.geometry)?;
+        validate_rough_surface(self)?;
         validate_discretization(&self.discretization, &self.geometry)?;
         validate_material(&self.material)?;
         validate_contact(self)?;
@@ -81,6 +82,7 @@ fn validate_surface(surface: &Surface, g: &Geometry) -> Check {
         Surface::Ridges { amplitude } | Surface::EggBox { amplitude } => {
             non_negative("surface.amplitude", *amplitude)?
         }
+        Surface::Spectrum { .. } | Surface::Profile { .. } | Surface::HeightMap { .. } => {}
         Surface::Sum { components } => {
             if components.is_empty() {
                 return err(
@@ -130,6 +132,28 @@ fn validate_surface(surface: &Surface, g: &Geometry) -> Check {
         );
     }
     Ok(())
+}
+
+/// A rough surface: a spectrum needs the `[roughness]` section, a file surface a file name;
+/// other surfaces leave `[roughness]` to the commands that read it (`theory`). Heights, slopes
+/// and the mesh resolution are checked on the realization (`rve::spec`).
+fn validate_rough_surface(scene: &Scene) -> Check {
+    match &scene.surface {
+        Surface::Spectrum { .. } if scene.roughness.is_none() => err(
+            "surface.type",
+            "the surface \"spectrum\" realizes the scene's roughness spectrum, but the scene has no \
+             [roughness] section (type = \"self_affine\", hurst, roll_off_wavenumber, …)"
+                .into(),
+        ),
+        Surface::Profile { file, .. } | Surface::HeightMap { file } if file.as_os_str().is_empty() => {
+            err(
+                "surface.file",
+                "expected the path of the data file (relative to the scene's folder), found \"\""
+                    .into(),
+            )
+        }
+        _ => Ok(()),
+    }
 }
 
 /// `[discretization]`: degree 1 to 4, enough elements for a periodic spline of that degree, a

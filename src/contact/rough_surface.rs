@@ -8,14 +8,18 @@
 //!
 //! [`FourierSurface::profile`] and [`FourierSurface::isotropic`] realize a self-affine spectrum
 //! with random phases from a seed ([`crate::random::SeededRng`]) and deterministic amplitudes:
+//! each lattice wavevector carries the variance of the spectrum over its cell (the square of side
+//! `Δq` around it, clipped to the band `[q_L, q1]`),
 //!
 //! ```text
-//!   profile (2D RVE):   A_m  = 2 √(C1D(q_m) Δq),         q_m = m Δq, Δq = 2π/L,
-//!   surface (3D RVE):   A_mn = 2 √(C(|q_mn|) Δq_x Δq_z),  q_mn = (m Δq_x, n Δq_z), one of ±q,
+//!   profile (2D RVE):   A_m²/2  = 2 ∫_{(m−½)Δq}^{(m+½)Δq} C1D(q) dq,   q_m = m Δq, Δq = 2π/L,
+//!   surface (3D RVE):   A_mn²/2 = 2 ∫_{cell(m,n)} C(|q|) d²q,          q_mn = (m Δq_x, n Δq_z),
 //! ```
 //!
-//! over the lattice points with `q_L ≤ |q| ≤ q1`. Then `⟨s²⟩ = Σ A²/2` is the rectangle-rule sum
-//! of `2 ∫ C1D dq` (`∫ C d²q`) for every seed, and `⟨|∇s|²⟩ = Σ |q|² A²/2`.
+//! with one cosine per pair `±q` (the factor 2; in 3D the half plane `n > 0` or `n = 0, m > 0`).
+//! The cells tile the band, so `⟨s²⟩ = Σ A²/2` equals the spectrum's `2 ∫ C1D dq` (`∫ C d²q`)
+//! exactly for every seed (in 3D to the 8 × 8 midpoint rule of each cell), and the rms slope
+//! `⟨|∇s|²⟩ = Σ |q|² A²/2` is the cell-centred quadrature of `2 ∫ q² C1D dq`.
 //!
 //! The spline's second derivative along x is the linear B-spline with coefficients
 //! `Δ²_x c/Δx²`, and its mixed derivative the biquadratic one with `Δ_x Δ_z c/(Δx Δz)`; by the
@@ -73,12 +77,19 @@ pub struct FourierSurface {
     bound: f64,
 }
 
-/// Number of the lattice lines `m Δq` inside `[lo, hi]` (with a relative slack of 1e-9 at both
-/// ends, so that a wavenumber given as `2π/L` counts as the line `m = 1`).
-fn line_range(lo: f64, hi: f64, dq: f64) -> (i64, i64) {
-    let a = ((lo / dq) * (1.0 - 1e-9)).ceil().max(1.0) as i64;
-    let b = ((hi / dq) * (1.0 + 1e-9)).floor() as i64;
-    (a, b)
+/// Most Fourier modes of a profile realization (the sampled extremes cost `16 M²` evaluations).
+pub const MAX_PROFILE_MODES: i64 = 4096;
+/// Most Fourier modes of a surface realization.
+pub const MAX_SURFACE_MODES: i64 = 5000;
+
+fn too_many(count: i64, limit: i64) -> Result<(), RoughSurfaceError> {
+    if count > limit {
+        return fail(format!(
+            "roughness.cut_off_wavenumber: the realization over the RVE would have about {count} \
+             Fourier modes, more than {limit}; lower q1 or the RVE's length"
+        ));
+    }
+    Ok(())
 }
 
 fn check_length(name: &str, v: f64) -> Result<(), RoughSurfaceError> {
@@ -121,8 +132,8 @@ impl FourierSurface {
     }
 
     /// One realization of the line-scan spectrum `spectrum` as a profile `s(x)` of period
-    /// `length` (module doc): the lines `q_m = 2πm/L` in `[q_L, q1]`, one uniform phase in
-    /// `[0, 2π)` per line in increasing `m`, drawn from `SeededRng::new(seed)`.
+    /// `length` (module doc): the lines `q_m = 2πm/L` whose cells meet `[q_L, q1]`, one uniform
+    /// phase in `[0, 2π)` per line in increasing `m`, drawn from `SeededRng::new(seed)`.
     pub fn profile(
         spectrum: &SelfAffine,
         length: f64,
@@ -130,25 +141,31 @@ impl FourierSurface {
     ) -> Result<Self, RoughSurfaceError> {
         check_length("geometry.wavelength × geometry.periods", length)?;
         let dq = 2.0 * PI / length;
-        let (a, b) = line_range(spectrum.lowest, spectrum.cut_off, dq);
+        let (lo, hi) = (spectrum.lowest, spectrum.cut_off);
+        let first = ((lo / dq + 0.5).floor() as i64).max(1);
+        let last = (hi / dq + 0.5).floor() as i64;
+        too_many(last - first + 1, MAX_PROFILE_MODES)?;
         let mut rng = SeededRng::new(seed);
-        let modes = (a..=b)
-            .map(|m| {
-                let q = m as f64 * dq;
-                let c = spectrum.c1d(q.clamp(spectrum.lowest, spectrum.cut_off));
-                FourierMode {
+        let mut modes = Vec::new();
+        for m in first..=last {
+            let q = m as f64 * dq;
+            let cell = spectrum.band_variance((q - 0.5 * dq).max(lo), (q + 0.5 * dq).min(hi));
+            let phase = rng.uniform(0.0, 2.0 * PI);
+            if cell > 0.0 {
+                modes.push(FourierMode {
                     wavevector: [q, 0.0],
-                    amplitude: 2.0 * (c * dq).sqrt(),
-                    phase: rng.uniform(0.0, 2.0 * PI),
-                }
-            })
-            .collect();
+                    amplitude: (2.0 * cell).sqrt(),
+                    phase,
+                });
+            }
+        }
         Self::new(modes, [length, f64::INFINITY])
     }
 
     /// One realization of the isotropic 2D companion `C(q)` of `spectrum` over `[0, L) × [0, W)`
-    /// (module doc): lattice points `(m, n)` of the half plane `n > 0` or `n = 0, m > 0` with
-    /// `q_L ≤ |q| ≤ q1`, phases drawn in the order of increasing `n`, then `m`.
+    /// (module doc): lattice points `(m, n)` of the half plane `n > 0` or `n = 0, m > 0` whose
+    /// cells meet the band, phases drawn for every lattice point in the order of increasing `n`,
+    /// then `m`.
     pub fn isotropic(
         spectrum: &SelfAffine,
         length: f64,
@@ -159,26 +176,39 @@ impl FourierSurface {
         check_length("geometry.wavelength × geometry.width_periods", width)?;
         let (dqx, dqz) = (2.0 * PI / length, 2.0 * PI / width);
         let (lo, hi) = (spectrum.lowest, spectrum.cut_off);
-        let mmax = (hi / dqx * (1.0 + 1e-9)).floor() as i64;
-        let nmax = (hi / dqz * (1.0 + 1e-9)).floor() as i64;
+        let mmax = (hi / dqx + 0.5).floor() as i64;
+        let nmax = (hi / dqz + 0.5).floor() as i64;
+        too_many((2 * mmax + 1) * (nmax + 1), 2 * MAX_SURFACE_MODES)?;
         let mut rng = SeededRng::new(seed);
         let mut modes = Vec::new();
+        const SUB: usize = 8;
         for n in 0..=nmax {
             for m in -mmax..=mmax {
                 if n == 0 && m <= 0 {
                     continue;
                 }
                 let q = [m as f64 * dqx, n as f64 * dqz];
-                let qn = q[0].hypot(q[1]);
-                if qn < lo * (1.0 - 1e-9) || qn > hi * (1.0 + 1e-9) {
-                    continue;
+                let phase = rng.uniform(0.0, 2.0 * PI);
+                // 8 × 8 midpoint rule of C over the cell, C = 0 outside the band; A²/2 = 2 ∫_cell C.
+                let mut cell = 0.0;
+                for a in 0..SUB {
+                    for b in 0..SUB {
+                        let qa = q[0] + ((a as f64 + 0.5) / SUB as f64 - 0.5) * dqx;
+                        let qb = q[1] + ((b as f64 + 0.5) / SUB as f64 - 0.5) * dqz;
+                        let qn = qa.hypot(qb);
+                        if (lo..=hi).contains(&qn) {
+                            cell += spectrum.c2d(qn);
+                        }
+                    }
                 }
-                let c = spectrum.c2d(qn.clamp(lo, hi));
-                modes.push(FourierMode {
-                    wavevector: q,
-                    amplitude: 2.0 * (c * dqx * dqz).sqrt(),
-                    phase: rng.uniform(0.0, 2.0 * PI),
-                });
+                cell *= dqx * dqz / (SUB * SUB) as f64;
+                if cell > 0.0 {
+                    modes.push(FourierMode {
+                        wavevector: q,
+                        amplitude: 2.0 * cell.sqrt(),
+                        phase,
+                    });
+                }
             }
         }
         Self::new(modes, [length, width])
@@ -274,16 +304,17 @@ fn norm2(h: [[f64; 2]; 2]) -> f64 {
 }
 
 /// `((max height, max ‖∇²s‖₂ sampled), min height)` of a surface periodic over `period` (an
-/// infinite `W`: invariant in z), sampled at `λ_min/16` and the extremes polished by Newton on
-/// `∇s = 0`.
+/// infinite `W`: invariant in z), sampled at `λ_min/16` (a profile) or `λ_min/6` (a surface) and
+/// the extremes polished by Newton on `∇s = 0`.
 fn sampled_extremes<S: RigidSurface + ?Sized>(
     s: &S,
     period: [f64; 2],
     lmin: f64,
 ) -> ((f64, f64), f64) {
-    let nx = ((16.0 * period[0] / lmin).ceil() as usize).max(8);
+    let per = if period[1].is_finite() { 6.0 } else { 16.0 };
+    let nx = ((per * period[0] / lmin).ceil() as usize).max(8);
     let nz = if period[1].is_finite() {
-        ((16.0 * period[1] / lmin).ceil() as usize).max(8)
+        ((per * period[1] / lmin).ceil() as usize).max(8)
     } else {
         1
     };

@@ -62,6 +62,14 @@ fn self_affine(scene: &Scene) -> Result<SelfAffine, SpecError> {
     let spec: RoughnessSpec = toml::Value::Table(table)
         .try_into()
         .map_err(|e: toml::de::Error| SpecError(format!("roughness: {}", e.message())))?;
+    if let RoughnessSpec::Profile { .. } = spec {
+        return Err(SpecError(
+            "roughness.type: surface.type = \"spectrum\" realizes a self-affine spectrum \
+             (roughness.type = \"self_affine\"); a measured profile is used as it is with \
+             surface.type = \"profile\""
+                .into(),
+        ));
+    }
     match spec
         .spectrum(std::path::Path::new(""))
         .map_err(|e| SpecError(format!("{}: {e}", e.field())))?

@@ -12,6 +12,7 @@ use std::f64::consts::PI;
 use rubberfric::contact::{
     closest_point, FourierSurface, PeriodicSpline, ProjectionParams, RigidSurface,
 };
+use rubberfric::material::prony::linear_full_contact_mu;
 use rubberfric::roughness::SelfAffine;
 use rubberfric::rve::RveSpec;
 use rubberfric::scene::Scene;
@@ -599,7 +600,21 @@ fn multi_harmonic_full_contact_matches_the_linear_sum() {
             ],
         );
         let r = run_scene(&format!("rough-linear-{name}"), &text, 1);
-        let (m, ml) = (mu(&r), mu_linear(&r));
+        // The linear sum from the scene's rubber and harmonics (analytic.mu_linear is null here:
+        // p0 is below the sufficient full-contact bound Σ k h |E*|/2, and the run shows full
+        // contact, checked below).
+        let scene = Scene::from_str(&text, name).unwrap();
+        let params = rubberfric::rve::linear_params(&scene);
+        let (p0, v) = (scene.loading.pressure, scene.loading.velocity);
+        let ml: f64 = rubberfric::rve::surface_harmonics(&scene)
+            .unwrap()
+            .iter()
+            .map(|&(k, h)| linear_full_contact_mu(&params, k, h, p0, v))
+            .sum();
+        if let Some(reported) = r["analytic"]["mu_linear"].as_f64() {
+            assert!((reported / ml - 1.0).abs() < 1e-12, "{reported} vs {ml}");
+        }
+        let m = mu(&r);
         let fraction = num(&r, "contact.fraction");
         report.push(format!(
             "{name} harmonics: μ = {m:.6e}, Σ linear = {ml:.6e}, {:+.3} %, contact {fraction}",

@@ -35,7 +35,8 @@ use super::mortar::{
     NodeCoupling,
 };
 use super::projection::NormalGap;
-use super::surface::{SurfaceShape, Translated};
+use super::shape::SurfaceShape;
+use super::surface::Translated;
 use crate::assembly::{EvalError, MatrixInsert, VectorInsert};
 use crate::iga::{Dof, Domain, ElementEvaluator, Patch, Side, Space};
 

@@ -17,6 +17,7 @@
 //! | file | job |
 //! |---|---|
 //! | [`surface`] | rigid analytic surfaces: value, gradient and Hessian of `s`; translation (sliding) |
+//! | [`shape`] | [`SurfaceShape`]: any of the surfaces as one value |
 //! | [`rough_surface`] | rough periodic surfaces: a spectrum's seeded Fourier realization, periodic (bi)cubic splines of data |
 //! | [`projection`] | closest-point projection, gap `g`, `∂g/∂x = n` and `∂²g/∂x²` (curvature terms) |
 //! | [`mortar`] | weighted gaps, nodal areas, enforcement, residual, tangent, sparsity, forces |
@@ -41,6 +42,7 @@ pub mod friction;
 pub mod mortar;
 pub mod projection;
 pub mod rough_surface;
+pub mod shape;
 pub mod surface;
 pub mod table;
 
@@ -56,8 +58,9 @@ pub use projection::{
     ProjectionParams,
 };
 pub use rough_surface::{FourierSurface, PeriodicSpline, RoughSurfaceError, SurfaceStatistics};
+pub use shape::SurfaceShape;
 pub use surface::{
-    EggBox, Flat, Ridges, RigidSurface, Sinusoid, SinusoidSum, SurfaceJet, SurfaceShape, Translated,
+    EggBox, Flat, Ridges, RigidSurface, Sinusoid, SinusoidSum, SurfaceJet, Translated,
 };
 pub use table::FrictionTable;
 

@@ -14,12 +14,15 @@
 
 use serde::Serialize;
 
-use super::spec::SpecError;
 use crate::contact::{FourierSurface, PeriodicSpline, SurfaceShape, SurfaceStatistics};
 use crate::roughness::height_map::HeightMap;
 use crate::roughness::profile::Profile;
 use crate::roughness::{RoughnessSpec, SelfAffine, Spectrum};
 use crate::scene::{self, Scene};
+
+/// A rough surface that cannot be resolved; the message starts with the field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoughError(pub String);
 
 /// Fewest elements per shortest wavelength before `validate` warns.
 pub const ELEMENTS_PER_SHORTEST: f64 = 8.0;
@@ -50,20 +53,20 @@ pub struct RoughInfo {
     pub elements_per_shortest_wavelength: Vec<f64>,
 }
 
-fn spec_err(field: &str) -> impl Fn(String) -> SpecError + '_ {
-    move |m| SpecError(format!("{field}: {m}"))
+fn spec_err(field: &str) -> impl Fn(String) -> RoughError + '_ {
+    move |m| RoughError(format!("{field}: {m}"))
 }
 
 /// The self-affine spectrum of the scene's `[roughness]` section.
-fn self_affine(scene: &Scene) -> Result<SelfAffine, SpecError> {
+fn self_affine(scene: &Scene) -> Result<SelfAffine, RoughError> {
     let table = scene.roughness.clone().ok_or_else(|| {
-        SpecError("surface.type = \"spectrum\" needs a [roughness] section".into())
+        RoughError("surface.type = \"spectrum\" needs a [roughness] section".into())
     })?;
     let spec: RoughnessSpec = toml::Value::Table(table)
         .try_into()
-        .map_err(|e: toml::de::Error| SpecError(format!("roughness: {}", e.message())))?;
+        .map_err(|e: toml::de::Error| RoughError(format!("roughness: {}", e.message())))?;
     if let RoughnessSpec::Profile { .. } = spec {
-        return Err(SpecError(
+        return Err(RoughError(
             "roughness.type: surface.type = \"spectrum\" realizes a self-affine spectrum \
              (roughness.type = \"self_affine\"); a measured profile is used as it is with \
              surface.type = \"profile\""
@@ -72,10 +75,10 @@ fn self_affine(scene: &Scene) -> Result<SelfAffine, SpecError> {
     }
     match spec
         .spectrum(std::path::Path::new(""))
-        .map_err(|e| SpecError(format!("{}: {e}", e.field())))?
+        .map_err(|e| RoughError(format!("{}: {e}", e.field())))?
     {
         Spectrum::SelfAffine(s) => Ok(s),
-        Spectrum::Lines(_) => Err(SpecError(
+        Spectrum::Lines(_) => Err(RoughError(
             "roughness.type: surface.type = \"spectrum\" realizes a self-affine spectrum \
              (roughness.type = \"self_affine\"); a measured profile is used as it is with \
              surface.type = \"profile\""
@@ -159,13 +162,13 @@ pub fn periodic_profile(
 }
 
 /// The rough surface of a scene (`None` for an analytic one).
-pub fn surface_of(scene: &Scene) -> Result<Option<SurfaceShape>, SpecError> {
+pub fn surface_of(scene: &Scene) -> Result<Option<SurfaceShape>, RoughError> {
     let (length, width) = periods(scene);
     let dim = scene.geometry.dim;
     Ok(Some(match &scene.surface {
         scene::Surface::Spectrum { seed } => {
             let s = self_affine(scene)?;
-            let e = |x: crate::contact::RoughSurfaceError| SpecError(format!("surface: {x}"));
+            let e = |x: crate::contact::RoughSurfaceError| RoughError(format!("surface: {x}"));
             if dim == 2 {
                 SurfaceShape::Fourier(FourierSurface::profile(&s, length, *seed).map_err(e)?)
             } else {
@@ -176,13 +179,13 @@ pub fn surface_of(scene: &Scene) -> Result<Option<SurfaceShape>, SpecError> {
         }
         scene::Surface::Profile { file, periodic } => {
             let profile = Profile::from_file(file).map_err(|e| {
-                SpecError(e.to_string().replacen("roughness.file", "surface.file", 1))
+                RoughError(e.to_string().replacen("roughness.file", "surface.file", 1))
             })?;
             let name = file.display().to_string();
             let (heights, period) =
                 periodic_profile(&profile, *periodic, &name).map_err(spec_err("surface.file"))?;
             if (period - length).abs() > 1e-6 * length {
-                return Err(SpecError(format!(
+                return Err(RoughError(format!(
                     "geometry.wavelength: the profile {name} has the period {period} (x_{{N−1}} − x_0), \
                      but the RVE is L = periods × wavelength = {length}; set geometry.wavelength = \
                      {} (with periods = {})",
@@ -193,7 +196,7 @@ pub fn surface_of(scene: &Scene) -> Result<Option<SurfaceShape>, SpecError> {
             let n = heights.len();
             SurfaceShape::Spline(
                 PeriodicSpline::new(&heights, [n, 1], [length, f64::INFINITY])
-                    .map_err(|e| SpecError(format!("surface.file {name}: {e}")))?,
+                    .map_err(|e| RoughError(format!("surface.file {name}: {e}")))?,
             )
         }
         scene::Surface::HeightMap { file } => {
@@ -202,7 +205,7 @@ pub fn surface_of(scene: &Scene) -> Result<Option<SurfaceShape>, SpecError> {
             let h: Vec<f64> = map.heights.iter().map(|v| v - mean).collect();
             SurfaceShape::Spline(
                 PeriodicSpline::new(&h, map.samples, [length, width])
-                    .map_err(|e| SpecError(format!("surface.file {}: {e}", file.display())))?,
+                    .map_err(|e| RoughError(format!("surface.file {}: {e}", file.display())))?,
             )
         }
         _ => return Ok(None),
@@ -258,10 +261,10 @@ pub fn info(scene: &Scene, shape: &SurfaceShape, st: SurfaceStatistics) -> Rough
 }
 
 /// The height check (an error): the peak-to-valley height below `H/2`.
-pub fn check(scene: &Scene, info: &RoughInfo) -> Result<(), SpecError> {
+pub fn check(scene: &Scene, info: &RoughInfo) -> Result<(), RoughError> {
     let ptv = info.max_height - info.min_height;
     if ptv >= 0.5 * scene.geometry.height {
-        return Err(SpecError(format!(
+        return Err(RoughError(format!(
             "surface: the {} surface's peak-to-valley height {ptv:.4e} must be well below the RVE \
              height H = {} (at most H/2)",
             info.kind, scene.geometry.height

@@ -208,7 +208,7 @@ fn err<E: std::fmt::Display>(what: &str) -> impl Fn(E) -> SpecError + '_ {
 
 /// The rigid surface of a scene in its own frame (before the sliding shift).
 pub fn surface_of(scene: &Scene) -> Result<SurfaceShape, SpecError> {
-    if let Some(rough) = super::rough::surface_of(scene)? {
+    if let Some(rough) = super::rough::surface_of(scene).map_err(|e| SpecError(e.0))? {
         return Ok(rough);
     }
     let lambda = scene.geometry.wavelength;
@@ -347,7 +347,7 @@ impl RveSpec {
             .rough_statistics()
             .map(|st| super::rough::info(scene, &surface, st));
         if let Some(r) = &rough {
-            super::rough::check(scene, r)?;
+            super::rough::check(scene, r).map_err(|e| SpecError(e.0))?;
         }
         let eps = scene.penalty_stiffness();
         // A rough surface's gap scale and drop are its realization's largest height.

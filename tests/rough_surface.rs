@@ -473,6 +473,25 @@ fn bad_rough_surfaces_are_refused_by_name() {
     assert_eq!(r["samples"], serde_json::json!([32, 1]));
     let rms = num(&r, "rms_height");
     assert!((rms / (0.01 / 2f64.sqrt()) - 1.0).abs() < 0.01, "rms {rms}");
+    // A record whose last sample repeats the first needs no rule.
+    let mut periodic = String::from("x,z\n");
+    for i in 0..=32 {
+        let x = i as f64 / 32.0;
+        periodic += &format!("{x},{}\n", 0.01 * (2.0 * PI * x).cos());
+    }
+    let file = dir.join("periodic.csv");
+    std::fs::write(&file, &periodic).unwrap();
+    let spec = resolve(&rough_scene(
+        &format!(
+            "type = \"profile\"\nfile = {:?}",
+            file.display().to_string()
+        ),
+        "",
+        &[],
+    ))
+    .unwrap();
+    let r = &spec.resolved_json("p")["derived"]["rough_surface"];
+    assert!((num(r, "max_height") - 0.01).abs() < 1e-4, "{r}");
     // A period other than the RVE's names geometry.wavelength.
     let e = resolve(&rough_scene(
         &format!("{surface}\nperiodic = \"end_line\""),

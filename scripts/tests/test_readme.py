@@ -115,7 +115,7 @@ class DefaultScene(unittest.TestCase):
             with open(path, "w") as fh:
                 fh.write(annotated)
             got = json.loads(run_binary(exe, "scene", "--resolve", path))
-        want = json.loads(run_binary(exe, "scene", "--resolve", "-"))
+        want = json.loads(run_binary(exe, "scene", "--resolve"))
         self.assertEqual(got["scene"], want["scene"])
         self.assertEqual(got["derived"], want["derived"])
 

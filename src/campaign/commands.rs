@@ -9,34 +9,40 @@ use crate::scene::Scene;
 
 use super::session;
 
-/// Validates one scene file and prints its groups, size and warnings.
+/// Validates one scene file (`-`: standard input) and prints its groups, size and warnings.
 fn validate_one(path: &Path) -> Result<(), String> {
-    if crate::campaign::multiscale::scene::is_multiscale_file(path) {
-        let ms = crate::campaign::multiscale::MultiscaleScene::from_file(path)
-            .map_err(|e| e.to_string())?;
+    // Read once: standard input cannot be read twice.
+    let file = crate::scene::SceneFile::read(path).map_err(|e| e.to_string())?;
+    let shown = file.name.clone();
+    if file.has_section("multiscale") {
+        let ms = crate::campaign::multiscale::MultiscaleScene::from_str(
+            &file.text,
+            &file.name,
+            &file.folder,
+        )
+        .map_err(|e| e.to_string())?;
         println!(
-            "{}: valid multiscale scene ({} scales, wavelengths {:e} … {:e}, {} velocities)",
-            path.display(),
+            "{shown}: valid multiscale scene ({} scales, wavelengths {:e} … {:e}, {} velocities)",
             ms.scales.len(),
             ms.scales[0].wavelength,
             ms.scales[ms.scales.len() - 1].wavelength,
             ms.section.velocities.len()
         );
-        let spec =
-            RveSpec::from_scene(&ms.template).map_err(|e| format!("{}: {e}", path.display()))?;
+        let spec = RveSpec::from_scene(&ms.template).map_err(|e| format!("{shown}: {e}"))?;
         for w in &spec.warnings {
             println!("  warning (template): {w}");
         }
         return Ok(());
     }
-    let scene = Scene::from_file(path).map_err(|e| e.to_string())?;
-    let spec = RveSpec::from_scene(&scene).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut scene = Scene::from_str(&file.text, &file.name).map_err(|e| e.to_string())?;
+    scene.resolve_paths(&file.folder);
+    let spec = RveSpec::from_scene(&scene).map_err(|e| format!("{shown}: {e}"))?;
     let groups: Vec<String> = scene
         .dimensionless_groups()
         .iter()
         .map(|(k, v)| format!("{k} = {v:.6}"))
         .collect();
-    println!("{}: valid ({})", path.display(), groups.join(", "));
+    println!("{shown}: valid ({})", groups.join(", "));
     let size = scene.size_estimate();
     println!(
         "  size: about {} DOFs, {} Jacobian non-zeros, {:.0} MB assembled (without a direct solver's factors)",
@@ -187,20 +193,21 @@ pub fn table(sweep: &Path, out: Option<PathBuf>) -> Result<u8, String> {
     Ok(0)
 }
 
-/// `rubberfric scene --default | --resolve SCENE`.
-pub fn scene(default: bool, resolve: Option<PathBuf>) -> Result<u8, String> {
+/// `rubberfric scene --default | --resolve [SCENE]` (without SCENE: the default scene; `-`:
+/// standard input).
+pub fn scene(default: bool, resolve: Option<Option<PathBuf>>) -> Result<u8, String> {
     if default {
         print!("{}", crate::scene::DEFAULT_SCENE);
         return Ok(0);
     }
     let path = resolve.expect("clap requires --default or --resolve");
-    let (scene, name) = if path.as_os_str() == "-" {
-        (Scene::default_scene(), "(default scene)".to_string())
-    } else {
+    let (scene, name) = if let Some(path) = path {
         (
             Scene::from_file(&path).map_err(|e| e.to_string())?,
-            path.display().to_string(),
+            crate::scene::display_name(&path),
         )
+    } else {
+        (Scene::default_scene(), "(default scene)".to_string())
     };
     let json = resolved_scene_json(&scene, &name).map_err(|e| format!("{name}: {e}"))?;
     println!(
@@ -213,6 +220,7 @@ pub fn scene(default: bool, resolve: Option<PathBuf>) -> Result<u8, String> {
 /// `rubberfric sweep`: a scene over a grid of pressures, velocities (and temperatures).
 pub fn sweep(
     scene: Option<PathBuf>,
+    set: &[String],
     velocity: Option<String>,
     pressure: Option<String>,
     temperature: Option<String>,
@@ -236,11 +244,15 @@ pub fn sweep(
         None
     };
     let stored_grid = if resume { sweep::read_grid(out)? } else { None };
+    let sets = crate::scene::Override::parse_all(set)?;
     let scene = match (&scene, stored_scene) {
-        (Some(p), _) => Scene::from_file(p).map_err(|e| e.to_string())?,
-        (None, Some(s)) => s,
-        (None, None) => Scene::default_scene(),
-    };
+        (Some(p), _) => Scene::from_file_with(p, &sets),
+        (None, Some(s)) => {
+            Scene::with_overrides(s, "(the scene stored in the sweep folder)", &sets)
+        }
+        (None, None) => Scene::with_overrides(Scene::default_scene(), "(default scene)", &sets),
+    }
+    .map_err(|e| e.to_string())?;
     let velocities = match (velocity, &stored_grid) {
         (Some(v), _) => sweep::parse_values(&v, "velocity")?,
         (None, Some(g)) => g.velocities.clone(),
@@ -315,9 +327,17 @@ pub fn sweep(
 }
 
 /// `rubberfric multiscale SCENE`: the recursion over the scales of a rough surface.
-pub fn multiscale(scene: &Path, out: &Path, petsc_options: &[String]) -> Result<u8, String> {
+pub fn multiscale(
+    scene: &Path,
+    set: &[String],
+    out: &Path,
+    petsc_options: &[String],
+) -> Result<u8, String> {
     session::record_invocation(&Some(scene.to_path_buf()), petsc_options, "");
-    let ms = super::multiscale::MultiscaleScene::from_file(scene).map_err(|e| e.to_string())?;
+    let sets = crate::scene::Override::parse_all(set)?;
+    let file = crate::scene::SceneFile::read_with(scene, &sets).map_err(|e| e.to_string())?;
+    let ms = super::multiscale::MultiscaleScene::from_str(&file.text, &file.name, &file.folder)
+        .map_err(|e| e.to_string())?;
     session::with_petsc(
         petsc_options,
         Some(&ms.template.solver.petsc_options),

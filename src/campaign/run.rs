@@ -20,8 +20,13 @@ use super::{companions, resume};
 /// is the command's help text).
 #[derive(Clone, Debug, Default, clap::Args)]
 pub struct RunRequest {
-    /// Scene file (TOML).
+    /// Scene file (TOML; `-` reads it from standard input); the embedded default scene when
+    /// omitted.
     pub scene: Option<PathBuf>,
+    /// Sets a key of the scene, `--set section.key=value` (repeatable; typed by the scene's
+    /// schema; `material.branches[0].relaxation_time=0.02` for an entry of a list).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
     /// Output directory (default: `out`, or the folder given to --resume).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -62,6 +67,7 @@ pub struct RunRequest {
 pub fn run(request: RunRequest) -> Result<u8, String> {
     let RunRequest {
         scene,
+        set,
         out,
         allow_large,
         allow_long,
@@ -81,10 +87,17 @@ pub fn run(request: RunRequest) -> Result<u8, String> {
             "(default scene)"
         },
     );
+    let sets = crate::scene::Override::parse_all(&set)?;
     let scene = match (&scene, &resume) {
-        (Some(p), _) => Scene::from_file(p).map_err(|e| e.to_string())?,
-        (None, Some(dir)) => resume::stored_scene(dir)?,
-        (None, None) => Scene::default_scene(),
+        (Some(p), _) => Scene::from_file_with(p, &sets).map_err(|e| e.to_string())?,
+        (None, Some(dir)) => Scene::with_overrides(
+            resume::stored_scene(dir)?,
+            "(the scene stored in the checkpoint)",
+            &sets,
+        )
+        .map_err(|e| e.to_string())?,
+        (None, None) => Scene::with_overrides(Scene::default_scene(), "(default scene)", &sets)
+            .map_err(|e| e.to_string())?,
     };
     if session::wants_petsc_help(&petsc_options) {
         return session::print_petsc_help(&scene, &petsc_options);

@@ -2,18 +2,20 @@
 //! options and PETSc's, and the dispatch of each command to the campaign layer.
 //!
 //! ```text
-//! rubberfric run [SCENE] [--out DIR] [--checkpoint-every N] [--resume DIR] [--target-error E] [--error-estimate] [PETSc options...]
-//! rubberfric sweep [SCENE] [--velocity LIST] [--pressure LIST] [--temperature LIST] [--out DIR] [PETSc options...]
+//! rubberfric run [SCENE] [--set SECTION.KEY=VALUE]... [--quiet] [--out DIR] [--checkpoint-every N] [--resume DIR] [--target-error E] [--error-estimate] [PETSc options...]
+//! rubberfric sweep [SCENE] [--set SECTION.KEY=VALUE]... [--velocity LIST] [--pressure LIST] [--temperature LIST] [--out DIR] [PETSc options...]
 //! rubberfric prony-fit DMA.csv [--out DIR] [--per-decade N] [--wlf C1,C2 --reference-temperature T] [--modulus shear|tensile] [--bulk-modulus K]
 //! rubberfric validate SCENE...
 //! rubberfric theory SCENE [--pressure P] [--velocity LIST] [--ratio R] [--out DIR]
-//! rubberfric scene --default | --resolve SCENE
+//! rubberfric scene --default | --resolve [SCENE]
+//! rubberfric multiscale SCENE [--set SECTION.KEY=VALUE]... [--out DIR] [PETSc options...]
 //! rubberfric bratu [--n N] [--lambda L] [--out FILE] [PETSc options...]
 //! rubberfric --version
 //! ```
 //!
 //! Everything from the first single-dash option on (`-snes_monitor -ksp_type gmres ...`) is handed
-//! to PETSc untouched; rubberfric's own options are long (`--out`).
+//! to PETSc untouched; rubberfric's own options are long (`--out`). A SCENE of `-` is read from
+//! standard input, by every command that reads a scene.
 
 use std::path::PathBuf;
 
@@ -55,11 +57,18 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Runs a scene (the embedded default scene when none is given).
+    #[command(after_help = PETSC_PASS_THROUGH)]
     Run(RunRequest),
     /// Runs a scene over a grid of pressures and velocities (lists `a,b,c` or log ranges `start:end:count`).
+    #[command(after_help = PETSC_PASS_THROUGH)]
     Sweep {
-        /// Scene file (TOML); the embedded default scene when omitted.
+        /// Scene file (TOML; `-` reads it from standard input); the embedded default scene when
+        /// omitted.
         scene: Option<PathBuf>,
+        /// Sets a key of the scene, `--set section.key=value` (repeatable; typed by the scene's
+        /// schema; `material.branches[0].relaxation_time=0.02` for an entry of a list).
+        #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+        set: Vec<String>,
         /// Sliding velocities (default: the scene's).
         #[arg(long)]
         velocity: Option<String>,
@@ -95,9 +104,15 @@ pub enum Command {
     /// Multiscale recursion over the scales of a rough surface: each scale's μ(p, v) table,
     /// from the finest up, is the interface law of the next coarser one; the coarsest at the
     /// macroscopic pressure gives μ(v). Finished points in OUT are reused.
+    #[command(after_help = PETSC_PASS_THROUGH)]
     Multiscale {
-        /// Multiscale scene file (TOML): a plain scene as template plus [multiscale].
+        /// Multiscale scene file (TOML; `-` reads it from standard input): a plain scene as
+        /// template plus [multiscale].
         scene: PathBuf,
+        /// Sets a key of the scene, `--set section.key=value` (repeatable; typed by the scene's
+        /// schema; `multiscale.pressure=0.2` or a key of the template's sections).
+        #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+        set: Vec<String>,
         /// Output directory.
         #[arg(long, default_value = "out/multiscale")]
         out: PathBuf,
@@ -130,24 +145,28 @@ pub enum Command {
     },
     /// Parses and validates scene files; prints their dimensionless groups and warnings.
     Validate {
+        /// Scene files (TOML): plain scenes, theory scenes or multiscale scenes; `-` reads one
+        /// from standard input. Each is reported; the exit is non-zero if any is invalid.
         #[arg(required = true)]
         scenes: Vec<PathBuf>,
     },
     /// Prints the embedded default scene (TOML), or a scene resolved (JSON: every default filled
     /// in, the derived values such as the penalty stiffness, and the warnings).
+    #[command(group(clap::ArgGroup::new("what").required(true).args(["default", "resolve"])))]
     Scene {
-        /// Print the embedded default scene.
-        #[arg(long, conflicts_with = "resolve", required_unless_present = "resolve")]
+        /// Print the embedded default scene (TOML).
+        #[arg(long, conflicts_with = "resolve")]
         default: bool,
-        /// Print this scene resolved, as JSON (`-` for the embedded default scene).
+        /// Print a scene resolved, as JSON: the file SCENE (`-` reads it from standard input),
+        /// or the embedded default scene when SCENE is omitted.
         #[arg(long, value_name = "SCENE")]
-        resolve: Option<PathBuf>,
+        resolve: Option<Option<PathBuf>>,
     },
     /// Analytic hysteresis friction μ(v) of the scene's [roughness] and [material]: Persson (2D
     /// isotropic and 1D line scan, with contact area and in full contact) and Klüppel–Heinrich,
     /// as CSV, SVG and JSON.
     Theory {
-        /// Scene file (TOML) with a [roughness] section.
+        /// Scene file (TOML; `-` reads it from standard input) with a [roughness] section.
         scene: PathBuf,
         /// Nominal pressure (default: [multiscale] pressure).
         #[arg(long)]
@@ -177,12 +196,20 @@ pub enum Command {
     },
 }
 
+/// The help text on PETSc options of the commands that solve.
+const PETSC_PASS_THROUGH: &str = "PETSc options go after `--` (rubberfric run scene.toml --out D -- -snes_monitor \
+     -ksp_type gmres), or from the first single-dash option on; the scene's [solver] petsc_options apply \
+     where the command line is silent; options that no PETSc object reads are reported at the end. \
+     `-help` prints PETSc's options for the scene's solver and exits without running.";
+
 /// Long options of rubberfric that take no value.
-const FLAGS: [&str; 6] = [
+const FLAGS: [&str; 8] = [
     "--allow-large",
+    "--allow-long",
     "--default",
     "--error-estimate",
     "--help",
+    "--quiet",
     "--refine-mesh",
     "--version",
 ];
@@ -237,6 +264,7 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
         }),
         Command::Sweep {
             scene,
+            set,
             velocity,
             pressure,
             temperature,
@@ -245,6 +273,7 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             allow_long,
         } => commands::sweep(
             scene,
+            &set,
             velocity,
             pressure,
             temperature,
@@ -253,7 +282,9 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             &petsc_options,
         ),
         Command::Table { sweep, out } => commands::table(&sweep, out),
-        Command::Multiscale { scene, out } => commands::multiscale(&scene, &out, &petsc_options),
+        Command::Multiscale { scene, set, out } => {
+            commands::multiscale(&scene, &set, &out, &petsc_options)
+        }
         Command::PronyFit {
             dma,
             out,

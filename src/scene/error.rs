@@ -57,6 +57,23 @@ pub(super) fn parse_error(e: &toml::de::Error, text: &str, name: &str) -> SceneE
             }
         })
         .unwrap_or_default();
+    if let Some(hint) = did_you_mean(&message) {
+        message.push_str(&hint);
+    }
+    // A missing section: toml points at the whole document (line 1, often a comment); the
+    // section belongs anywhere, so the message points at the end of the file.
+    if let Some(section) = missing_top_level(e, text, &message) {
+        let last = text.lines().count().max(1);
+        return SceneError {
+            file: name.to_string(),
+            line: Some(last),
+            field: format!("[{section}]"),
+            message: format!(
+                "the scene has no [{section}] section (it is required; add it, for example after \
+                 line {last}: `rubberfric scene --default` prints a complete scene)"
+            ),
+        };
+    }
     if let (Some(span), Some(l)) = (e.span(), line) {
         message.push_str(&caret_snippet(text, span, l));
     }
@@ -66,6 +83,73 @@ pub(super) fn parse_error(e: &toml::de::Error, text: &str, name: &str) -> SceneE
         field,
         message,
     }
+}
+
+/// The top-level key that `message` says is missing when the error's span is the whole document
+/// (a section, or `version`, absent from the file).
+fn missing_top_level(e: &toml::de::Error, text: &str, message: &str) -> Option<String> {
+    let name = message
+        .strip_prefix("missing field `")?
+        .split('`')
+        .next()?
+        .to_string();
+    let span = e.span()?;
+    (enclosing_section(text, span.start).is_none() && name != "version").then_some(name)
+}
+
+/// "; did you mean `x`?" for a serde message naming an unknown field or variant among the
+/// expected ones, when one of them is close (edit distance at most a third of its length, and
+/// at least 1 allowed; or one contains the other).
+pub(crate) fn did_you_mean(message: &str) -> Option<String> {
+    let rest = ["unknown field `", "unknown variant `"]
+        .iter()
+        .find_map(|p| message.find(p).map(|i| &message[i + p.len()..]))?;
+    let (unknown, expected) = rest.split_once('`')?;
+    let expected = expected.split(';').next().unwrap_or(expected);
+    let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    let best = closest(unknown, &candidates)?;
+    Some(format!("; did you mean `{best}`?"))
+}
+
+/// The candidate closest to `word` by edit distance, if it is close enough to be a misspelling.
+pub(crate) fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+    let w = word.to_ascii_lowercase();
+    candidates
+        .iter()
+        .map(|c| (edit_distance(&w, &c.to_ascii_lowercase()), *c))
+        .filter(|(d, c)| {
+            let allowed = (c.chars().count().max(w.chars().count()) / 3).max(1);
+            *d <= allowed || (w.len() >= 3 && (c.contains(w.as_str()) || w.contains(*c)))
+        })
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+        .filter(|c| *c != word)
+}
+
+/// Levenshtein distance with adjacent transpositions counted as one edit.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 /// The key of a `key = value` line whose value holds byte `at` (`None` when `at` is not in a
@@ -203,4 +287,31 @@ pub(super) fn locate(text: &str, field: &str) -> Option<usize> {
         }
     }
     section_line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_misspelt_key_gets_a_suggestion() {
+        let m = "unknown field `wavelenght`, expected one of `dim`, `wavelength`, `periods`";
+        assert_eq!(
+            did_you_mean(m).as_deref(),
+            Some("; did you mean `wavelength`?")
+        );
+        let m = "unknown variant `viscoelstic`, expected `elastic` or `viscoelastic`";
+        assert_eq!(
+            did_you_mean(m).as_deref(),
+            Some("; did you mean `viscoelastic`?")
+        );
+        // Nothing close: no guess.
+        let m = "unknown field `colour`, expected one of `dim`, `wavelength`, `periods`";
+        assert_eq!(did_you_mean(m), None);
+        assert_eq!(
+            closest("velocty", &["velocity", "pressure"]),
+            Some("velocity")
+        );
+        assert_eq!(edit_distance("ab", "ba"), 1);
+    }
 }

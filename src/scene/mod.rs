@@ -14,6 +14,7 @@
 //! |---|---|
 //! | `schema.rs` | the sections as serde types, their defaults |
 //! | `reader.rs` | reading scene files ([`Scene::from_file`], [`SceneFile`] for the sections other readers take) |
+//! | `overrides.rs` | `--set section.key=value`: keys set on the command line, written into the scene's text |
 //! | `validate.rs` | [`Scene::validate`]: one check per section, then the feasibility bounds |
 //! | `derived.rs` | quantities derived from a scene: size, penalty stiffness, scales, time step, groups |
 //! | `error.rs` | [`SceneError`] and its rendering: line, field, the offending line under carets |
@@ -21,6 +22,7 @@
 
 mod derived;
 mod error;
+mod overrides;
 mod reader;
 mod schema;
 pub mod temperature;
@@ -28,7 +30,8 @@ mod validate;
 
 pub use derived::{sliding_time_step, SizeEstimate};
 pub use error::{echo, SceneError};
-pub use reader::SceneFile;
+pub use overrides::Override;
+pub use reader::{display_name, is_stdin, SceneFile};
 pub use schema::{
     Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic, LoadMethod,
     Loading, Locking, Material, Output, OutsidePolicy, Predictor, Scene, Solver, SteadyTangent,

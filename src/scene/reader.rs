@@ -11,12 +11,19 @@ use std::path::{Path, PathBuf};
 use serde::de::{DeserializeOwned, DeserializeSeed, IgnoredAny, MapAccess, Visitor};
 
 use super::error::{locate, parse_error};
+use super::overrides::{self, Override};
 use super::{FrictionLawSpec, Scene, SceneError, DEFAULT_SCENE};
 
 /// The text of the scene file `path`, named `name` in errors: an error when it cannot be read
 /// or is not UTF-8 (naming the line of the first invalid byte).
 fn read_text(path: &Path, name: &str) -> Result<String, SceneError> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError {
+    let bytes = if is_stdin(path) {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map(|_| bytes)
+    } else {
+        std::fs::read(path)
+    };
+    let bytes = bytes.map_err(|e| SceneError {
         file: name.to_string(),
         line: None,
         field: String::new(),
@@ -38,14 +45,79 @@ fn read_text(path: &Path, name: &str) -> Result<String, SceneError> {
     })
 }
 
+/// Whether `path` names standard input (`-`).
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The name of the scene file `path` in messages (`<stdin>` for `-`).
+pub fn display_name(path: &Path) -> String {
+    if is_stdin(path) {
+        "<stdin>".to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// The folder that relative paths of the scene file `path` are relative to (the current
+/// folder for standard input).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !is_stdin(path) && !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// `text` (the scene file `name`) with the `--set` overrides `sets` written in, typed by the
+/// default scene's keys.
+fn edited_text(text: &str, name: &str, sets: &[Override]) -> Result<String, SceneError> {
+    let reference = toml::Value::try_from(Scene::default_scene()).expect("a scene is TOML");
+    overrides::apply(text, name, sets, &reference)
+}
+
 impl Scene {
-    /// Reads, parses and validates a scene file.
+    /// Reads, parses and validates a scene file (`-`: standard input).
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        let name = path.display().to_string();
+        Scene::from_file_with(path, &[])
+    }
+
+    /// Reads a scene file (`-`: standard input), writes the `--set` overrides into it, then
+    /// parses and validates it.
+    pub fn from_file_with(path: &Path, sets: &[Override]) -> Result<Scene, SceneError> {
+        let name = display_name(path);
         let text = read_text(path, &name)?;
-        let mut scene = Scene::from_str(&text, &name)?;
-        scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        let mut scene = Scene::from_str_with(&text, &name, sets)?;
+        scene.resolve_paths(&folder_of(path));
         Ok(scene)
+    }
+
+    /// Parses and validates scene text with the `--set` overrides `sets` written in; errors
+    /// name the text's lines, or the `--set` argument that wrote the faulty value.
+    pub fn from_str_with(text: &str, name: &str, sets: &[Override]) -> Result<Scene, SceneError> {
+        if sets.is_empty() {
+            return Scene::from_str(text, name);
+        }
+        let edited = edited_text(text, name, sets)?;
+        Scene::from_str(&edited, name)
+            .map_err(|e| overrides::relocate(e, text, &edited, name, sets))
+    }
+
+    /// `scene` with the `--set` overrides `sets` (the default scene, or one a checkpoint or
+    /// a sweep folder stored, named `name` in errors).
+    pub fn with_overrides(
+        scene: Scene,
+        name: &str,
+        sets: &[Override],
+    ) -> Result<Scene, SceneError> {
+        if sets.is_empty() {
+            return Ok(scene);
+        }
+        let text = if scene == Scene::default_scene() {
+            DEFAULT_SCENE.to_string()
+        } else {
+            toml::to_string(&scene).expect("a scene serializes as TOML")
+        };
+        Scene::from_str_with(&text, name, sets)
     }
 
     /// Makes the relative file names of the scene (the friction table) relative to `folder`,
@@ -91,15 +163,22 @@ pub struct SceneFile {
 }
 
 impl SceneFile {
-    /// Reads `path` as UTF-8 text and parses it as TOML.
+    /// Reads `path` (`-`: standard input) as UTF-8 text and parses it as TOML.
     pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
-        let name = path.display().to_string();
+        SceneFile::read_with(path, &[])
+    }
+
+    /// Reads `path` (`-`: standard input) as UTF-8 text, writes the `--set` overrides `sets`
+    /// into it and parses it as TOML.
+    pub fn read_with(path: &Path, sets: &[Override]) -> Result<SceneFile, SceneError> {
+        let name = display_name(path);
         let text = read_text(path, &name)?;
-        let folder = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
-        SceneFile::from_text(text, &name, &folder)
+        if sets.is_empty() {
+            return SceneFile::from_text(text, &name, &folder_of(path));
+        }
+        // Lines in later messages are the edited text's: the name says so.
+        let text = edited_text(&text, &name, sets)?;
+        SceneFile::from_text(text, &format!("{name} (edited by --set)"), &folder_of(path))
     }
 
     /// Parses scene text as TOML; `name` is used in messages, `folder` resolves relative paths.

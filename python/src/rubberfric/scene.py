@@ -335,7 +335,7 @@ def error_summary(stderr: str) -> str:
 # --- resolution --------------------------------------------------------------------------------
 
 def _resolve_file(arg: str | None, binary=None) -> dict:
-    out = call(["scene", "--resolve", arg if arg is not None else "-"], binary=binary)[1]
+    out = call(["scene", "--resolve"] + ([arg] if arg is not None else []), binary=binary)[1]
     try:
         doc = json.loads(out)
     except json.JSONDecodeError as e:

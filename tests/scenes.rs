@@ -229,9 +229,15 @@ fn accepted_extreme_scenes_end_with_a_named_error_or_a_finite_result() {
                 error.contains("step ") && error.contains("t = "),
                 "{name}: {error}"
             );
+            // The failure is recorded: result.json says "failed", with the reason and no μ.
+            let r = read_json(&dir.join("result.json"));
+            assert_eq!(r["status"], "failed", "{name}: {r}");
+            assert!(r["mu"]["mean"].is_null(), "{name}: {r}");
             assert!(
-                !dir.join("result.json").exists(),
-                "{name}: results of a failed run"
+                r["failure"]["reason"]
+                    .as_str()
+                    .is_some_and(|reason| error.contains(reason.lines().next().unwrap())),
+                "{name}: {r}"
             );
         }
     }

@@ -264,11 +264,32 @@ pub fn run_scene(
     let vtk_dir = (every > 0).then(|| out.join("vtk"));
     let mut snapshots =
         VtkSnapshots::of_run(vtk_dir.as_deref(), every, spec, petsc.rank(), petsc.size());
-    let (summary, measured) = simulate_with(petsc, spec, &mut snapshots, control, &mut |line| {
+    let simulated = simulate_with(petsc, spec, &mut snapshots, control, &mut |line| {
         if verbose {
             println!("{line}");
         }
-    })?;
+    });
+    let (summary, measured) = match simulated {
+        Ok(done) => done,
+        Err(reason) => {
+            if petsc.rank() != 0 {
+                return Err(reason);
+            }
+            // A failed run says so in result.json too: status "failed", where, why.
+            let failure = results::Failure::of(spec, &reason);
+            return Err(match results::write_failed(spec, &failure, out) {
+                Ok(()) => format!(
+                    "{reason}\n  likely cause: {}\n  ({} has status \"failed\")",
+                    failure.likely_cause,
+                    out.join("result.json").display()
+                ),
+                Err(e) => format!(
+                    "{reason}\n  (cannot write {}: {e})",
+                    out.join("result.json").display()
+                ),
+            });
+        }
+    };
     if petsc.rank() == 0 {
         let written = results::write_all_with(spec, &summary, &measured, out).map_err(|e| {
             format!(

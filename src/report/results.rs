@@ -225,6 +225,15 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
     let friction = s.friction.as_ref();
     let invocation = invocation();
     let detail = match s.status {
+        RunStatus::Interrupted if spec.load.method.name() == "steady" => format!(
+            "stopped by a signal (SIGINT, SIGTERM or SIGUSR1) after {} steps of the steady \
+             continuation{}: no steady state, mu is null; a steady run is one solve and writes no \
+             checkpoint (nothing in checkpoint/ resumes it): run it again",
+            s.steps.len(),
+            s.steady_report
+                .as_ref()
+                .map_or(String::new(), |r| format!(", {} surface positions solved", r.surface_positions))
+        ),
         RunStatus::Interrupted => format!(
             "stopped by a signal (SIGINT, SIGTERM or SIGUSR1) after step {} of the load path; the numbers are those of the \
              steps so far (mu: the last whole period, null before the first); the checkpoint in \
@@ -239,11 +248,20 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
         RunStatus::Complete if s.periods.is_empty() => {
             "no sliding phase (loading.velocity = 0): mu and the sliding quantities are null".into()
         }
-        RunStatus::Complete if s.steady_report.is_some() => format!(
-            "the steady sliding state solved directly (docs/theory.md §16) at {} surface positions \
-             across one element: mu is their mean, mu.min/max the element-passing ripple",
-            spec.load.steady_shifts
-        ),
+        RunStatus::Complete if s.steady_report.is_some() => {
+            let solved = s.steady_report.as_ref().map_or(0, |r| r.surface_positions);
+            format!(
+                "the steady sliding state solved directly (docs/theory.md §16) at {solved} surface \
+                 position{} across one element{}: mu is their mean, mu.min/max the element-passing \
+                 ripple",
+                if solved == 1 { "" } else { "s" },
+                if solved as u64 != spec.load.steady_shifts as u64 {
+                    format!(" (loading.steady_shifts = {})", spec.load.steady_shifts)
+                } else {
+                    String::new()
+                }
+            )
+        }
         RunStatus::Complete => "the sliding reached its steady state".into(),
     };
     let resolved = spec.resolved_json(&invocation.scene_file);
@@ -355,6 +373,118 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
         scene: resolved,
         files,
     }
+}
+
+/// Where and why a run failed, parsed from the solver's message (`Newton diverged at step 3
+/// (pressure phase, …`), with the likely cause.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Failure {
+    /// The load step that failed (1-based), when the message names it.
+    pub step: Option<usize>,
+    /// `"pressure"`, `"hold"` or `"sliding"`, when the message names it.
+    pub phase: Option<String>,
+    /// The solver's message.
+    pub reason: String,
+    /// The most likely cause: a plausibility warning of the scene where there is one, else the
+    /// advice of the message.
+    pub likely_cause: String,
+}
+
+impl Failure {
+    /// The failure of a run of `spec` that ended with the error `reason`.
+    pub fn of(spec: &RveSpec, reason: &str) -> Failure {
+        let step = reason.find("at step ").and_then(|i| {
+            let digits: String = reason[i + 8..]
+                .chars()
+                .take_while(char::is_ascii_digit)
+                .collect();
+            digits.parse().ok()
+        });
+        let phase = ["pressure", "hold", "sliding"]
+            .iter()
+            .find(|p| reason.contains(&format!("{p} phase")))
+            .map(|p| p.to_string());
+        let plausibility = spec
+            .warnings
+            .iter()
+            .find(|w| {
+                w.contains("far outside p/G∞")
+                    || w.contains("look like")
+                    || w.contains("material.bulk_modulus")
+            })
+            .cloned();
+        let advice = reason.find("Try ").map(|i| reason[i..].trim().to_string());
+        let likely_cause = plausibility.or(advice).unwrap_or_else(|| {
+            "not known: the reason is the solver's; run with -snes_monitor -snes_converged_reason              for the Newton history"
+                .to_string()
+        });
+        Failure {
+            step,
+            phase,
+            reason: reason.to_string(),
+            likely_cause,
+        }
+    }
+}
+
+/// The `result.json` document of a run of `spec` that failed with `failure`: status
+/// `"failed"`, the failure, no μ (null), the groups, warnings, provenance and the resolved scene.
+pub fn failed_result(spec: &RveSpec, failure: &Failure, files: Vec<String>) -> Value {
+    let invocation = invocation();
+    let detail = format!(
+        "the run failed{}{}: {}; likely cause: {}",
+        failure
+            .step
+            .map_or(String::new(), |s| format!(" at step {s}")),
+        failure
+            .phase
+            .as_ref()
+            .map_or(String::new(), |p| format!(" ({p} phase)")),
+        failure.reason,
+        failure.likely_cause
+    );
+    serde_json::json!({
+        "schema_version": RESULT_SCHEMA_VERSION,
+        "status": "failed",
+        "status_detail": detail,
+        "failure": failure,
+        "method": spec.load.method.name(),
+        "title": spec.title,
+        "units": Units {
+            length: spec.units.length.clone(),
+            stress: spec.units.stress.clone(),
+            time: spec.units.time.clone(),
+        },
+        "mu": { "mean": null, "min": null, "max": null, "steady": false, "periods": [] },
+        "dimensionless": spec
+            .groups
+            .iter()
+            .map(|&(k, v)| (k.to_string(), v))
+            .collect::<std::collections::BTreeMap<_, _>>(),
+        "warnings": spec.warnings,
+        "provenance": Provenance {
+            rubberfric_version: env!("CARGO_PKG_VERSION"),
+            invocation: invocation.clone(),
+            scene_petsc_options: spec.petsc_options.clone(),
+        },
+        "scene": spec.resolved_json(&invocation.scene_file),
+        "files": files,
+    })
+}
+
+/// Writes the `result.json` of a failed run into `dir` (listing the files already there).
+pub fn write_failed(spec: &RveSpec, failure: &Failure, dir: &Path) -> std::io::Result<()> {
+    let mut files = vec!["result.json".to_string()];
+    files.extend(files_below(dir, "vtk"));
+    files.extend(files_below(dir, "checkpoint"));
+    let json = failed_result(spec, failure, files);
+    std::fs::create_dir_all(dir)?;
+    write_atomic(
+        &dir.join("result.json"),
+        serde_json::to_string_pretty(&json)
+            .expect("result JSON serializes")
+            .as_bytes(),
+    )
 }
 
 /// The `result.json` document as JSON (the result files of [`write_all`] listed).

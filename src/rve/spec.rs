@@ -377,6 +377,7 @@ impl RveSpec {
 
         let curvature = curvature_warning(scene);
         let mut warnings: Vec<String> = curvature.iter().cloned().collect();
+        warnings.extend(scene.plausibility_warnings());
         let elements_per_wavelength = d.elements_per_wavelength;
         let transient = l.method == crate::scene::LoadMethod::Transient;
         let linear = linear_params(scene);

@@ -141,17 +141,37 @@ impl Scene {
         self.material.shear_modulus() * self.geometry.wavelength.powi(self.geometry.dim as i32 - 1)
     }
 
-    /// Dimensionless groups of docs/theory.md §6: `(name, value)`.
+    /// The index of the branch with the largest share of the loss modulus
+    /// `Im G*(ω) = Σ G_i ωτ_i / (1 + ω²τ_i²)` at the sliding frequency `ω = 2πv/λ` (the
+    /// shortest τ without sliding); `None` without branches.
+    pub fn dominant_branch(&self) -> Option<usize> {
+        let branches = self.material.branches();
+        let omega = 2.0 * std::f64::consts::PI * self.loading.velocity / self.geometry.wavelength;
+        let a_t = self.material.shift_factor().unwrap_or(1.0);
+        let loss = |b: &super::Branch| {
+            let wt = omega * b.relaxation_time * a_t;
+            b.modulus * wt / (1.0 + wt * wt)
+        };
+        if !(omega > 0.0 && omega.is_finite()) {
+            return (0..branches.len()).min_by(|&i, &j| {
+                branches[i]
+                    .relaxation_time
+                    .total_cmp(&branches[j].relaxation_time)
+            });
+        }
+        (0..branches.len()).max_by(|&i, &j| loss(&branches[i]).total_cmp(&loss(&branches[j])))
+    }
+
+    /// Dimensionless groups of docs/theory.md §6: `(name, value)`; `v*tau/lambda` with the
+    /// τ of the [dominant branch](Scene::dominant_branch).
     pub fn dimensionless_groups(&self) -> Vec<(&'static str, f64)> {
         let lambda = self.geometry.wavelength;
         let g_inf = self.material.shear_modulus();
-        // The relaxation time at the rubber's temperature (a_T τ_1).
+        // The relaxation time at the rubber's temperature (a_T τ_i) of the dominant branch.
         let a_t = self.material.shift_factor().unwrap_or(f64::NAN);
         let tau = self
-            .material
-            .branches()
-            .first()
-            .map(|b| b.relaxation_time * a_t);
+            .dominant_branch()
+            .map(|i| self.material.branches()[i].relaxation_time * a_t);
         let mut groups = vec![
             ("p/G_inf", self.loading.pressure / g_inf),
             ("h/lambda", self.surface.max_height() / lambda),
@@ -190,6 +210,26 @@ mod tests {
         let g: std::collections::HashMap<_, _> = s.dimensionless_groups().into_iter().collect();
         assert!((g["v*tau/lambda"] - 1.0 / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
         assert!((g["G0/G_inf"] - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn v_tau_over_lambda_is_the_dominant_branchs() {
+        // Three branches, 1e-4, 1e-2 and 1 s; ω = 2πv/λ = 100 /s puts the middle one at its
+        // loss peak (ωτ = 1) although the first is the shortest.
+        let mut s = Scene::default_scene();
+        if let super::super::Material::Viscoelastic { branches, .. } = &mut s.material {
+            *branches = [1e-4, 1e-2, 1.0]
+                .iter()
+                .map(|&t| super::super::Branch {
+                    modulus: 3.0,
+                    relaxation_time: t,
+                })
+                .collect();
+        }
+        s.loading.velocity = 100.0 / (2.0 * std::f64::consts::PI);
+        assert_eq!(s.dominant_branch(), Some(1));
+        let g: std::collections::HashMap<_, _> = s.dimensionless_groups().into_iter().collect();
+        assert!((g["v*tau/lambda"] - s.loading.velocity * 1e-2).abs() < 1e-12);
     }
 
     #[test]

@@ -255,6 +255,8 @@ fn enclosing_section(text: &str, at: usize) -> Option<String> {
 
 /// Finds the line of a dotted field (`section.key` or `section.key.subkey`) in scene text.
 pub(super) fn locate(text: &str, field: &str) -> Option<usize> {
+    // `material.branches[3].relaxation_time`: the line of `branches` (an inline list of tables).
+    let field = field.split('[').next().unwrap_or(field);
     let mut parts = field.split('.');
     let first = parts.next()?;
     let (section, key) = match parts.next() {

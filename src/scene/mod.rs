@@ -15,6 +15,7 @@
 //! | `schema.rs` | the sections as serde types, their defaults |
 //! | `reader.rs` | reading scene files ([`Scene::from_file`], [`SceneFile`] for the sections other readers take) |
 //! | `overrides.rs` | `--set section.key=value`: keys set on the command line, written into the scene's text |
+//! | `plausibility.rs` | warnings for valid but unlikely values (p/G∞, K < G∞, the sliding frequency against the spectrum, units) |
 //! | `validate.rs` | [`Scene::validate`]: one check per section, then the feasibility bounds |
 //! | `derived.rs` | quantities derived from a scene: size, penalty stiffness, scales, time step, groups |
 //! | `error.rs` | [`SceneError`] and its rendering: line, field, the offending line under carets |
@@ -23,6 +24,7 @@
 mod derived;
 mod error;
 mod overrides;
+mod plausibility;
 mod reader;
 mod schema;
 pub mod temperature;
@@ -31,6 +33,7 @@ mod validate;
 pub use derived::{sliding_time_step, SizeEstimate};
 pub use error::{echo, SceneError};
 pub use overrides::Override;
+pub use plausibility::{PRESSURE_RATIO_BAND, SPECTRUM_MARGIN_DECADES};
 pub use reader::{display_name, is_stdin, SceneFile};
 pub use schema::{
     Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic, LoadMethod,

@@ -199,9 +199,12 @@ fn validate_material(m: &Material) -> Check {
     positive("material.shear_modulus", m.shear_modulus())?;
     positive("material.bulk_modulus", m.bulk_modulus())?;
     if let Material::Viscoelastic { branches, .. } = m {
-        for b in branches {
-            positive("material.branches.modulus", b.modulus)?;
-            positive("material.branches.relaxation_time", b.relaxation_time)?;
+        for (i, b) in branches.iter().enumerate() {
+            positive(&format!("material.branches[{i}].modulus"), b.modulus)?;
+            positive(
+                &format!("material.branches[{i}].relaxation_time"),
+                b.relaxation_time,
+            )?;
         }
     }
     m.temperature_shift()?;

@@ -70,7 +70,12 @@ fn theory_command_writes_the_curves_of_the_tread_scene() {
     let csv = std::fs::read_to_string(out.join("theory.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h.split(" [").next() == Some(name))
+            .unwrap()
+    };
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
         .collect();

@@ -43,7 +43,12 @@ fn a_temperature_axis_collapses_onto_the_master_curve() {
     let csv = std::fs::read_to_string(sweep.join("sweep.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h.split(" [").next() == Some(n))
+            .unwrap()
+    };
     let rows: Vec<Vec<f64>> = lines
         .map(|l| {
             l.split(',')

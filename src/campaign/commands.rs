@@ -188,6 +188,16 @@ pub fn table(sweep: &Path, out: Option<PathBuf>) -> Result<u8, String> {
         table.mean.iter().cloned().fold(f64::INFINITY, f64::min),
         table.mean.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
     );
+    let unknown = table.uncertainty.iter().filter(|u| !u.is_finite()).count();
+    if unknown > 0 {
+        println!(
+            "table: the uncertainty is unknown at {unknown} of {} points (steady solves and \
+             single-period runs have no transient uncertainty): friction_table.csv leaves those \
+             cells empty, the Abaqus files say \"unknown\", and {} is not written",
+            table.uncertainty.len(),
+            crate::campaign::table::moose_file(crate::contact::table::Quantity::Uncertainty)
+        );
+    }
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     println!("results: {}", names.join(", "));
     Ok(0)

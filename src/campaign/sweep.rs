@@ -161,7 +161,7 @@ pub fn read_scene(dir: &Path) -> Result<Option<Scene>, String> {
 }
 
 /// The rows of a sweep folder's `sweep.csv` (none when it has no such file). Every column that
-/// [`run_sweep`] writes must be present; `NaN` reads as "none".
+/// [`run_sweep`] writes must be present; an empty cell (or `NaN`) reads as "none".
 pub fn read_points(dir: &Path) -> Result<Vec<SweepPoint>, String> {
     let path = dir.join(SWEEP_CSV);
     let text = match std::fs::read_to_string(&path) {
@@ -175,6 +175,11 @@ pub fn read_points(dir: &Path) -> Result<Vec<SweepPoint>, String> {
         .unwrap_or("")
         .split(',')
         .map(str::trim)
+        .collect();
+    // A column is named without its unit (`pressure [MPa]` is `pressure`).
+    let header: Vec<&str> = header
+        .iter()
+        .map(|h| h.split(" [").next().unwrap_or(h).trim())
         .collect();
     let column = |name: &str| {
         header.iter().position(|h| *h == name).ok_or_else(|| {
@@ -214,6 +219,8 @@ pub fn read_points(dir: &Path) -> Result<Vec<SweepPoint>, String> {
             match *cell {
                 "true" => Ok(1.0),
                 "false" => Ok(0.0),
+                // An empty cell: a number the point could not give (and `NaN` of older files).
+                "" => Ok(f64::NAN),
                 c => c.parse::<f64>().map_err(|_| {
                     format!(
                         "{} line {}: `{}` = `{}` is not a number",
@@ -530,11 +537,16 @@ pub fn run_sweep(
             wall_s: summary.wall_s,
         };
         print(&format!(
-            "  mu = {} ± {} (linear theory {}), contact {:.3}, {:.1} s",
+            "  mu = {}{} (linear theory {}), contact {:.3}, {:.1} s",
             point.mu.map_or("-".into(), |m| format!("{m:.6}")),
-            point
-                .mu_uncertainty
-                .map_or("?".into(), |m| format!("{m:.1e}")),
+            point.mu_uncertainty.map_or_else(
+                || match spec.load.method {
+                    crate::rve::LoadMethod::Steady =>
+                        " (steady solve: no transient uncertainty)".to_string(),
+                    _ => " (one sliding period: no transient uncertainty)".to_string(),
+                },
+                |m| format!(" ± {m:.1e}")
+            ),
             point.mu_linear.map_or("n/a".into(), |m| format!("{m:.6}")),
             point.contact_fraction,
             point.wall_s
@@ -622,7 +634,14 @@ fn write_outputs(
     let tau = base.material.branches().first().map(|b| b.relaxation_time);
     let lambda = base.geometry.wavelength;
     let g_inf = base.material.shear_modulus();
-    let mut header = vec!["pressure", "velocity"];
+    // Units in the headers (`name [unit]`, the scene's [units]); the other columns are
+    // dimensionless or counts.
+    let u = &base.units;
+    let (pressure, velocity) = (
+        format!("pressure [{}]", u.stress),
+        format!("velocity [{}/{}]", u.length, u.time),
+    );
+    let mut header = vec![pressure.as_str(), velocity.as_str()];
     if with_t {
         header.extend(["temperature", "log10_aT"]);
     }
@@ -636,7 +655,7 @@ fn write_outputs(
         "mu_linear",
         "contact_fraction",
         "newton_iterations",
-        "wall_s",
+        "wall_s [s]",
         "mu_steady_estimate",
         "mu_uncertainty",
         "sliding_periods",

@@ -227,11 +227,18 @@ impl FrictionTable {
         );
         for k in 0..self.uncertainty.len() {
             let (p, v) = self.point(k);
+            let u = self.uncertainty[k];
             s.push_str(&format!(
                 "**   {}, {}: {}\n",
                 num(v),
                 num(p),
-                num(self.uncertainty[k])
+                if u.is_finite() {
+                    num(u)
+                } else {
+                    "unknown (a steady solve or a single sliding period has no transient \
+                     uncertainty)"
+                        .to_string()
+                }
             ));
         }
         s

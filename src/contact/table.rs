@@ -8,8 +8,8 @@
 //!   the period mean where the averages do not shrink geometrically (fewer than three periods,
 //!   or a ratio outside 0–0.95);
 //! - `uncertainty`: how far the period mean may be from the periodic state, the larger of half
-//!   the change between the last two periods and the extrapolation's move (NaN after a single
-//!   period).
+//!   the change between the last two periods and the extrapolation's move (NaN, an empty cell
+//!   in the CSV, after a single period or for a steady solve).
 //!
 //! The layout read here is the **CSV** (`friction_table.csv`): a header
 //! `pressure,velocity,mu_mean,mu_steady,mu_uncertainty`, then one row per grid point,
@@ -103,6 +103,15 @@ fn out_of_range(mu: f64) -> Option<String> {
 /// A number as written into every layout: the shortest text that reads back to the same `f64`.
 pub(crate) fn num(x: f64) -> String {
     format!("{x:e}")
+}
+
+/// [`num`], or an empty cell for an unknown (NaN) uncertainty.
+fn unknown_empty(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        num(x)
+    }
 }
 
 fn strictly_ascending(values: &[f64]) -> bool {
@@ -301,7 +310,7 @@ impl FrictionTable {
                 num(v),
                 num(self.mean[k]),
                 num(self.steady[k]),
-                num(self.uncertainty[k])
+                unknown_empty(self.uncertainty[k])
             ));
         }
         s
@@ -350,6 +359,11 @@ impl FrictionTable {
                 let cell = cells
                     .get(c)
                     .ok_or_else(|| fail(i + 1, format!("no `{}` cell", names[j])))?;
+                // An empty uncertainty: unknown (NaN in older tables).
+                if j == 4 && cell.is_empty() {
+                    row[j] = f64::NAN;
+                    continue;
+                }
                 row[j] = cell.parse().map_err(|_| {
                     fail(
                         i + 1,

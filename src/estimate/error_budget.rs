@@ -222,7 +222,13 @@ pub fn load_exponent(spec: &RveSpec, fraction: f64) -> (f64, f64) {
 /// The contact-tolerance term (module docs).
 fn contact_term(spec: &RveSpec, s: &RunSummary, measured: &Measured) -> Term {
     let h = spec.surface_drop;
-    let penetration = s.final_contact.max_penetration / h;
+    let absolute = s.final_contact.max_penetration;
+    // Relative to the amplitude; a flat surface has none, and the penetration stays absolute.
+    let penetration = (h > 0.0 && absolute.is_finite()).then(|| absolute / h);
+    let shown = penetration.map_or_else(
+        || format!("{absolute:.2e} (absolute: a flat surface has no amplitude)"),
+        |r| format!("{r:.2e} of the amplitude"),
+    );
     let words = &spec.contact_words;
     match words.enforcement {
         Enforcement::LagrangeMultiplier => Term {
@@ -231,7 +237,10 @@ fn contact_term(spec: &RveSpec, s: &RunSummary, measured: &Measured) -> Term {
                   by construction (the remaining largest penetration, at the Newton tolerance, is \
                   max_penetration_over_amplitude)"
                 .into(),
-            details: json!({ "max_penetration_over_amplitude": penetration }),
+            details: json!({
+                "max_penetration_over_amplitude": penetration,
+                "max_penetration": absolute.is_finite().then_some(absolute),
+            }),
         },
         Enforcement::AugmentedLagrangian | Enforcement::Penalty => {
             let period = spec.load.steps_per_period;
@@ -240,10 +249,13 @@ fn contact_term(spec: &RveSpec, s: &RunSummary, measured: &Measured) -> Term {
             Term {
                 relative: None,
                 how: format!(
-                    "{} (final largest penetration {penetration:.2e} of the amplitude{}): measured \
+                    "{} (final largest penetration {shown}{}): measured \
                      by --error-estimate (the last state continued {})",
                     if al {
-                        format!("augmented Lagrangian at contact.tolerance = {:e}", words.tolerance)
+                        format!(
+                            "augmented Lagrangian at contact.tolerance = {:e}",
+                            words.tolerance
+                        )
                     } else {
                         format!("penalty {:e}", words.penalty)
                     },
@@ -258,6 +270,7 @@ fn contact_term(spec: &RveSpec, s: &RunSummary, measured: &Measured) -> Term {
                 details: json!({
                     "mean_weighted_penetration": p,
                     "max_penetration_over_amplitude": penetration,
+                    "max_penetration": absolute.is_finite().then_some(absolute),
                 }),
             }
         }

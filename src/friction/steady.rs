@@ -192,10 +192,16 @@ impl Continuation<'_, '_, '_> {
                 done = s;
                 frac = (2.0 * frac).min(step);
                 let record = self.record(parameter, s, newton)?;
+                // A surface position is named by where it is (each is a continuation to 100 %).
+                let at = match parameter {
+                    Parameter::Shift { .. } if s >= 1.0 - 1e-12 => {
+                        format!("at shift {:.4e}", self.problem.state.shift)
+                    }
+                    _ => format!("{:>5.1} %", 100.0 * s),
+                };
                 (self.progress)(&format!(
-                    "  steady: {} {:>5.1} %  Newton {:>2}  linear {:>4}  F_N = {:.4e}  mu = {:+.6}  contact {:.3}",
+                    "  steady: {} {at}  Newton {:>2}  linear {:>4}  F_N = {:.4e}  mu = {:+.6}  contact {:.3}",
                     parameter.name(),
-                    100.0 * s,
                     newton,
                     self.linear - linear_before,
                     record.normal_force,

@@ -43,7 +43,8 @@ pub fn write_atomic_with(
     })
 }
 
-/// One cell of a CSV table: a real number (written `{:.12e}`), an integer, or a word.
+/// One cell of a CSV table: a real number (written `{:.12e}`; a value that is not finite, a
+/// number the run could not give, is an empty cell), an integer, or a word.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Cell {
     Real(f64),
@@ -54,6 +55,7 @@ pub enum Cell {
 impl Cell {
     fn text(&self) -> String {
         match self {
+            Cell::Real(v) if !v.is_finite() => String::new(),
             Cell::Real(v) => format!("{v:.12e}"),
             Cell::Int(i) => i.to_string(),
             Cell::Word(w) => w.to_string(),

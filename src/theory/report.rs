@@ -108,8 +108,17 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
     std::fs::create_dir_all(out).map_err(|e| format!("--out {}: {e}", out.display()))?;
     let mut written = Vec::new();
     let v = &r.persson_1d.velocities;
+    // Units in the headers: `name [unit]` (of the scene's [units]); the others are dimensionless.
+    let u = &scene.units;
+    let velocity = format!("velocity [{}/{}]", u.length, u.time);
+    let length = |name: &str| format!("{name} [{}]", u.length);
+    let per_length = |name: &str| format!("{name} [1/{}]", u.length);
+    let (wavelength, amplitude) = (length("wavelength"), length("amplitude"));
+    let (q_lo, q_hi) = (per_length("q_lo"), per_length("q_hi"));
+    let depth = length("penetration_depth_kh");
+    let cut_off = per_length("cut_off_wavenumber_kh");
     let mut table = Csv::new(&[
-        "velocity",
+        &velocity,
         "persson_2d",
         "persson_2d_full_contact",
         "persson_1d",
@@ -119,8 +128,8 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
         "contact_area_2d",
         "contact_area_1d",
         "contact_area_kh",
-        "penetration_depth_kh",
-        "cut_off_wavenumber_kh",
+        &depth,
+        &cut_off,
     ]);
     for (i, &vi) in v.iter().enumerate() {
         table.push(vec![
@@ -143,9 +152,9 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
     written.push(path);
 
     let mut per_scale = Csv::new(&[
-        "velocity",
+        &velocity,
         "scale",
-        "wavelength",
+        &wavelength,
         "persson_2d",
         "persson_1d",
         "persson_1d_full_contact",
@@ -154,15 +163,16 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
     ]);
     for (i, &vi) in v.iter().enumerate() {
         for (s, sc) in r.scales.iter().enumerate() {
-            per_scale.push(vec![
-                vi,
-                s as f64,
-                sc.wavelength,
-                r.persson_2d.per_scale[i][s],
-                r.persson_1d.per_scale[i][s],
-                r.persson_1d_full.per_scale[i][s],
-                r.klueppel_heinrich.per_scale[i][s],
-                r.harmonic_sum[i][s],
+            use crate::output::Cell::{Int, Real};
+            per_scale.push_cells(vec![
+                Real(vi),
+                Int(s as i64),
+                Real(sc.wavelength),
+                Real(r.persson_2d.per_scale[i][s]),
+                Real(r.persson_1d.per_scale[i][s]),
+                Real(r.persson_1d_full.per_scale[i][s]),
+                Real(r.klueppel_heinrich.per_scale[i][s]),
+                Real(r.harmonic_sum[i][s]),
             ]);
         }
     }
@@ -172,20 +182,21 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
 
     let mut scales = Csv::new(&[
         "scale",
-        "wavelength",
-        "amplitude",
-        "q_lo",
-        "q_hi",
+        &wavelength,
+        &amplitude,
+        &q_lo,
+        &q_hi,
         "h_over_lambda",
     ]);
     for (s, sc) in r.scales.iter().enumerate() {
-        scales.push(vec![
-            s as f64,
-            sc.wavelength,
-            sc.amplitude,
-            sc.q_lo,
-            sc.q_hi,
-            sc.amplitude / sc.wavelength,
+        use crate::output::Cell::{Int, Real};
+        scales.push_cells(vec![
+            Int(s as i64),
+            Real(sc.wavelength),
+            Real(sc.amplitude),
+            Real(sc.q_lo),
+            Real(sc.q_hi),
+            Real(sc.amplitude / sc.wavelength),
         ]);
     }
     let path = out.join("scales.csv");

@@ -37,8 +37,9 @@ pub struct RunRequest {
     /// solving on one core).
     #[arg(long)]
     pub allow_long: bool,
-    /// Write a checkpoint into OUT/checkpoint every N steps (default: every sliding period;
-    /// 0: none).
+    /// Write a checkpoint into OUT/checkpoint every N steps and at the end (default: every
+    /// sliding period for runs predicted to take longer than five minutes or with
+    /// --error-estimate; for shorter ones, as with 0, only when a signal stops the run).
     #[arg(long, value_name = "N")]
     pub checkpoint_every: Option<usize>,
     /// Continue the run whose checkpoint is in the output folder DIR (without SCENE: with the
@@ -58,6 +59,9 @@ pub struct RunRequest {
     /// the spatial error), then the steps per period for that mesh.
     #[arg(long)]
     pub refine_mesh: bool,
+    /// Print only the scene's warnings, the result lines and errors (no progress lines).
+    #[arg(long)]
+    pub quiet: bool,
     /// The PETSc options of the command line (not a rubberfric option).
     #[arg(skip)]
     pub petsc_options: Vec<String>,
@@ -68,6 +72,7 @@ pub fn run(request: RunRequest) -> Result<u8, String> {
     let RunRequest {
         scene,
         set,
+        quiet,
         out,
         allow_large,
         allow_long,
@@ -183,15 +188,25 @@ pub fn run(request: RunRequest) -> Result<u8, String> {
             out: dir.clone(),
             scene: record,
         });
+        // Checkpoints by default only where a restart would save minutes.
+        let predicted = session::predicted_work(&scene, 1).0;
+        let checkpoint_every = checkpoint_every.unwrap_or_else(|| {
+            // The contact term of --error-estimate continues the run's last checkpoint.
+            if predicted > DEFAULT_CHECKPOINT_AFTER_S || error_estimate {
+                RunControl::default_interval(&spec)
+            } else {
+                0
+            }
+        });
         let control = RunControl {
-            checkpoint_every: checkpoint_every
-                .unwrap_or_else(|| RunControl::default_interval(&spec)),
+            checkpoint_every,
             checkpoints: Some(&writes),
             resume: reads.as_ref().map(|r| r as &dyn CheckpointStore),
             interruptible: true,
             continue_sliding: false,
         };
-        let status = run_scene(petsc, &spec, &out, &control)?;
+        crate::friction::observe::set_step_lines(!quiet);
+        let status = run_scene(petsc, &spec, &out, &control, quiet)?;
         if error_estimate && status != RunStatus::Interrupted {
             if let Err(e) = companions::run_companions(petsc, &scene, &out) {
                 if !e.starts_with(companions::STOPPED_BY_SIGNAL) {
@@ -230,14 +245,25 @@ pub fn run(request: RunRequest) -> Result<u8, String> {
     })
 }
 
-/// Runs a resolved scene and writes its results into `out`; returns how the run ended.
+/// The predicted solving time (the work check's estimate) above which a run writes checkpoints
+/// without `--checkpoint-every`.
+pub const DEFAULT_CHECKPOINT_AFTER_S: f64 = 300.0;
+
+/// Runs a resolved scene and writes its results into `out`; returns how the run ended. Rank 0
+/// prints; `quiet` leaves out the progress lines (the scene's warnings and the results stay).
 pub fn run_scene(
     petsc: &Petsc,
     spec: &RveSpec,
     out: &Path,
     control: &RunControl,
+    quiet: bool,
 ) -> Result<RunStatus, String> {
-    let verbose = petsc.rank() == 0;
+    let verbose = petsc.rank() == 0 && !quiet;
+    if petsc.rank() == 0 && quiet {
+        for w in &spec.warnings {
+            println!("warning: {w}");
+        }
+    }
     if verbose {
         println!(
             "rubberfric: {}",
@@ -265,7 +291,8 @@ pub fn run_scene(
     let mut snapshots =
         VtkSnapshots::of_run(vtk_dir.as_deref(), every, spec, petsc.rank(), petsc.size());
     let simulated = simulate_with(petsc, spec, &mut snapshots, control, &mut |line| {
-        if verbose {
+        // Warnings of the run stay with --quiet.
+        if verbose || (petsc.rank() == 0 && line.trim_start().starts_with("warning")) {
             println!("{line}");
         }
     });

@@ -137,21 +137,8 @@ const LEAST_ITERATION_S: f64 = 0.01;
 /// steady: `pressure_steps` + `steady_shifts` surface positions) × [`NEWTON_PER_STEP`] Newton
 /// iterations × the cost of an iteration from the size estimate. `--allow-long` skips it.
 pub fn check_work(scene: &Scene, points: usize) -> Result<(), String> {
-    let l = &scene.loading;
-    let (steps, what) = if l.method == crate::scene::LoadMethod::Steady {
-        (
-            l.pressure_steps as f64 + l.steady_shifts.max(1) as f64,
-            "loading.pressure_steps + loading.steady_shifts",
-        )
-    } else {
-        (
-            l.pressure_steps as f64 + l.sliding_periods as f64 * l.steps_per_period as f64,
-            "loading.pressure_steps + loading.sliding_periods × loading.steps_per_period",
-        )
-    };
+    let (seconds, steps, what, per_iteration) = predicted_work(scene, points);
     let size = scene.size_estimate();
-    let per_iteration = (size.nonzeros as f64 * SECONDS_PER_NONZERO).max(LEAST_ITERATION_S);
-    let seconds = points as f64 * steps * NEWTON_PER_STEP * per_iteration;
     if seconds <= WORK_BOUND_HOURS * 3600.0 {
         return Ok(());
     }
@@ -170,6 +157,27 @@ pub fn check_work(scene: &Scene, points: usize) -> Result<(), String> {
         per_iteration,
         size.nonzeros
     ))
+}
+
+/// The predicted solving time in seconds of a scene run `points` times (the estimate of
+/// [`check_work`]), with the load steps, what they count and the seconds per Newton iteration.
+pub fn predicted_work(scene: &Scene, points: usize) -> (f64, f64, &'static str, f64) {
+    let l = &scene.loading;
+    let (steps, what) = if l.method == crate::scene::LoadMethod::Steady {
+        (
+            l.pressure_steps as f64 + l.steady_shifts.max(1) as f64,
+            "loading.pressure_steps + loading.steady_shifts",
+        )
+    } else {
+        (
+            l.pressure_steps as f64 + l.sliding_periods as f64 * l.steps_per_period as f64,
+            "loading.pressure_steps + loading.sliding_periods × loading.steps_per_period",
+        )
+    };
+    let size = scene.size_estimate();
+    let per_iteration = (size.nonzeros as f64 * SECONDS_PER_NONZERO).max(LEAST_ITERATION_S);
+    let seconds = points as f64 * steps * NEWTON_PER_STEP * per_iteration;
+    (seconds, steps, what, per_iteration)
 }
 
 /// The limits on this process's memory that are set, each with its name, in bytes.

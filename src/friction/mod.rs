@@ -27,7 +27,6 @@ pub mod steady;
 pub mod stepper;
 pub mod strain_spectrum;
 
-use std::io::IsTerminal;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -257,7 +256,7 @@ pub fn simulate_with(
         summary.steady_report = Some(report);
         return Ok((summary, Measured::none("steady sliding")));
     }
-    let tty = std::io::stdout().is_terminal() && rank == 0;
+    let tty = observe::step_lines(rank);
     let observers = Observers {
         progress: Progress::new(tty, progress),
         snapshots,
@@ -580,9 +579,10 @@ impl Run<'_> {
                         && any_rank(&*stepper.solver, interrupt::requested());
                     let every = self.control.checkpoint_every;
                     let due = every > 0 && index % every == 0;
-                    if let (Some(store), true) =
-                        (self.control.checkpoints, due || interrupted || steady)
-                    {
+                    if let (Some(store), true) = (
+                        self.control.checkpoints,
+                        due || interrupted || (steady && every > 0),
+                    ) {
                         let wall_s = wall_before + start.elapsed().as_secs_f64();
                         let so_far = SoFar {
                             steps: &steps,

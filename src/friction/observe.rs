@@ -58,6 +58,33 @@ impl Observer for Unobserved {
 }
 
 /// Progress lines.
+/// Whether a run prints a line per step on a terminal (off with `run --quiet`).
+static STEP_LINES: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Turns the per-step progress lines on or off for the runs of this process.
+pub fn set_step_lines(on: bool) {
+    STEP_LINES.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether the per-step lines go to standard output: rank 0, on a terminal, not started by an MPI
+/// launcher (mpirun hands every rank a pseudo-terminal even when its output goes to a file, so
+/// a launched run prints the lines of a piped serial run), and not turned off.
+pub fn step_lines(rank: usize) -> bool {
+    use std::io::IsTerminal;
+    let launched = [
+        "OMPI_COMM_WORLD_SIZE",
+        "PMI_RANK",
+        "PMIX_RANK",
+        "MPI_LOCALRANKID",
+    ]
+    .iter()
+    .any(|v| std::env::var_os(v).is_some());
+    rank == 0
+        && !launched
+        && std::io::stdout().is_terminal()
+        && STEP_LINES.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 pub struct Progress<'p> {
     tty: bool,
     lines: &'p mut dyn FnMut(&str),

@@ -92,6 +92,9 @@ fn results_describe_themselves() {
         scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
+        // A short run keeps a checkpoint only when asked.
+        "--checkpoint-every",
+        "32",
         "--",
         "-snes_rtol",
         "1e-9",
@@ -123,7 +126,7 @@ fn results_describe_themselves() {
         .iter()
         .map(|f| f.as_str().unwrap())
         .collect();
-    // The result files, then the VTK frames and the checkpoint the steady run left.
+    // The result files, then the VTK frames and the checkpoint the run left.
     assert_eq!(
         files[..4],
         [

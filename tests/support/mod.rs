@@ -320,3 +320,91 @@ pub fn vtk_arrays(bytes: &[u8]) -> Vec<(String, Vec<f64>)> {
     }
     arrays
 }
+
+// ---------------------------------------------------------------------------------------------
+// Fuzzing scenes
+// ---------------------------------------------------------------------------------------------
+
+/// Values a scene fuzzer puts in place of a key's value (extremes of every type).
+pub const EXTREMES: &[&str] = &[
+    "0",
+    "-1",
+    "1",
+    "2",
+    "4294967295",
+    "4294967296",
+    "-4294967296",
+    "9223372036854775807",
+    "1e308",
+    "-1e308",
+    "5e-324",
+    "1e-300",
+    "nan",
+    "inf",
+    "-inf",
+    "0.5",
+    "\"\"",
+    "\"egg_box\"",
+    "\"ridges\"",
+    "\"sum\"",
+    "\"flat\"",
+    "\"neo_hookean\"",
+    "\"penalty\"",
+    "\"none\"",
+    "true",
+    "[]",
+    "[{ modulus = 1e308, relaxation_time = 5e-324 }]",
+    "{}",
+    "1979-05-27",
+];
+
+/// One seeded mutation of scene text: a value replaced by an extreme (most mutations), a line
+/// deleted, duplicated or its key renamed, or the text cut or a byte inserted.
+pub fn mutate(text: &str, rng: &mut rubberfric::testing::SeededRng) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    if lines.is_empty() {
+        return "version = 1\n[".to_string();
+    }
+    let pick =
+        |rng: &mut rubberfric::testing::SeededRng, n: usize| (rng.next_u64() % n as u64) as usize;
+    let i = pick(rng, lines.len());
+    let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    match rng.next_u64() % 8 {
+        // Replace a value by an extreme (most mutations).
+        0..=3 => {
+            if let Some((key, _)) = out[i].split_once('=') {
+                let v = EXTREMES[pick(rng, EXTREMES.len())];
+                out[i] = format!("{}= {v}", key);
+            }
+        }
+        4 => {
+            out.remove(i);
+        }
+        5 => {
+            let l = out[i].clone();
+            out.insert(i, l);
+        }
+        6 => {
+            if let Some((key, value)) = out[i].split_once('=') {
+                out[i] = format!("{}x ={value}", key.trim_end());
+            }
+        }
+        _ => {
+            // Cut the text at a random byte (on a character boundary) or flip a byte to '#'/'['.
+            let joined = out.join("\n");
+            let mut cut = pick(rng, joined.len().max(1));
+            while !joined.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            return if rng.next_u64() % 2 == 0 {
+                joined[..cut].to_string()
+            } else {
+                let mut s = joined[..cut].to_string();
+                s.push(if rng.next_u64() % 2 == 0 { '[' } else { '"' });
+                s.push_str(&joined[cut..]);
+                s
+            };
+        }
+    }
+    out.join("\n")
+}

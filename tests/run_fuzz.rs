@@ -121,6 +121,9 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
             continue;
         }
         c.run += 1;
+        if c.run % 100 == 0 {
+            eprintln!("run fuzz so far: {c:?} ({} failures)", failures.len());
+        }
         let path = dir.join("scene.toml");
         std::fs::write(&path, &text).unwrap();
         let out = dir.join("out");

@@ -163,9 +163,13 @@ pub fn theory(
 }
 
 /// `rubberfric table SWEEP_DIR`: a finished sweep as friction tables.
-pub fn table(sweep: &Path, out: Option<PathBuf>) -> Result<u8, String> {
+pub fn table(sweep: &Path, out: Option<PathBuf>, resample: Option<usize>) -> Result<u8, String> {
     use crate::campaign::table::FrictionTable;
     let table = FrictionTable::from_sweep(&sweep)?;
+    let table = match resample {
+        Some(n) => table.resampled(n)?,
+        None => table,
+    };
     let out = out.unwrap_or_else(|| sweep.join("table"));
     let scene = crate::campaign::sweep::read_scene(&sweep)?;
     let mut comments = vec![format!(
@@ -173,6 +177,11 @@ pub fn table(sweep: &Path, out: Option<PathBuf>) -> Result<u8, String> {
         env!("CARGO_PKG_VERSION"),
         sweep.join("sweep.csv").display()
     )];
+    if let Some(n) = resample {
+        comments.push(format!(
+            "resampled on {n} × {n} points log-uniform in p and v (bilinear in p and ln v)"
+        ));
+    }
     if let Some(s) = &scene {
         comments.push(format!("scene: {}", s.title));
         comments.push(format!(

@@ -277,6 +277,58 @@ impl FrictionTable {
     }
 }
 
+/// `n` values from the first to the last of `axis`, log-uniform (uniform where the axis starts at
+/// zero or below); the one value of a single-valued axis.
+fn resampled_axis(axis: &[f64], n: usize) -> Vec<f64> {
+    let (first, last) = (axis[0], axis[axis.len() - 1]);
+    if axis.len() == 1 {
+        return vec![first];
+    }
+    let mut out: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            if first > 0.0 {
+                (first.ln() + t * (last.ln() - first.ln())).exp()
+            } else {
+                first + t * (last - first)
+            }
+        })
+        .collect();
+    // The grid's ends exactly.
+    out[0] = first;
+    out[n - 1] = last;
+    out
+}
+
+impl FrictionTable {
+    /// The table on `n` pressures × `n` velocities, log-uniform from the first to the last of
+    /// each axis (uniform where it starts at zero), by the interpolation the library uses
+    /// ([`FrictionTable::interpolate`], bilinear in `(p, ln v)`): a finer grid for macro codes
+    /// that interpolate linearly in `v`.
+    pub fn resampled(&self, n: usize) -> Result<FrictionTable, String> {
+        if n < 2 {
+            return Err(format!(
+                "--resample {n}: expected at least 2 points per axis"
+            ));
+        }
+        let pressures = resampled_axis(&self.pressures, n);
+        let velocities = resampled_axis(&self.velocities, n);
+        let mut values = [Vec::new(), Vec::new(), Vec::new()];
+        for &p in &pressures {
+            for &v in &velocities {
+                for (k, q) in [Quantity::Mean, Quantity::Steady, Quantity::Uncertainty]
+                    .into_iter()
+                    .enumerate()
+                {
+                    values[k].push(self.interpolate(q, p, v));
+                }
+            }
+        }
+        let [mean, steady, uncertainty] = values;
+        FrictionTable::new(pressures, velocities, mean, steady, uncertainty)
+    }
+}
+
 /// Reads a MOOSE `PiecewiseBilinear` data file: `(x axis, y axis, z row-major by y)`.
 pub fn read_moose(path: &Path) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -384,6 +436,28 @@ fn read_failures(dir: &Path) -> Vec<(f64, f64, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_resampled_table_is_log_uniform_and_keeps_a_law_linear_in_p_and_log_v() {
+        let t = linear_table();
+        let r = t.resampled(5).unwrap();
+        assert_eq!(r.pressures.len(), 5);
+        assert_eq!((r.velocities[0], r.velocities[4]), (0.1, 100.0));
+        let ratios: Vec<f64> = r.velocities.windows(2).map(|w| w[1] / w[0]).collect();
+        assert!(
+            ratios.iter().all(|q| (q / ratios[0] - 1.0).abs() < 1e-12),
+            "{ratios:?}"
+        );
+        let f = |p: f64, v: f64| 0.1 + 0.02 * p - 0.01 * f64::ln(v);
+        for (ip, &p) in r.pressures.iter().enumerate() {
+            for (iv, &v) in r.velocities.iter().enumerate() {
+                // Linear in p between grid pressures only where the table is: within 1e-12 at
+                // the original pressures' span (0.5 … 2, itself linear in p).
+                assert!((r.at(Quantity::Mean, ip, iv) - f(p, v)).abs() < 1e-12);
+            }
+        }
+        assert!(t.resampled(1).is_err());
+    }
 
     /// μ = 0.1 + 0.02 p − 0.01 ln v: linear in (p, ln v), so the interpolation reproduces it.
     fn linear_table() -> FrictionTable {

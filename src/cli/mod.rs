@@ -100,6 +100,11 @@ pub enum Command {
         /// Where the tables go (default: SWEEP/table).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write the tables on N pressures × N velocities, log-uniform over the sweep's range,
+        /// interpolated as the library does (bilinear in p and ln v): for macro codes that
+        /// interpolate linearly in v.
+        #[arg(long, value_name = "N")]
+        resample: Option<usize>,
     },
     /// Multiscale recursion over the scales of a rough surface: each scale's μ(p, v) table,
     /// from the finest up, is the interface law of the next coarser one; the coarsest at the
@@ -281,7 +286,11 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             (resume, allow_long),
             &petsc_options,
         ),
-        Command::Table { sweep, out } => commands::table(&sweep, out),
+        Command::Table {
+            sweep,
+            out,
+            resample,
+        } => commands::table(&sweep, out, resample),
         Command::Multiscale { scene, set, out } => {
             commands::multiscale(&scene, &set, &out, &petsc_options)
         }

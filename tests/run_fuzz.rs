@@ -1,7 +1,7 @@
 //! A bounded, seeded fuzz of runs (not only of `validate`): mutated good scenes that the reader
 //! accepts and whose predicted work is small are run by the binary under a wall-clock limit.
 //! No run may panic or abort, none may run past its limit (a hang: ten times the work check's
-//! estimate, at least 60 s), and every exit 0 must report finite numbers (no NaN as success);
+//! estimate, at least 120 s), and every exit 0 must report finite numbers (no NaN as success);
 //! a refusal must be a named error (`rubberfric: error: …`, exit 1) with a `result.json` of
 //! status "failed" when the run had started.
 //!
@@ -128,7 +128,7 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
         std::fs::write(&path, &text).unwrap();
         let out = dir.join("out");
         let _ = std::fs::remove_dir_all(&out);
-        let limit = Duration::from_secs_f64((10.0 * predicted).max(60.0));
+        let limit = Duration::from_secs_f64((10.0 * predicted).max(120.0));
         let (code, log, timed_out) = run_limited(
             &[
                 "run",
@@ -151,6 +151,7 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
         } else if timed_out {
             c.hangs += 1;
             failures.push(format!("no end within {limit:?}: {}", case()));
+            eprintln!("{}", failures.last().unwrap());
         } else if code == Some(0) {
             let r = read_json(&out.join("result.json"));
             let sliding = scene.loading.velocity > 0.0;

@@ -420,6 +420,7 @@ impl RveSpec {
         if let Some(r) = &rough {
             warnings.extend(super::rough::warnings(scene, r));
         }
+        warnings.extend(scene.plausibility_warnings());
         let elements_per_wavelength = d.elements_per_wavelength;
         let transient = l.method == crate::scene::LoadMethod::Transient;
         let linear = linear_params(scene);

@@ -52,7 +52,7 @@ fn table_without_times(dir: &Path) -> Vec<Vec<String>> {
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    let wall = header.iter().position(|h| h.starts_with("wall_s")).unwrap();
     std::iter::once(header.iter().map(|h| h.to_string()).collect())
         .chain(lines.map(|l| {
             l.split(',')
@@ -385,7 +385,7 @@ fn schedule_of_a_committed_sweep() {
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    let wall = header.iter().position(|h| h.starts_with("wall_s")).unwrap();
     let times: Vec<f64> = lines
         .map(|l| l.split(',').nth(wall).unwrap().parse().unwrap())
         .collect();
@@ -423,7 +423,10 @@ fn measured_costs_put_the_slowest_point_first() {
     let pilot = serial_sweep(&dir, &scene);
     let csv = std::fs::read_to_string(pilot.join("sweep.csv")).unwrap();
     let mut lines: Vec<String> = csv.lines().map(String::from).collect();
-    let wall = lines[0].split(',').position(|h| h == "wall_s").unwrap();
+    let wall = lines[0]
+        .split(',')
+        .position(|h| h.starts_with("wall_s"))
+        .unwrap();
     let last = lines.len() - 1;
     let mut cells: Vec<String> = lines[last].split(',').map(String::from).collect();
     cells[wall] = "1e6".into();

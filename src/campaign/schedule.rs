@@ -142,7 +142,8 @@ fn read_stage(dir: &Path) -> Result<Vec<Task>, String> {
         .next()
         .unwrap_or("")
         .split(',')
-        .map(str::trim)
+        // A column is named without its unit (`pressure [MPa]` is `pressure`).
+        .map(|h| h.split(" [").next().unwrap_or(h).trim())
         .collect();
     let column = |name: &str| header.iter().position(|h| *h == name);
     let need = |name: &str| {

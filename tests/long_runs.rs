@@ -466,18 +466,22 @@ fn a_new_run_clears_the_frames_and_checkpoint_of_an_earlier_run() {
         base_scene(&[("loading.sliding_periods", Set::I(1))]),
     )
     .unwrap();
+    // Checkpoints at one sliding period (16 steps), asked for: a run this short writes none by
+    // default.
     let o = run(&[
         "run",
         scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
+        "--checkpoint-every",
+        "16",
     ]);
     assert_success(&o, "the run");
     assert!(!out.join("vtk/step_00999.vts").exists());
     assert!(out.join("vtk/notes.txt").exists());
     assert!(out.join("vtk/step_00005.vts").exists());
     assert!(!out.join("checkpoint/step-000999").exists());
-    // The default checkpoint interval is one sliding period (16 steps): the last one after 16.
+    // The last checkpoint after 16 steps.
     assert_eq!(
         std::fs::read_to_string(out.join("checkpoint/latest"))
             .unwrap()
@@ -503,6 +507,8 @@ fn resuming_a_finished_run_repeats_its_results() {
         scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
+        "--checkpoint-every",
+        "16",
     ]);
     assert_success(&o, "the run");
     let first = read_json(&out.join("result.json"));

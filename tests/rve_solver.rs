@@ -89,13 +89,14 @@ fn elastic_scene_allocates_no_history() {
 
 /// Without a terminal, a run prints a summary per phase and period, not a line per step: the
 /// header (title, groups, BLAS, two warnings), one line for the pressure phase and one for the
-/// period, and the result (μ, the error budget, the files) — 10 lines for 15 steps.
+/// period, and the result (μ, the error budget, the warning that 3.3 elements span the contact
+/// patch, the files) — 11 lines for 15 steps.
 #[test]
 fn progress_is_quiet_without_a_terminal() {
     let (o, _) = try_run_scene("quiet", BASE, 1, &[]);
     assert_success(&o, "coarse RVE");
     let lines = String::from_utf8_lossy(&o.stdout).lines().count();
-    assert!(lines <= 10, "{lines} lines of progress:\n{}", text(&o));
+    assert!(lines <= 11, "{lines} lines of progress:\n{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("period  1: mu ="));
 }
 
@@ -138,6 +139,13 @@ fn divergence_is_reported_and_earlier_results_survive() {
     assert_eq!(
         std::fs::read_to_string(out.join("result.json")).unwrap(),
         before
+    );
+    // The failure is recorded beside the earlier result.
+    let failed = read_json(&out.join("result.failed.json"));
+    assert_eq!(failed["status"], "failed", "{failed}");
+    assert!(
+        t.contains("the result.json of the earlier run in this folder is kept"),
+        "{t}"
     );
 }
 

@@ -305,10 +305,15 @@ pub fn run_scene(
             // A failed run says so in result.json too: status "failed", where, why.
             let failure = results::Failure::of(spec, &reason);
             return Err(match results::write_failed(spec, &failure, out) {
-                Ok(()) => format!(
-                    "{reason}\n  likely cause: {}\n  ({} has status \"failed\")",
+                Ok(path) => format!(
+                    "{reason}\n  likely cause: {}\n  ({} has status \"failed\"{})",
                     failure.likely_cause,
-                    out.join("result.json").display()
+                    path.display(),
+                    if path.ends_with(results::FAILED_FILE) {
+                        "; the result.json of the earlier run in this folder is kept"
+                    } else {
+                        ""
+                    }
                 ),
                 Err(e) => format!(
                     "{reason}\n  (cannot write {}: {e})",

@@ -545,19 +545,35 @@ pub fn failed_result(spec: &RveSpec, failure: &Failure, files: Vec<String>) -> V
 }
 
 /// Writes the `result.json` of a failed run into `dir` (listing the files already there).
-pub fn write_failed(spec: &RveSpec, failure: &Failure, dir: &Path) -> std::io::Result<()> {
-    let mut files = vec!["result.json".to_string()];
+pub fn write_failed(
+    spec: &RveSpec,
+    failure: &Failure,
+    dir: &Path,
+) -> std::io::Result<std::path::PathBuf> {
+    // The result of an earlier run that finished stays: the failure goes beside it.
+    let earlier = std::fs::read_to_string(dir.join("result.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .is_some_and(|v| v["status"] != "failed");
+    let name = if earlier { FAILED_FILE } else { "result.json" };
+    let mut files = vec![name.to_string()];
     files.extend(files_below(dir, "vtk"));
     files.extend(files_below(dir, "checkpoint"));
     let json = failed_result(spec, failure, files);
     std::fs::create_dir_all(dir)?;
+    let path = dir.join(name);
     write_atomic(
-        &dir.join("result.json"),
+        &path,
         serde_json::to_string_pretty(&json)
             .expect("result JSON serializes")
             .as_bytes(),
-    )
+    )?;
+    Ok(path)
 }
+
+/// Where a failed run writes its record when the folder holds the `result.json` of an earlier
+/// run that finished (which is kept).
+pub const FAILED_FILE: &str = "result.failed.json";
 
 /// The `result.json` document as JSON (the result files of [`write_all`] listed).
 pub fn result_json(spec: &RveSpec, s: &RunSummary) -> Value {

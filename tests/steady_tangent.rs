@@ -7,6 +7,7 @@
 
 use nalgebra::DMatrix;
 
+use rubberfric::assembly::NonlinearSystem;
 use rubberfric::rve::{Partition, Rve, RveProblem, RveSpec, StepState};
 use rubberfric::scene::{Scene, SteadyTangent};
 use rubberfric::testing::{check_jacobian, rve_jacobian, rve_residual, JacobianCheck, SeededRng};
@@ -56,6 +57,34 @@ steady_tangent = "{}"
         tangent.name()
     );
     Scene::from_str(&text, "steady tangent").expect("valid scene")
+}
+
+/// [`scene`] with the band of the line coupling truncated at `tolerance`.
+fn band_scene(dim: u32, enforcement: &str, tolerance: f64) -> Scene {
+    let mut s = scene(dim, enforcement, "fbar", SteadyTangent::Band);
+    s.solver.steady_band_tolerance = Some(tolerance);
+    s
+}
+
+/// The serial Jacobian of `scene` at [`state`] (seed 11) and its pattern's entry count.
+fn serial_jacobian(scene: &Scene) -> (DMatrix<f64>, usize) {
+    let spec = RveSpec::from_scene(scene).unwrap();
+    let rve = Rve::new(&spec).unwrap();
+    let mut problem = RveProblem::new(&rve, &spec, &Partition::serial(&rve)).unwrap();
+    let u = state(&mut problem, &spec, 11);
+    let k = rve_jacobian(&mut problem, &u);
+    assert_eq!(
+        outside_pattern(&problem, &k),
+        0,
+        "entries outside the pattern"
+    );
+    let entries = problem
+        .jacobian_pattern()
+        .unwrap()
+        .iter()
+        .map(Vec::len)
+        .sum();
+    (k, entries)
 }
 
 /// A steady state near first contact: the rigid first iterate pushed into contact plus a random
@@ -218,4 +247,140 @@ fn two_ranks_shares_add_up_to_the_serial_jacobian_within_the_pattern() {
         .filter(|&m| k_sum[(m / n, m % n)] != 0.0 && owned_rows[(m / n, m % n)] == 0.0)
         .count();
     assert_eq!(uncovered, 0, "entries outside the ranks' preallocation");
+}
+
+#[test]
+fn the_band_without_truncation_is_the_line_tangent() {
+    for dim in [2, 3] {
+        let (line, line_entries) =
+            serial_jacobian(&scene(dim, "penalty", "fbar", SteadyTangent::Line));
+        let (band, band_entries) = serial_jacobian(&band_scene(dim, "penalty", 0.0));
+        let dk = (&line - &band).amax();
+        println!(
+            "{dim}D: band(0) − line = {dk:e} of {:e}; pattern {band_entries} / {line_entries}",
+            line.amax()
+        );
+        assert!(dk <= 1e-12 * line.amax(), "{dim}D: {dk:e}");
+        assert!(band_entries <= line_entries);
+    }
+}
+
+#[test]
+fn the_truncated_band_lies_between_the_local_and_the_exact_tangent() {
+    // 3D, two branches with vτ = 0.05 and 0.5 on a period of 1: the band at 1e-2 keeps the
+    // partners within a few relaxation lengths (on this coarse mesh, every element of a row),
+    // and its error against finite differences is well below the local tangent's.
+    let band = check(&band_scene(3, "penalty", 1e-2), 1.0);
+    let local = check(&scene(3, "penalty", "fbar", SteadyTangent::Local), 1.0);
+    let exact = check(&scene(3, "penalty", "fbar", SteadyTangent::Line), 1.0);
+    println!("band 1e-2: {band}\nlocal: {local}\nline: {exact}");
+    assert!(exact.relative_error < 1e-7, "{exact}");
+    assert!(
+        band.relative_error < 0.5 * local.relative_error,
+        "band {band}, local {local}"
+    );
+    // A coarse band (0.3) drops partners: fewer entries than whole rows, and still closer
+    // to the exact tangent than the local one (0.17 against 0.30 when written).
+    let coarse = check(&band_scene(3, "penalty", 0.3), 1.0);
+    println!("band 0.3: {coarse}");
+    assert!(
+        coarse.relative_error < local.relative_error,
+        "band {coarse}, local {local}"
+    );
+    let (_, band_entries) = serial_jacobian(&band_scene(3, "penalty", 0.3));
+    let (_, line_entries) = serial_jacobian(&scene(3, "penalty", "fbar", SteadyTangent::Line));
+    println!(
+        "pattern: {band_entries} entries with the band at 0.3, {line_entries} with whole lines"
+    );
+    assert!(band_entries < line_entries);
+}
+
+#[test]
+fn z_slabs_keep_the_lines_whole_and_the_shares_add_up() {
+    // Steady sliding in 3D on two ranks: slabs across z, so that every line is on one rank
+    // and each rank reads only its own part; the shares of the band Jacobian and of the
+    // residual add up to the serial ones, within each rank's preallocation.
+    let mut s = band_scene(3, "lagrange_multiplier", 1e-2);
+    // Six layers along z and four in y: each rank's elements and the contact face touch a
+    // part of the control points only.
+    s.discretization.elements_width = Some(6);
+    s.discretization.elements_height = 4;
+    let spec = RveSpec::from_scene(&s).unwrap();
+    let serial_rve = Rve::new(&spec).unwrap();
+    let mut serial = RveProblem::new(&serial_rve, &spec, &Partition::serial(&serial_rve)).unwrap();
+    let u_serial = state(&mut serial, &spec, 3);
+    let rve = Rve::partitioned(&spec, 2).unwrap();
+    assert_eq!(rve.grid.parts, [1, 1, 2], "steady 3D on two ranks: z-slabs");
+    // The two numberings differ: carry the state over by control point and component.
+    let n = u_serial.len();
+    let mut to_serial = vec![usize::MAX; n];
+    for cp in 0..rve.patch.n_control_points() {
+        for c in 0..3 {
+            if let (Some(a), Some(b)) = (
+                rve.space.dof(cp, c).free(),
+                serial_rve.space.dof(cp, c).free(),
+            ) {
+                to_serial[a] = b;
+            }
+        }
+    }
+    for g in rve.n_dofs()..n {
+        to_serial[g] = g;
+    }
+    assert!(to_serial.iter().all(|&g| g != usize::MAX));
+    let u: Vec<f64> = (0..n).map(|g| u_serial[to_serial[g]]).collect();
+    let k_serial = rve_jacobian(&mut serial, &u_serial);
+    let mut r_serial = vec![0.0; n];
+    rve_residual(&mut serial, &u_serial, &mut r_serial).unwrap();
+    let mut k_sum = DMatrix::zeros(n, n);
+    let mut r_sum = vec![0.0; n];
+    for (rank, owned) in rve.ownership_ranges(2).unwrap().into_iter().enumerate() {
+        let part = Partition {
+            rank,
+            ranks: 2,
+            owned,
+        };
+        let mut p = RveProblem::new(&rve, &spec, &part).unwrap();
+        p.state = serial.state;
+        assert!(
+            p.read_indices().len() < n,
+            "rank {rank} reads every unknown"
+        );
+        let k = rve_jacobian(&mut p, &u);
+        let mut r = vec![0.0; n];
+        rve_residual(&mut p, &u, &mut r).unwrap();
+        for (a, v) in r.iter().enumerate() {
+            r_sum[to_serial[a]] += v;
+        }
+        let pattern = p.jacobian_pattern().unwrap();
+        for a in 0..n {
+            for b in 0..n {
+                let v = k[(a, b)];
+                if v == 0.0 {
+                    continue;
+                }
+                k_sum[(to_serial[a], to_serial[b])] += v;
+                // Rows another rank owns reach it by off-process insertion: check them there.
+                if p.owned().contains(&a) {
+                    let row = &pattern[a - p.owned().start];
+                    assert!(
+                        row.binary_search(&b).is_ok(),
+                        "rank {rank}: ({a}, {b}) outside the pattern"
+                    );
+                }
+            }
+        }
+    }
+    let dk = (&k_serial - &k_sum).amax();
+    assert!(
+        dk <= 1e-12 * k_serial.amax(),
+        "jacobian: {dk:e} of {:e}",
+        k_serial.amax()
+    );
+    let scale = r_serial.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let dr = r_serial
+        .iter()
+        .zip(&r_sum)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(dr <= 1e-12 * scale, "residual: {dr:e} of {scale:e}");
 }

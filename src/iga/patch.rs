@@ -184,6 +184,17 @@ impl ProcessGrid {
         Ok(ProcessGrid { parts: [p0, 1, p2] })
     }
 
+    /// Slabs across z only (`parts = [1, 1, nranks]`), so that every row of elements along x
+    /// stays in one part: the grid of steady sliding, whose material lines run along x (their
+    /// history pass then needs no other part's values). `None` in 2D or with more ranks than
+    /// element layers along z.
+    pub fn whole_along_x(patch: &Patch, nranks: usize) -> Option<ProcessGrid> {
+        let ne = patch.n_elements_per_direction();
+        (patch.dim() == 3 && nranks >= 1 && nranks <= ne[2]).then_some(ProcessGrid {
+            parts: [1, 1, nranks],
+        })
+    }
+
     /// Number of parts.
     pub fn n_parts(&self) -> usize {
         self.parts[0] * self.parts[1] * self.parts[2]

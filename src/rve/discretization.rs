@@ -39,7 +39,8 @@ impl Rve {
 
     /// Builds the RVE for `ranks` ranks: the elements and control points are split by a grid of
     /// parts in x and z ([`ProcessGrid::for_patch`]: x-slabs in 2D and for two ranks, blocks in x
-    /// and z for more ranks in 3D), and the DOFs are numbered part by part, so that each rank owns
+    /// and z for more ranks in 3D; steady sliding in 3D: z-slabs, [`ProcessGrid::whole_along_x`],
+    /// so that the material lines along x do not cross ranks), and the DOFs are numbered part by part, so that each rank owns
     /// one contiguous range and couples only to the neighbouring parts. One rank gives the
     /// numbering of [`Space`] unchanged.
     pub fn partitioned(spec: &RveSpec, ranks: usize) -> Result<Rve, SpecError> {
@@ -79,7 +80,12 @@ impl Rve {
             builder.fix_side(Side::Top, 2).map_err(|e| space_err(&e))?;
         }
         builder.tie_side(Side::Top, 1).map_err(|e| space_err(&e))?;
-        let grid = ProcessGrid::for_patch(&patch, ranks).map_err(|e| space_err(&e))?;
+        // Steady sliding keeps each material line (a row of elements along x) on one rank.
+        let steady = spec.load.method == super::spec::LoadMethod::Steady;
+        let grid = match ProcessGrid::whole_along_x(&patch, ranks).filter(|_| steady) {
+            Some(grid) => grid,
+            None => ProcessGrid::for_patch(&patch, ranks).map_err(|e| space_err(&e))?,
+        };
         let space = builder
             .build_in_parts(
                 &|cp| patch.grid_part_of_control_point(&grid, cp),

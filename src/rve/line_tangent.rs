@@ -18,6 +18,13 @@
 //! velocity, and is the same linear map for every stress component. Plane strain needs only the
 //! in-plane components `11, 22, 12` (the others meet no in-plane `∂F̄/∂u`).
 //!
+//! **The band.** In 3D whole rows of elements are too wide to assemble (a row of `n_x` elements
+//! couples `(2p+1)²·n_x·3` columns per matrix row). `W_qk` decays upstream of `q` with the
+//! branches' relaxation lengths `vτ_i`, so the band keeps, for each point `q`, only the partners
+//! `k` with `|W_qk| ≥ ε·max_k |W_qk|` ([`LineTangent::banded`]): a preconditioner that carries
+//! the coupling within the relaxation length, for the Jacobian-free Newton–Krylov solve. Its
+//! pattern is, per element, the DOFs of the elements its points keep partners in.
+//!
 //! Each rank adds the rows of its own elements (`q` in its elements, `k` anywhere on the line);
 //! rows owned by another rank reach it through the matrix's off-process insertion. The
 //! insertion sequence is fixed: one block per row of elements, its rows the DOFs of this rank's
@@ -45,10 +52,25 @@ struct ElementRow {
     lines: Vec<usize>,
 }
 
+/// The truncation of the line coupling to the partners that matter (see the module
+/// documentation).
+#[derive(Clone, Debug)]
+struct Band {
+    /// Per distinct positions (as `positions`), per point `i`, the kept partners `j`.
+    kept: Vec<Vec<Vec<usize>>>,
+    /// Per own element, the global free DOFs of the elements its points keep partners in,
+    /// ascending (the columns of its rows).
+    columns: HashMap<usize, Vec<usize>>,
+    /// Per own element, its own free DOFs (the rows it adds to).
+    rows: HashMap<usize, Vec<usize>>,
+}
+
 /// The line-coupled part of the steady Jacobian (see the module documentation).
 #[derive(Clone, Debug)]
 pub struct LineTangent {
     rows: Vec<ElementRow>,
+    /// The truncation to a band (`None`: the whole coupling along each line).
+    band: Option<Band>,
     /// Whether an element is this rank's.
     own: Vec<bool>,
     /// Per line, its index into `weights`.
@@ -143,6 +165,7 @@ impl LineTangent {
         }
         LineTangent {
             rows,
+            band: None,
             own: is_own,
             weights_of_line,
             weights: Vec::new(),
@@ -158,9 +181,122 @@ impl LineTangent {
         }
     }
 
-    /// Adds the band's columns to the owned rows `rows` (row `owned.start + i` at `rows[i]`):
-    /// every DOF of a row of elements couples with every DOF of that row.
+    /// The coupling truncated to the partners `k` of each point `q` with
+    /// `|W_qk| ≥ tolerance·max_k |W_qk|`, the weights formed with `law` at `velocity` (the band
+    /// keeps that pattern at any later velocity). `volume` and `space` as in [`Self::new`];
+    /// `owned` are the rows this rank owns (for the pattern).
+    #[allow(clippy::too_many_arguments)]
+    pub fn banded(
+        mut self,
+        owned: &std::ops::Range<usize>,
+        volume: &mut ElementEvaluator<'_>,
+        space: &Space,
+        lines: &SteadyLines,
+        law: &SteadyViscoelastic<'_>,
+        velocity: f64,
+        tolerance: f64,
+    ) -> LineTangent {
+        self.update_weights(law, velocity, lines.length());
+        let kept: Vec<Vec<Vec<usize>>> = self
+            .positions
+            .iter()
+            .zip(&self.weights)
+            .map(|(x, w)| {
+                let n = x.len();
+                (0..n)
+                    .map(|i| {
+                        let row = &w[i * n..(i + 1) * n];
+                        let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                        (0..n)
+                            .filter(|&j| j == i || row[j].abs() >= tolerance * largest)
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let nq = volume.n_points_per_item();
+        let mut partners: HashMap<usize, Vec<usize>> = HashMap::new();
+        for row in &self.rows {
+            for &l in &row.lines {
+                let points = &lines.lines()[l];
+                let keep = &kept[self.weights_of_line[l]];
+                for (i, &pq) in points.iter().enumerate() {
+                    let e = pq / nq;
+                    let list = partners.entry(e).or_default();
+                    list.extend(keep[i].iter().map(|&j| points[j] / nq));
+                }
+            }
+        }
+        let mut element_dofs: HashMap<usize, Vec<usize>> = HashMap::new();
+        let mut dofs = Vec::new();
+        let mut columns = HashMap::new();
+        let mut rows = HashMap::new();
+        for (e, mut list) in partners {
+            let ev = volume.evaluate(e);
+            space.element_dofs(&ev.control_points, &mut dofs);
+            let own: Vec<usize> = dofs.iter().filter_map(|d| d.free()).collect();
+            // Kept for this rank's elements (it inserts their rows) and for the elements that
+            // add to rows this rank owns (its pattern).
+            if !self.own[e] && !own.iter().any(|g| owned.contains(g)) {
+                continue;
+            }
+            rows.insert(e, own);
+            list.sort_unstable();
+            list.dedup();
+            let mut cols = Vec::new();
+            for k in list {
+                let free = element_dofs.entry(k).or_insert_with(|| {
+                    let ev = volume.evaluate(k);
+                    space.element_dofs(&ev.control_points, &mut dofs);
+                    dofs.iter().filter_map(|d| d.free()).collect()
+                });
+                cols.extend_from_slice(free);
+            }
+            cols.sort_unstable();
+            cols.dedup();
+            columns.insert(e, cols);
+        }
+        self.band = Some(Band {
+            kept,
+            columns,
+            rows,
+        });
+        self
+    }
+
+    /// Number of matrix entries the coupling adds per owned row on average, over the rows of
+    /// this rank's elements (a figure of the band's cost).
+    pub fn mean_columns(&self) -> f64 {
+        match &self.band {
+            Some(band) if !band.columns.is_empty() => {
+                band.columns.values().map(Vec::len).sum::<usize>() as f64
+                    / band.columns.len() as f64
+            }
+            _ => {
+                let (mut sum, mut count) = (0usize, 0usize);
+                for row in &self.rows {
+                    sum += row.own_dofs.len() * row.dofs.len();
+                    count += row.own_dofs.len();
+                }
+                sum as f64 / count.max(1) as f64
+            }
+        }
+    }
+
+    /// Adds the coupling's columns to the owned rows `rows` (row `owned.start + i` at `rows[i]`):
+    /// every DOF of a row of elements couples with every DOF of that row (the band: with the
+    /// DOFs of the partners of its elements).
     pub fn add_pattern(&self, owned: &std::ops::Range<usize>, rows: &mut [Vec<usize>]) {
+        if let Some(band) = &self.band {
+            for (e, cols) in &band.columns {
+                for &g in &band.rows[e] {
+                    if owned.contains(&g) {
+                        rows[g - owned.start].extend_from_slice(cols);
+                    }
+                }
+            }
+            return;
+        }
         for row in &self.rows {
             for &g in &row.dofs {
                 if owned.contains(&g) {
@@ -199,11 +335,13 @@ impl LineTangent {
         u_local: &mut dyn FnMut(&ElementValues, &mut Vec<f64>),
         matrix: &mut dyn MatrixInsert,
     ) -> Result<(), EvalError> {
+        if self.band.is_some() {
+            return self.assemble_band(
+                volume, space, lines, law, velocity, coupling, inputs, u_local, matrix,
+            );
+        }
         self.update_weights(law, velocity, lines.length());
-        let nq = volume.n_points_per_item();
         let nc = self.components.len();
-        let mut local = Vec::new();
-        let mut dofs = Vec::new();
         let mut values = Vec::new();
         let mut position: HashMap<usize, usize> = HashMap::new();
         for row in &self.rows {
@@ -214,61 +352,7 @@ impl LineTangent {
             position.clear();
             position.extend(row.dofs.iter().enumerate().map(|(i, &g)| (g, i)));
             // G_k (every element of the row) and A_q (this rank's elements), per point.
-            let mut terms: HashMap<usize, PointTerms> = HashMap::new();
-            for &e in &row.elements {
-                let ev = volume.evaluate(e);
-                u_local(ev, &mut local);
-                let points = point_deformations(ev, &local, self.dim, self.locking)
-                    .map_err(|err| EvalError::Domain(err.to_string()))?;
-                space.element_dofs(&ev.control_points, &mut dofs);
-                let map: Vec<usize> = dofs
-                    .iter()
-                    .map(|d| match d {
-                        Dof::Free(g) => position[g],
-                        Dof::Fixed => usize::MAX,
-                    })
-                    .collect();
-                let n_dof = map.len();
-                for (q, pt) in points.iter().enumerate() {
-                    let fb = &pt.deformation_gradient;
-                    let ds = law.isochoric_stress_tangent(fb).map_err(|err| {
-                        EvalError::Domain(format!("element {e}, point {q}: {err}"))
-                    })?;
-                    let mut g = vec![0.0; nc * n_dof];
-                    for (c, &comp) in self.components.iter().enumerate() {
-                        for (b, d) in pt.derivative.iter().enumerate() {
-                            g[c * n_dof + b] = (0..9).map(|rc| ds[comp][rc] * d[rc]).sum();
-                        }
-                    }
-                    let mut a = Vec::new();
-                    if self.own[e] {
-                        a = vec![0.0; n_dof * nc];
-                        for (i, d) in pt.derivative.iter().enumerate() {
-                            // M = F̄ᵀ ∂F̄/∂u_i; a symmetric stress contracts with sym(M).
-                            let m = |k: usize, j: usize| -> f64 {
-                                (0..3).map(|r| fb[(r, k)] * d[3 * r + j]).sum()
-                            };
-                            for (c, &comp) in self.components.iter().enumerate() {
-                                let (ka, kb) = crate::material::SYM6_ORDER[comp];
-                                let v = if ka == kb {
-                                    m(ka, ka)
-                                } else {
-                                    m(ka, kb) + m(kb, ka)
-                                };
-                                a[i * nc + c] = pt.weight * v;
-                            }
-                        }
-                    }
-                    terms.insert(
-                        e * nq + q,
-                        PointTerms {
-                            g,
-                            a,
-                            map: map.clone(),
-                        },
-                    );
-                }
-            }
+            let terms = self.point_terms(volume, space, law, row, u_local, |g| position[&g])?;
             // M_R = Σ_lines Σ_q Â_q Σ_k W'_qk Ĝ_k over this rank's q.
             let mut block = vec![0.0; n_row * n_row];
             let mut t = vec![0.0; nc * n_row];
@@ -326,6 +410,202 @@ impl LineTangent {
             let rows: Vec<Dof> = row.own_dofs.iter().map(|&g| Dof::Free(g)).collect();
             let cols: Vec<Dof> = row.dofs.iter().map(|&g| Dof::Free(g)).collect();
             matrix.add_matrix_block(&rows, &cols, &values)?;
+        }
+        Ok(())
+    }
+
+    /// `G_k` of every point of the elements of `row` and `A_q` of the points of this rank's
+    /// elements, with each element's local DOFs mapped by `column(global DOF)` (fixed DOFs:
+    /// `usize::MAX`).
+    fn point_terms(
+        &self,
+        volume: &mut ElementEvaluator<'_>,
+        space: &Space,
+        law: &SteadyViscoelastic<'_>,
+        row: &ElementRow,
+        u_local: &mut dyn FnMut(&ElementValues, &mut Vec<f64>),
+        column: impl Fn(usize) -> usize,
+    ) -> Result<HashMap<usize, PointTerms>, EvalError> {
+        let nq = volume.n_points_per_item();
+        let nc = self.components.len();
+        let mut local = Vec::new();
+        let mut dofs = Vec::new();
+        let mut terms: HashMap<usize, PointTerms> = HashMap::new();
+        for &e in &row.elements {
+            let ev = volume.evaluate(e);
+            u_local(ev, &mut local);
+            let points = point_deformations(ev, &local, self.dim, self.locking)
+                .map_err(|err| EvalError::Domain(err.to_string()))?;
+            space.element_dofs(&ev.control_points, &mut dofs);
+            let map: Vec<usize> = dofs
+                .iter()
+                .map(|d| match d {
+                    Dof::Free(g) => column(*g),
+                    Dof::Fixed => usize::MAX,
+                })
+                .collect();
+            let n_dof = map.len();
+            for (q, pt) in points.iter().enumerate() {
+                let fb = &pt.deformation_gradient;
+                let ds = law
+                    .isochoric_stress_tangent(fb)
+                    .map_err(|err| EvalError::Domain(format!("element {e}, point {q}: {err}")))?;
+                let mut g = vec![0.0; nc * n_dof];
+                for (c, &comp) in self.components.iter().enumerate() {
+                    for (b, d) in pt.derivative.iter().enumerate() {
+                        g[c * n_dof + b] = (0..9).map(|rc| ds[comp][rc] * d[rc]).sum();
+                    }
+                }
+                let mut a = Vec::new();
+                if self.own[e] {
+                    a = vec![0.0; n_dof * nc];
+                    for (i, d) in pt.derivative.iter().enumerate() {
+                        // M = F̄ᵀ ∂F̄/∂u_i; a symmetric stress contracts with sym(M).
+                        let m = |k: usize, j: usize| -> f64 {
+                            (0..3).map(|r| fb[(r, k)] * d[3 * r + j]).sum()
+                        };
+                        for (c, &comp) in self.components.iter().enumerate() {
+                            let (ka, kb) = crate::material::SYM6_ORDER[comp];
+                            let v = if ka == kb {
+                                m(ka, ka)
+                            } else {
+                                m(ka, kb) + m(kb, ka)
+                            };
+                            a[i * nc + c] = pt.weight * v;
+                        }
+                    }
+                }
+                terms.insert(
+                    e * nq + q,
+                    PointTerms {
+                        g,
+                        a,
+                        map: map.clone(),
+                    },
+                );
+            }
+        }
+        Ok(terms)
+    }
+
+    /// [`Self::assemble`] of the band: per element of this rank, its rows and the columns of its
+    /// partners' elements, from the kept partners of its points only.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble_band(
+        &mut self,
+        volume: &mut ElementEvaluator<'_>,
+        space: &Space,
+        lines: &SteadyLines,
+        law: &SteadyViscoelastic<'_>,
+        velocity: f64,
+        coupling: f64,
+        inputs: &[f64],
+        u_local: &mut dyn FnMut(&ElementValues, &mut Vec<f64>),
+        matrix: &mut dyn MatrixInsert,
+    ) -> Result<(), EvalError> {
+        self.update_weights(law, velocity, lines.length());
+        let Some(band) = &self.band else {
+            return Ok(());
+        };
+        let nq = volume.n_points_per_item();
+        let nc = self.components.len();
+        let mut slot: HashMap<usize, (usize, usize)> = HashMap::new();
+        let mut column_of: HashMap<usize, usize> = HashMap::new();
+        let mut block = Vec::new();
+        let mut t = Vec::new();
+        let mut a_rows = Vec::new();
+        for row in &self.rows {
+            if row.own_dofs.is_empty() {
+                continue;
+            }
+            let terms = self.point_terms(volume, space, law, row, u_local, |g| g)?;
+            // Point → (line, position on it).
+            slot.clear();
+            for &l in &row.lines {
+                for (i, &pq) in lines.lines()[l].iter().enumerate() {
+                    slot.insert(pq, (l, i));
+                }
+            }
+            for &e in &row.elements {
+                if !self.own[e] {
+                    continue;
+                }
+                let (rows, cols) = (&band.rows[&e], &band.columns[&e]);
+                let n_cols = cols.len();
+                column_of.clear();
+                column_of.extend(cols.iter().enumerate().map(|(i, &g)| (g, i)));
+                // Each partner element's local DOFs as columns of this element's block.
+                let mut partner_columns: HashMap<usize, Vec<usize>> = HashMap::new();
+                // T: per point and component, the row Σ_k W'_qk G_k over the block's columns
+                // (column-major n_cols × (nq·nc)); A: per point and component, the rows' weights
+                // (column-major (nq·nc) × rows). The product T·A, column-major n_cols × rows, is
+                // the block row-major.
+                let k_len = nq * nc;
+                t.clear();
+                t.resize(n_cols * k_len, 0.0);
+                a_rows.clear();
+                a_rows.resize(k_len * rows.len(), 0.0);
+                for qe in 0..nq {
+                    let pq = e * nq + qe;
+                    let (l, i) = slot[&pq];
+                    let points = &lines.lines()[l];
+                    let n = points.len();
+                    let w = &self.weights[self.weights_of_line[l]];
+                    let tq = &terms[&pq];
+                    let tp = &mut t[qe * nc * n_cols..(qe + 1) * nc * n_cols];
+                    for &j in &band.kept[self.weights_of_line[l]][i] {
+                        let mut wij = coupling * w[i * n + j];
+                        if i == j {
+                            wij -= inputs[pq * STEADY_INPUTS + 6];
+                        }
+                        if wij == 0.0 {
+                            continue;
+                        }
+                        let pk = points[j];
+                        let tk = &terms[&pk];
+                        let map = partner_columns.entry(pk / nq).or_insert_with(|| {
+                            tk.map
+                                .iter()
+                                .map(|&g| {
+                                    if g == usize::MAX {
+                                        usize::MAX
+                                    } else {
+                                        column_of[&g]
+                                    }
+                                })
+                                .collect()
+                        });
+                        let n_dof = map.len();
+                        for c in 0..nc {
+                            let (gc, tc) = (
+                                &tk.g[c * n_dof..(c + 1) * n_dof],
+                                &mut tp[c * n_cols..(c + 1) * n_cols],
+                            );
+                            for (b, &col) in map.iter().enumerate() {
+                                if col != usize::MAX {
+                                    tc[col] += wij * gc[b];
+                                }
+                            }
+                        }
+                    }
+                    let mut r = 0;
+                    for (a, &g) in tq.map.iter().enumerate() {
+                        if g == usize::MAX {
+                            continue;
+                        }
+                        let column = &mut a_rows[r * k_len + qe * nc..r * k_len + (qe + 1) * nc];
+                        column.copy_from_slice(&tq.a[a * nc..(a + 1) * nc]);
+                        r += 1;
+                    }
+                }
+                let product = nalgebra::DMatrixView::from_slice(&t, n_cols, k_len)
+                    * nalgebra::DMatrixView::from_slice(&a_rows, k_len, rows.len());
+                block.clear();
+                block.extend_from_slice(product.as_slice());
+                let row_dofs: Vec<Dof> = rows.iter().map(|&g| Dof::Free(g)).collect();
+                let col_dofs: Vec<Dof> = cols.iter().map(|&g| Dof::Free(g)).collect();
+                matrix.add_matrix_block(&row_dofs, &col_dofs, &block)?;
+            }
         }
         Ok(())
     }

@@ -27,6 +27,10 @@ use crate::material::{
 use crate::mechanics::Locking;
 pub use crate::scene::LoadMethod;
 pub use crate::scene::SteadyTangent;
+
+/// The band's default relative weight below which a partner of the line coupling is dropped
+/// (`solver.steady_band_tolerance`; docs/steady-sliding.md, the band).
+pub const STEADY_BAND_TOLERANCE: f64 = 1e-2;
 use crate::scene::{self, Scene};
 
 /// An error while resolving a scene into an RVE, naming what was wrong.
@@ -135,6 +139,9 @@ pub struct RveSpec {
     pub predictor: scene::Predictor,
     /// Steady sliding: the Jacobian of the Newton solve (`solver.steady_tangent`, resolved).
     pub steady_tangent: scene::SteadyTangent,
+    /// Steady sliding with the band: the relative weight below which a partner is dropped
+    /// (`solver.steady_band_tolerance`, resolved).
+    pub steady_band_tolerance: f64,
     /// The pressure scale `G∞` (units of the contact multiplier unknowns).
     pub pressure_scale: f64,
     pub load: LoadPath,
@@ -458,7 +465,7 @@ impl RveSpec {
             .solver
             .steady_tangent
             .unwrap_or(scene::SteadyTangent::default_for(g.dim))
-            == scene::SteadyTangent::Local;
+            != scene::SteadyTangent::Line;
         if !transient && local_tangent {
             let words: Vec<&str> = scene.solver.petsc_options.split_whitespace().collect();
             if words.windows(2).any(|w| w == ["-ksp_type", "preonly"]) {
@@ -513,6 +520,10 @@ impl RveSpec {
                 .solver
                 .steady_tangent
                 .unwrap_or(scene::SteadyTangent::default_for(g.dim)),
+            steady_band_tolerance: scene
+                .solver
+                .steady_band_tolerance
+                .unwrap_or(STEADY_BAND_TOLERANCE),
             pressure_scale: scene.material.shear_modulus(),
             load,
             first_contact_margin: if contact.enforcement.is_lagrange_multiplier() {

@@ -121,12 +121,45 @@ impl SteadyLines {
         self.length
     }
 
-    /// The steady inputs `[H (6) | δ]` of every point (`STEADY_INPUTS` values per point, by
-    /// global point index) from the isochoric stresses `s_iso` (`STEADY_INPUTS` values per
-    /// point, the first 6 read), for sliding at `velocity` with the history scaled by
-    /// `coupling`.
+    /// The lines that run through the elements `own` (of `n_elements`, `points_per_element`
+    /// quadrature points each) and the elements of those lines, when no line runs through both
+    /// `own` and other elements; `None` when some line does.
+    pub fn local_to(
+        &self,
+        own: &[usize],
+        n_elements: usize,
+        points_per_element: usize,
+    ) -> Option<(Vec<usize>, Vec<usize>)> {
+        let mut is_own = vec![false; n_elements];
+        for &e in own {
+            is_own[e] = true;
+        }
+        let mut lines = Vec::new();
+        for (l, line) in self.lines.iter().enumerate() {
+            let first = is_own[line[0] / points_per_element];
+            if line
+                .iter()
+                .any(|&q| is_own[q / points_per_element] != first)
+            {
+                return None;
+            }
+            if first {
+                lines.push(l);
+            }
+        }
+        let mut elements = own.to_vec();
+        elements.sort_unstable();
+        elements.dedup();
+        Some((lines, elements))
+    }
+
+    /// The steady inputs `[H (6) | δ]` of the points of `subset` (line indices; `None`: every
+    /// line), `STEADY_INPUTS` values per point by global point index, from the isochoric
+    /// stresses `s_iso` (`STEADY_INPUTS` values per point, the first 6 read), for sliding at
+    /// `velocity` with the history scaled by `coupling`.
     pub fn inputs(
         &self,
+        subset: Option<&[usize]>,
         law: &Viscoelastic,
         velocity: f64,
         coupling: f64,
@@ -137,7 +170,15 @@ impl SteadyLines {
         let mut xs = Vec::new();
         let mut ss: Vec<[f64; 6]> = Vec::new();
         let mut out: Vec<[f64; STEADY_INPUTS]> = Vec::new();
-        for line in &self.lines {
+        let every: Vec<usize>;
+        let subset = match subset {
+            Some(s) => s,
+            None => {
+                every = (0..self.lines.len()).collect();
+                &every
+            }
+        };
+        for line in subset.iter().map(|&l| &self.lines[l]) {
             xs.clear();
             ss.clear();
             for &q in line {

@@ -561,6 +561,10 @@ pub struct Solver {
     /// §16). Unset: `"line"` in 2D, `"local"` in 3D.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steady_tangent: Option<SteadyTangent>,
+    /// Steady sliding with `steady_tangent = "band"`: the relative weight below which the band
+    /// drops a partner point of the line coupling (0 keeps the whole line). Unset: 1e-2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_band_tolerance: Option<f64>,
 }
 
 /// The Jacobian of the steady-sliding Newton solve.
@@ -573,6 +577,9 @@ pub enum SteadyTangent {
     /// The local tangent (the line inputs held fixed) as the preconditioner of Jacobian-free
     /// Newton–Krylov.
     Local,
+    /// The local tangent plus the line coupling within the relaxation lengths (the band of
+    /// [`crate::rve::line_tangent`]) as the preconditioner of Jacobian-free Newton–Krylov.
+    Band,
 }
 
 impl SteadyTangent {
@@ -591,6 +598,7 @@ impl SteadyTangent {
         match self {
             SteadyTangent::Line => "line",
             SteadyTangent::Local => "local",
+            SteadyTangent::Band => "band",
         }
     }
 }
@@ -627,6 +635,7 @@ impl Default for Solver {
             max_newton: Self::default_max_newton(),
             predictor: Predictor::default(),
             steady_tangent: None,
+            steady_band_tolerance: None,
         }
     }
 }

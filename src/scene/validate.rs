@@ -380,6 +380,14 @@ fn validate_loading(l: &Loading) -> Check {
 fn validate_solver(s: &Solver) -> Check {
     positive("solver.rtol", s.rtol)?;
     positive("solver.atol", s.atol)?;
+    if let Some(t) = s.steady_band_tolerance {
+        if !(0.0..1.0).contains(&t) {
+            return err(
+                "solver.steady_band_tolerance",
+                format!("expected a relative weight in [0, 1), found {t}"),
+            );
+        }
+    }
     if s.max_newton == 0 {
         return err(
             "solver.max_newton",

@@ -14,7 +14,8 @@ use super::volume::Volume;
 use super::RveProblem;
 
 /// The global indices a rank reads, every DOF of its elements and of the whole contact face (all
-/// unknowns in steady sliding, whose history depends on whole lines), and global index →
+/// unknowns in steady sliding when the material lines cross ranks: a history depends on its
+/// whole line), and global index →
 /// position among them (`usize::MAX`: not read). The multipliers and pressures are always read.
 pub(super) fn read_indices(
     rve: &Rve,
@@ -37,8 +38,9 @@ pub(super) fn read_indices(
         mark(&cps);
     }
     needed.resize(n_unknowns, true);
-    if volume.is_steady() {
-        // The history of every point depends on its whole line: read everything.
+    if volume.reads_every_unknown() {
+        // The history of every point depends on its whole line, which crosses into other
+        // ranks' elements: read everything.
         needed.iter_mut().for_each(|n| *n = true);
     }
     let read_indices: Vec<usize> = (0..n_unknowns).filter(|&g| needed[g]).collect();

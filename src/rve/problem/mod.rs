@@ -167,7 +167,14 @@ impl<'a> RveProblem<'a> {
             0
         };
         let elements = rve.element_partition(partition.ranks)?[partition.rank].clone();
-        let volume = Volume::new(rve, spec, evaluator, elements, rve.n_dofs() + n_multipliers)?;
+        let volume = Volume::new(
+            rve,
+            spec,
+            evaluator,
+            elements,
+            &partition.owned,
+            rve.n_dofs() + n_multipliers,
+        )?;
         let n_unknowns = rve.n_dofs() + n_multipliers + volume.n_pressures();
         let mut owned = partition.owned.clone();
         if owned.end == rve.n_dofs() {

@@ -36,14 +36,19 @@ pub(super) struct MixedPressure<'a> {
 }
 
 /// Steady sliding of viscoelastic rubber: the history of every point comes from the isochoric
-/// stresses along its material line ([`SteadyLines`]), evaluated on every rank for the whole RVE
-/// (the lines cross the ranks' parts; every rank computes the same values).
+/// stresses along its material line ([`SteadyLines`]). When every line lies in this rank's
+/// elements or in none of them (the z-slabs of [`crate::iga::ProcessGrid::whole_along_x`]),
+/// a rank evaluates its own lines only; otherwise (lines across the ranks' parts) every rank
+/// evaluates the whole RVE, with the same values on every rank.
 pub(super) struct SteadyMode {
     law: Viscoelastic,
     pub(super) velocity: f64,
     /// Scale of the branch stresses: 1 is the steady state, 0 the relaxed elastic response.
     pub(super) coupling: f64,
     lines: SteadyLines,
+    /// The lines of this rank's elements and the elements they run through, when no line
+    /// crosses into another rank's elements; `None`: every line and element.
+    own_lines: Option<(Vec<usize>, Vec<usize>)>,
     /// The Jacobian's coupling along the lines (`solver.steady_tangent = "line"`; `None`: the
     /// local tangent alone).
     line_tangent: Option<LineTangent>,
@@ -96,6 +101,7 @@ impl<'a> Volume<'a> {
         spec: &RveSpec,
         evaluator: ElementEvaluator<'a>,
         elements: Vec<usize>,
+        owned: &Range<usize>,
         first_pressure: usize,
     ) -> Result<Self, SpecError> {
         let pressure = rve.pressure.as_ref().map(|field| MixedPressure {
@@ -116,22 +122,37 @@ impl<'a> Volume<'a> {
                 let mut vol = evaluator.clone();
                 let lines = SteadyLines::new(&mut vol, spec.length).map_err(SpecError)?;
                 let n = lines.n_points() * STEADY_INPUTS;
-                let line_tangent = (spec.steady_tangent == SteadyTangent::Line).then(|| {
+                let own_lines = lines.local_to(&elements, vol.n_items(), vol.n_points_per_item());
+                let full = || {
                     LineTangent::new(
                         &lines,
-                        &mut vol,
+                        &mut vol.clone(),
                         &rve.space,
                         rve.dim,
                         spec.locking,
                         &elements,
                     )
-                });
+                };
+                let line_tangent = match spec.steady_tangent {
+                    SteadyTangent::Local => None,
+                    SteadyTangent::Line => Some(full()),
+                    SteadyTangent::Band => Some(full().banded(
+                        owned,
+                        &mut vol,
+                        &rve.space,
+                        &lines,
+                        &SteadyViscoelastic { law },
+                        spec.load.velocity,
+                        spec.steady_band_tolerance,
+                    )),
+                };
                 Formulation::Steady(Box::new(SteadyMode {
                     line_tangent,
                     law: law.clone(),
                     velocity: spec.load.velocity,
                     coupling: 1.0,
                     lines,
+                    own_lines,
                     s_iso: vec![0.0; n],
                     inputs: vec![0.0; n],
                     zeros: vec![0.0; n],
@@ -174,6 +195,12 @@ impl<'a> Volume<'a> {
 
     pub(super) fn is_steady(&self) -> bool {
         matches!(self.formulation, Formulation::Steady(_))
+    }
+
+    /// Whether a pass reads every unknown of the RVE: steady sliding with material lines that
+    /// cross into other ranks' elements.
+    pub(super) fn reads_every_unknown(&self) -> bool {
+        matches!(&self.formulation, Formulation::Steady(s) if s.own_lines.is_none())
     }
 
     pub(super) fn steady_mut(&mut self) -> Option<&mut SteadyMode> {
@@ -449,9 +476,10 @@ impl<'a> Volume<'a> {
     }
 }
 
-/// The volume pass of steady sliding: `S_iso` at every point of the RVE (first pass, every rank
-/// the same), the steady inputs along the lines, then this rank's `elements` with those inputs
-/// (second pass), as [`Volume::assemble`].
+/// The volume pass of steady sliding: `S_iso` at every point of the lines (first pass: this
+/// rank's lines, or the whole RVE on every rank when lines cross ranks), the steady inputs along
+/// those lines, then this rank's `elements` with those inputs (second pass), as
+/// [`Volume::assemble`].
 fn steady_pass(
     evaluator: &mut ElementEvaluator<'_>,
     elements: &[usize],
@@ -482,10 +510,19 @@ fn steady_pass(
                 )
                 .map_err(|e| EvalError::Domain(e.to_string()))
         };
-        let all = 0..evaluator.n_items();
-        assemble_with(evaluator, &rve.space, all, None, None, None, first)?;
+        match &steady.own_lines {
+            Some((_, line_elements)) => {
+                let items = line_elements.iter().copied();
+                assemble_with(evaluator, &rve.space, items, None, None, None, first)?;
+            }
+            None => {
+                let all = 0..evaluator.n_items();
+                assemble_with(evaluator, &rve.space, all, None, None, None, first)?;
+            }
+        }
     }
     steady.lines.inputs(
+        steady.own_lines.as_ref().map(|(l, _)| l.as_slice()),
         &steady.law,
         steady.velocity,
         steady.coupling,

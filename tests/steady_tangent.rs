@@ -287,8 +287,15 @@ fn the_truncated_band_lies_between_the_local_and_the_exact_tangent() {
         coarse.relative_error < local.relative_error,
         "band {coarse}, local {local}"
     );
-    let (_, band_entries) = serial_jacobian(&band_scene(3, "penalty", 0.3));
-    let (_, line_entries) = serial_jacobian(&scene(3, "penalty", "fbar", SteadyTangent::Line));
+    // On three elements per period every element touches every control point of its row: the
+    // entries shrink on a longer row.
+    let longer = |mut s: Scene| {
+        s.discretization.elements_per_wavelength = 8;
+        s
+    };
+    let (_, band_entries) = serial_jacobian(&longer(band_scene(3, "penalty", 0.3)));
+    let (_, line_entries) =
+        serial_jacobian(&longer(scene(3, "penalty", "fbar", SteadyTangent::Line)));
     println!(
         "pattern: {band_entries} entries with the band at 0.3, {line_entries} with whole lines"
     );

@@ -387,11 +387,14 @@ pub struct SweepCluster {
     pub costs_from: Option<PathBuf>,
 }
 
-/// `rubberfric multiscale SCENE`: the recursion over the scales of a rough surface.
+/// `rubberfric multiscale SCENE`: the recursion over the scales of a rough surface; under
+/// `mpirun` each pass's points run side by side on groups of `ranks_per_point` ranks (default:
+/// one where a scale's RVE fits one rank).
 pub fn multiscale(
     scene: &Path,
     set: &[String],
     out: &Path,
+    ranks_per_point: Option<usize>,
     petsc_options: &[String],
 ) -> Result<u8, String> {
     session::record_invocation(&Some(scene.to_path_buf()), petsc_options, "");
@@ -399,12 +402,27 @@ pub fn multiscale(
     let file = crate::scene::SceneFile::read_with(scene, &sets).map_err(|e| e.to_string())?;
     let ms = super::multiscale::MultiscaleScene::from_str(&file.text, &file.name, &file.folder)
         .map_err(|e| e.to_string())?;
-    session::with_petsc(
+    // The largest RVE of the scales sets the default ranks per point.
+    let unknowns = ms
+        .scales
+        .iter()
+        .map(|sc| {
+            super::multiscale::scale_scene(&ms.template, sc, ms.section.pressure, 1.0)
+                .size_estimate()
+                .dofs as usize
+        })
+        .max()
+        .unwrap_or(0);
+    session::with_petsc_on_groups(
         petsc_options,
         Some(&ms.template.solver.petsc_options),
         Some(out),
-        |petsc| {
-            super::multiscale::run_multiscale(petsc, &ms, out)?;
+        |ranks| {
+            ranks_per_point
+                .unwrap_or_else(|| super::groups::default_ranks_per_point(unknowns, ranks))
+        },
+        |petsc, groups| {
+            super::multiscale::driver::run_multiscale_on(petsc, groups, &ms, out)?;
             Ok(0)
         },
     )

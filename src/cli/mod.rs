@@ -8,7 +8,7 @@
 //! rubberfric validate SCENE...
 //! rubberfric theory SCENE [--pressure P] [--velocity LIST] [--ratio R] [--out DIR]
 //! rubberfric scene --default | --resolve [SCENE]
-//! rubberfric multiscale SCENE [--set SECTION.KEY=VALUE]... [--out DIR] [PETSc options...]
+//! rubberfric multiscale SCENE [--set SECTION.KEY=VALUE]... [--out DIR] [--ranks-per-point K] [PETSc options...]
 //! rubberfric bratu [--n N] [--lambda L] [--out FILE] [PETSc options...]
 //! rubberfric --version
 //! ```
@@ -137,6 +137,12 @@ pub enum Command {
         /// Output directory.
         #[arg(long, default_value = "out/multiscale")]
         out: PathBuf,
+        /// Under mpirun: ranks that solve one grid point together; the ranks form groups of
+        /// this many, and each pass of the recursion (a scale's probes, its table, each
+        /// refinement round) shares its points out to the groups, the scales in order
+        /// (default: 1 where the scales' RVEs fit one rank).
+        #[arg(long, value_name = "K")]
+        ranks_per_point: Option<usize>,
     },
     /// Predicts the wall time of a finished campaign on N groups of ranks from its measured
     /// per-point times (list scheduling, most expensive first; stages in order), naming the
@@ -338,9 +344,12 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
                 })?;
             crate::campaign::schedule::schedule(&dirs, &groups)
         }
-        Command::Multiscale { scene, set, out } => {
-            commands::multiscale(&scene, &set, &out, &petsc_options)
-        }
+        Command::Multiscale {
+            scene,
+            set,
+            out,
+            ranks_per_point,
+        } => commands::multiscale(&scene, &set, &out, ranks_per_point, &petsc_options),
         Command::PronyFit {
             dma,
             out,

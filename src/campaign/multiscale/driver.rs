@@ -26,6 +26,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::campaign::groups::Groups;
 use crate::campaign::table::{FrictionTable, CSV_FILE};
 use crate::output::plot::Plot;
 use crate::output::{write_atomic, Csv};
@@ -33,7 +34,7 @@ use crate::petsc::Petsc;
 use crate::scene::Scene;
 
 use super::errors::{propagate, Propagation, ScaleErrors};
-use super::points::{evaluate_all, job, PointJob, PointState};
+use super::points::{evaluate_all, evaluate_on_groups, job, PointJob, PointState};
 use super::refine::AdaptiveAxis;
 use super::scene::{scale_scene, MultiscaleScene};
 
@@ -250,9 +251,76 @@ impl Grid {
     }
 }
 
+/// Where the recursion runs: PETSc on this rank's group, and the groups of the world (one group
+/// of every rank when the points run one after the other).
+struct On<'a> {
+    petsc: &'a Petsc<'a>,
+    groups: &'a Groups,
+}
+
+impl On<'_> {
+    /// Whether this rank writes the recursion's files and prints its lines: world rank 0.
+    fn root(&self) -> bool {
+        self.groups.world_rank() == 0
+    }
+
+    /// Waits for every rank of the world.
+    fn barrier(&self) {
+        self.groups.barrier();
+    }
+}
+
+/// The estimated cost of each point of `pressures` × `velocities` (pressure-major), for the order
+/// of the work queue: from the measured times of `own`, the points of the same scale run so far
+/// (the larger of the two rows around the pressure, at the same velocity), else from those of
+/// `finer`, the next finer scale (the row at the same place in its pressure range), else equal.
+fn estimated_costs(
+    pressures: &[f64],
+    velocities: &[f64],
+    own: &Grid,
+    finer: Option<&Grid>,
+) -> Vec<f64> {
+    let at = |row: &[PointState], v: f64| {
+        row.iter()
+            .find(|s| s.velocity == v)
+            .map(|s| s.wall_s)
+            .unwrap_or(0.0)
+    };
+    let np = pressures.len();
+    pressures
+        .iter()
+        .enumerate()
+        .flat_map(|(ip, &p)| {
+            velocities.iter().map(move |&v| {
+                if !own.rows.is_empty() {
+                    let rows = &own.rows;
+                    let above = rows.partition_point(|r| r.0 < p).min(rows.len() - 1);
+                    let below = above.saturating_sub(1);
+                    return at(&rows[below].1, v).max(at(&rows[above].1, v));
+                }
+                match finer.filter(|g| !g.rows.is_empty()) {
+                    Some(g) => {
+                        let t = if np > 1 {
+                            ip as f64 / (np - 1) as f64
+                        } else {
+                            0.5
+                        };
+                        let k = (t * (g.rows.len() - 1) as f64).round() as usize;
+                        at(&g.rows[k].1, v)
+                    }
+                    None => 1.0,
+                }
+            })
+        })
+        .collect()
+}
+
 /// Runs (or keeps) the points of `scene` at `pressures` × `velocities` under `base`: the rows.
+/// On more than one group the points go to the groups' work queue, ordered by `costs`
+/// ([`estimated_costs`]).
+#[allow(clippy::too_many_arguments)]
 fn run_rows(
-    petsc: &Petsc,
+    on: &On,
     scene: &Scene,
     pressures: &[f64],
     velocities: &[f64],
@@ -260,6 +328,7 @@ fn run_rows(
     spatial: bool,
     what: &str,
     grid: &mut Grid,
+    costs: &dyn Fn() -> Vec<f64>,
 ) -> Result<Vec<(f64, Vec<PointState>)>, String> {
     let start = Instant::now();
     let cpu = cpu_seconds();
@@ -271,7 +340,11 @@ fn run_rows(
                 .map(move |&v| job(what, scene, p, v, base, spatial))
         })
         .collect();
-    let (states, runs) = evaluate_all(petsc, &jobs)?;
+    let (states, runs) = if on.groups.count > 1 {
+        evaluate_on_groups(on.petsc, on.groups, &jobs, &costs())?
+    } else {
+        evaluate_all(on.petsc, &jobs)?
+    };
     grid.runs += runs;
     grid.wall_s += start.elapsed().as_secs_f64();
     grid.cpu_s += cpu_seconds() - cpu;
@@ -346,13 +419,13 @@ fn table_file(out: &Path, k: usize) -> PathBuf {
 
 /// Writes the table of scale `k` from its axis (rank 0), all ranks wait.
 fn write_table(
-    petsc: &Petsc,
+    on: &On,
     ms: &MultiscaleScene,
     out: &Path,
     k: usize,
     axis: &AdaptiveAxis,
 ) -> Result<(), String> {
-    if petsc.rank() == 0 {
+    if on.root() {
         let t = axis.table()?;
         let table = FrictionTable::new(
             t.pressures.clone(),
@@ -376,7 +449,7 @@ fn write_table(
             )],
         )?;
     }
-    petsc.barrier();
+    on.barrier();
     Ok(())
 }
 
@@ -384,7 +457,7 @@ fn write_table(
 /// interval meets the tolerance or the table is full; returns the rounds.
 #[allow(clippy::too_many_arguments)]
 fn refine(
-    petsc: &Petsc,
+    on: &On,
     axis: &mut AdaptiveAxis,
     scene: &Scene,
     dir: &Path,
@@ -398,7 +471,7 @@ fn refine(
         let mids = axis.next_midpoints();
         if mids.is_empty() {
             let (worst, met) = axis.worst();
-            if petsc.rank() == 0 {
+            if on.root() {
                 println!(
                     "multiscale: {what}: table of {} pressures, interpolation error ≤ {:.3e}{}",
                     axis.rows.len(),
@@ -413,7 +486,7 @@ fn refine(
             return Ok(rounds);
         }
         rounds += 1;
-        if petsc.rank() == 0 {
+        if on.root() {
             println!(
                 "multiscale: {what}: refinement round {rounds}: midpoints {}",
                 mids.iter()
@@ -422,7 +495,18 @@ fn refine(
                     .join(", ")
             );
         }
-        let rows = run_rows(petsc, scene, &mids, &velocities, dir, spatial, what, grid)?;
+        let own = grid.clone();
+        let rows = run_rows(
+            on,
+            scene,
+            &mids,
+            &velocities,
+            dir,
+            spatial,
+            what,
+            grid,
+            &|| estimated_costs(&mids, &velocities, &own, None),
+        )?;
         grid.insert(rows.clone());
         axis.insert_midpoints(mu_rows(&rows))?;
     }
@@ -435,6 +519,23 @@ pub fn run_multiscale(
     ms: &MultiscaleScene,
     out: &Path,
 ) -> Result<MultiscaleReport, String> {
+    run_multiscale_on(petsc, &Groups::whole(), ms, out)
+}
+
+/// [`run_multiscale`] over the groups of ranks `groups` (PETSc on this rank's group): the
+/// points of every pass (each scale's probes, table, refinement rounds and widening) go to the
+/// groups' work queue, the passes and the scales stay in their order, with a barrier of the
+/// world between them; world rank 0 alone writes the recursion's files (its scene, the tables,
+/// the results) and prints its lines, each group writes the folders of the points it ran.
+/// Every rank receives every point's state bit for bit, so the tables, the error bars and
+/// μ(v) are those of the recursion on one group. Collective on the world.
+pub fn run_multiscale_on(
+    petsc: &Petsc,
+    groups: &Groups,
+    ms: &MultiscaleScene,
+    out: &Path,
+) -> Result<MultiscaleReport, String> {
+    let on = On { petsc, groups };
     let start = Instant::now();
     let cpu = cpu_seconds();
     let n = ms.scales.len();
@@ -442,13 +543,13 @@ pub fn run_multiscale(
     let (q_lo, q_hi) = (s.pressure_quantile, s.pressure_upper_quantile);
     let spatial = s.spatial_error;
     let say = |line: &str| {
-        if petsc.rank() == 0 {
+        if on.root() {
             println!("{line}");
         }
     };
     // After PETSc's initialization, which installs its own SIGTERM handler.
     crate::friction::interrupt::install()?;
-    if petsc.rank() == 0 {
+    if on.root() {
         std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))?;
         write_atomic(&out.join("scene.toml"), ms.text.as_bytes())
             .map_err(|e| format!("writing {}: {e}", out.join("scene.toml").display()))?;
@@ -480,15 +581,17 @@ pub fn run_multiscale(
             .join(format!("scale_{}", k + 1))
             .join("points");
         let mut grid = Grid::default();
+        let velocities = probe_velocities(&s.velocities);
         let rows = run_rows(
-            petsc,
+            &on,
             &base,
             &probes,
-            &probe_velocities(&s.velocities),
+            &velocities,
             &dir,
             false,
             &format!("pressure pass, scale {}", k + 1),
             &mut grid,
+            &|| estimated_costs(&probes, &velocities, &Grid::default(), None),
         )?;
         grid.insert(rows);
         pass_wall[k] = grid.wall_s;
@@ -531,9 +634,15 @@ pub fn run_multiscale(
         ));
         let base = scale_base(ms, k, pressures[0], interface.as_deref())?;
         let dir = out.join(format!("scale_{}", k + 1)).join("points");
-        grids[k].rows.clear();
+        // The measured times of an earlier run of this scale (before a widening of the finer
+        // table), else of the finer scale, order the queue.
+        let earlier = Grid {
+            rows: std::mem::take(&mut grids[k].rows),
+            ..Grid::default()
+        };
+        let finer = (k > 0).then(|| grids[k - 1].clone());
         let rows = run_rows(
-            petsc,
+            &on,
             &base,
             &pressures,
             &s.velocities,
@@ -541,6 +650,7 @@ pub fn run_multiscale(
             spatial,
             &what,
             &mut grids[k],
+            &|| estimated_costs(&pressures, &s.velocities, &earlier, finer.as_ref()),
         )?;
         grids[k].insert(rows.clone());
         if k + 1 < n {
@@ -550,8 +660,8 @@ pub fn run_multiscale(
                 s.table_tolerance,
                 s.max_table_pressures as usize,
             );
-            rounds[k] = refine(petsc, &mut axis, &base, &dir, spatial, &what, &mut grids[k])?;
-            write_table(petsc, ms, out, k, &axis)?;
+            rounds[k] = refine(&on, &mut axis, &base, &dir, spatial, &what, &mut grids[k])?;
+            write_table(&on, ms, out, k, &axis)?;
             axes[k] = Some(axis);
         }
         interfaces[k] = interface;
@@ -582,8 +692,9 @@ pub fn run_multiscale(
                 let fine_what = format!("scale {k}");
                 let fine_base = scale_base(ms, k - 1, new[0], interfaces[k - 1].as_deref())?;
                 let fine_dir = out.join(format!("scale_{k}")).join("points");
+                let own = grids[k - 1].clone();
                 let rows = run_rows(
-                    petsc,
+                    &on,
                     &fine_base,
                     &new,
                     &s.velocities,
@@ -591,6 +702,7 @@ pub fn run_multiscale(
                     spatial,
                     &fine_what,
                     &mut grids[k - 1],
+                    &|| estimated_costs(&new, &s.velocities, &own, None),
                 )?;
                 grids[k - 1].insert(rows.clone());
                 let mut axis = axes[k - 1].take().expect("the finer axis");
@@ -598,7 +710,7 @@ pub fn run_multiscale(
                     axis.extend(p, mu);
                 }
                 rounds[k - 1] += refine(
-                    petsc,
+                    &on,
                     &mut axis,
                     &fine_base,
                     &fine_dir,
@@ -606,12 +718,15 @@ pub fn run_multiscale(
                     &fine_what,
                     &mut grids[k - 1],
                 )?;
-                write_table(petsc, ms, out, k - 1, &axis)?;
+                write_table(&on, ms, out, k - 1, &axis)?;
                 axes[k - 1] = Some(axis);
                 widened[k - 1] = true;
+                on.barrier();
                 continue;
             }
         }
+        // The scales in order: every rank has the states of this one before the next starts.
+        on.barrier();
         k += 1;
     }
 
@@ -714,7 +829,7 @@ pub fn run_multiscale(
         wall_s: start.elapsed().as_secs_f64(),
         cpu_s: cpu_seconds() - cpu,
     };
-    if petsc.rank() == 0 {
+    if on.root() {
         write_outputs(&report, out)?;
         for (iv, v) in report.velocities.iter().enumerate() {
             let dominant = report

@@ -152,9 +152,18 @@ fn finished(job: &PointJob) -> bool {
 /// state and whether it was run. Every rank reads the stored files, so that all take the same
 /// decision.
 pub fn evaluate_point(petsc: &Petsc, job: &PointJob) -> Result<(PointState, bool), String> {
+    evaluate_point_tagged(petsc, job, "")
+}
+
+/// [`evaluate_point`] with its progress lines prefixed by `tag` (the group of ranks).
+fn evaluate_point_tagged(
+    petsc: &Petsc,
+    job: &PointJob,
+    tag: &str,
+) -> Result<(PointState, bool), String> {
     let say = |line: &str| {
         if petsc.rank() == 0 {
-            println!("{line}");
+            println!("{tag}{line}");
         }
     };
     let (p, v) = (job.scene.loading.pressure, job.scene.loading.velocity);
@@ -239,6 +248,140 @@ pub fn evaluate_all(petsc: &Petsc, jobs: &[PointJob]) -> Result<(Vec<PointState>
         states.push(s);
     }
     Ok((states, runs))
+}
+
+/// A point's state as it crosses the work queue: every `f64` by its bits, so that the state a
+/// group read from its `result.json` reaches every rank exactly (NaN included).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct StateBits {
+    /// pressure, velocity, mu, mu_interface, contact_pressure_mean, contact_fraction, wall_s.
+    values: [u64; 7],
+    quantiles: Vec<u64>,
+    budget: [Option<u64>; 4],
+    newton_iterations: usize,
+    /// Whether the point was run (not kept from its folder).
+    ran: bool,
+}
+
+impl StateBits {
+    fn of(s: &PointState, ran: bool) -> StateBits {
+        StateBits {
+            values: [
+                s.pressure,
+                s.velocity,
+                s.mu,
+                s.mu_interface,
+                s.contact_pressure_mean,
+                s.contact_fraction,
+                s.wall_s,
+            ]
+            .map(f64::to_bits),
+            quantiles: s
+                .contact_pressure_quantiles
+                .iter()
+                .map(|x| x.to_bits())
+                .collect(),
+            budget: s.budget.map(|b| b.map(f64::to_bits)),
+            newton_iterations: s.newton_iterations,
+            ran,
+        }
+    }
+
+    fn state(&self) -> PointState {
+        let [pressure, velocity, mu, mu_interface, contact_pressure_mean, contact_fraction, wall_s] =
+            self.values.map(f64::from_bits);
+        PointState {
+            pressure,
+            velocity,
+            mu,
+            mu_interface,
+            contact_pressure_mean,
+            contact_pressure_quantiles: self.quantiles.iter().map(|&b| f64::from_bits(b)).collect(),
+            contact_fraction,
+            budget: self.budget.map(|b| b.map(f64::from_bits)),
+            newton_iterations: self.newton_iterations,
+            wall_s,
+        }
+    }
+}
+
+/// Evaluates the jobs over the groups of ranks `groups` (PETSc on this rank's group): the
+/// points whose folders hold a finished run are read on every rank, the others go to the
+/// groups' work queue, most expensive first by `costs` (one per job). Each group runs its
+/// points as [`evaluate_point`] does and writes their folders; every rank returns the same
+/// states, in the order of `jobs`, and how many were run. A signal on any rank stops the queue:
+/// the points in progress are finished and no group takes another (as [`evaluate_all`] stops
+/// before its next point). Collective on the world.
+pub fn evaluate_on_groups(
+    petsc: &Petsc,
+    groups: &crate::campaign::groups::Groups,
+    jobs: &[PointJob],
+    costs: &[f64],
+) -> Result<(Vec<PointState>, usize), String> {
+    use crate::campaign::groups::{run_queue, Claim};
+    let root = groups.world_rank() == 0;
+    let mut states: Vec<Option<PointState>> = vec![None; jobs.len()];
+    let mut to_run = Vec::new();
+    for (i, job) in jobs.iter().enumerate() {
+        if finished(job) {
+            let s = read_point(&job.dir.join("result.json"))?;
+            if root {
+                let (p, v) = (job.scene.loading.pressure, job.scene.loading.velocity);
+                println!(
+                    "{}: p = {p:.6e}, v = {v:.6e}: done (mu = {:.6}, {} Newton iterations), kept from {}",
+                    job.what,
+                    s.mu,
+                    s.newton_iterations,
+                    job.dir.display()
+                );
+            }
+            states[i] = Some(s);
+        } else {
+            to_run.push(i);
+        }
+    }
+    if to_run.is_empty() {
+        return Ok((states.into_iter().flatten().collect(), 0));
+    }
+    if root {
+        println!(
+            "{}: {} points to run on {} groups of {} rank(s), most expensive first",
+            jobs[to_run[0]].what,
+            to_run.len(),
+            groups.count,
+            groups.ranks_per_group
+        );
+    }
+    let tag = format!("[group {}] ", groups.index);
+    let queue_costs: Vec<f64> = to_run.iter().map(|&i| costs[i]).collect();
+    let mut work = |item: usize| -> Result<Claim<StateBits>, String> {
+        let (s, ran) = evaluate_point_tagged(petsc, &jobs[to_run[item]], &tag)?;
+        Ok(Claim::Done(StateBits::of(&s, ran)))
+    };
+    let outcome = run_queue(
+        groups,
+        &queue_costs,
+        &mut work,
+        &mut crate::friction::interrupt::requested_on_any_rank,
+        &mut |_, _| {},
+    )?;
+    let mut runs = 0;
+    for (item, r) in outcome.results.iter().enumerate() {
+        if let Some(bits) = r {
+            runs += bits.ran as usize;
+            states[to_run[item]] = Some(bits.state());
+        }
+    }
+    if outcome.stopped || states.iter().any(Option::is_none) {
+        let what = states
+            .iter()
+            .position(Option::is_none)
+            .map_or(&jobs[to_run[0]].what, |i| &jobs[i].what);
+        return Err(format!(
+            "{what}: stopped by a signal; rerunning the same command keeps the points done"
+        ));
+    }
+    Ok((states.into_iter().flatten().collect(), runs))
 }
 
 #[cfg(test)]

@@ -482,3 +482,211 @@ fn a_failed_point_on_one_group_is_listed_and_resume_runs_it() {
     assert_eq!(table_without_times(&out).len(), 5);
     assert!(!out.join("failures.txt").exists());
 }
+
+// ---------------------------------------------------------------------------------------------
+// The multiscale recursion on groups
+// ---------------------------------------------------------------------------------------------
+
+/// Two scales in the linear regime at two velocities (tests/scenes/multiscale/
+/// linear_two_scales.toml): a pressure pass, a table of 3 pressures refined by one round of
+/// midpoints, the coarse scale; 13 points of 1–2 s.
+fn multiscale_scene(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(scene_path("multiscale/linear_two_scales.toml")).unwrap();
+    let one = "velocities = [16.0]";
+    assert!(text.contains(one));
+    let path = dir.join("multiscale.toml");
+    std::fs::write(&path, text.replace(one, "velocities = [4.0, 16.0]")).unwrap();
+    path
+}
+
+/// The serial recursion of [`multiscale_scene`], run once for the tests of this binary.
+fn serial_multiscale() -> &'static (PathBuf, PathBuf) {
+    static SERIAL: std::sync::OnceLock<(PathBuf, PathBuf)> = std::sync::OnceLock::new();
+    SERIAL.get_or_init(|| {
+        let dir = scratch("cluster-multiscale-serial");
+        let scene = multiscale_scene(&dir);
+        let out = dir.join("serial");
+        let o = run(&["multiscale", s(&scene), "--out", s(&out)]);
+        assert_success(&o, "the serial recursion");
+        (scene, out)
+    })
+}
+
+/// What two recursions must share bit for bit: μ(v), its bar and every point's μ of
+/// `multiscale.json` as bits, the tables byte for byte.
+fn multiscale_numbers(dir: &Path) -> (Vec<u64>, Vec<u64>, Vec<Vec<(u64, u64, u64)>>, String) {
+    let r = read_json(&dir.join("multiscale.json"));
+    let bits = |key: &str| -> Vec<u64> {
+        r[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap().to_bits())
+            .collect()
+    };
+    let points = r["scales"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            s["points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    let f = |k: &str| p[k].as_f64().unwrap().to_bits();
+                    (f("pressure"), f("velocity"), f("mu"))
+                })
+                .collect()
+        })
+        .collect();
+    let table = std::fs::read_to_string(dir.join("scale_1/table/friction_table.csv")).unwrap();
+    (bits("mu"), bits("mu_error"), points, table)
+}
+
+/// The finished point folders below a recursion's folder (each holds its `scene.toml`).
+fn point_folders(dir: &Path) -> usize {
+    let mut count = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.is_dir() {
+            count += path.join("scene.toml").exists() as usize + point_folders(&path);
+        }
+    }
+    count
+}
+
+/// `mpirun -n 2 rubberfric multiscale` forms two groups of one rank (the default where the RVE
+/// fits one rank): both groups run points of every pass, world rank 0 alone prints the
+/// recursion's lines, and μ(v), its bar, every point and the table equal the serial recursion's
+/// bit for bit. Run again, every point is kept from its folder, with the same numbers.
+#[test]
+fn the_multiscale_recursion_on_two_groups_gives_the_serial_numbers_bit_for_bit() {
+    let (scene, serial) = serial_multiscale();
+    let dir = scratch("cluster-multiscale-groups");
+    let out = dir.join("groups");
+    let o = mpirun(2, &["multiscale", s(scene), "--out", s(&out)]);
+    assert_success(&o, "the recursion on two groups");
+    let log = text(&o);
+    assert!(
+        log.contains("scale 1: 6 points to run on 2 groups of 1 rank(s)")
+            && log.contains("scale 1: 4 points to run on 2 groups of 1 rank(s)"),
+        "the table and its refinement round on the queue: {log}"
+    );
+    assert!(
+        log.contains("[group 0] scale 1: p = ") && log.contains("[group 1] scale 1: p = "),
+        "both groups ran points of the table: {log}"
+    );
+    assert_eq!(
+        log.matches("multiscale: scale 2/2: wavelength").count(),
+        1,
+        "the recursion's lines once, from world rank 0: {log}"
+    );
+    assert_eq!(multiscale_numbers(&out), multiscale_numbers(serial));
+
+    let o = mpirun(2, &["multiscale", s(scene), "--out", s(&out)]);
+    assert_success(&o, "the recursion on two groups, again");
+    let log = text(&o);
+    assert!(!log.contains("points to run"), "nothing to run: {log}");
+    assert_eq!(
+        log.matches("kept from").count(),
+        point_folders(&out),
+        "{log}"
+    );
+    assert_eq!(multiscale_numbers(&out), multiscale_numbers(serial));
+
+    // One group of both ranks is the recursion on two ranks, one point after the other.
+    let o = mpirun(
+        2,
+        &[
+            "multiscale",
+            s(scene),
+            "--out",
+            s(&dir.join("whole")),
+            "--ranks-per-point",
+            "2",
+        ],
+    );
+    assert_success(&o, "the recursion with two ranks per point");
+    assert!(!text(&o).contains("[group"), "{}", text(&o));
+    let o = mpirun(
+        2,
+        &[
+            "multiscale",
+            s(scene),
+            "--out",
+            s(&dir.join("bad")),
+            "--ranks-per-point",
+            "3",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("--ranks-per-point 3: expected 1 … 2"),
+        "{}",
+        text(&o)
+    );
+}
+
+/// SIGUSR1 to `mpirun` while the two groups solve the finest table: as in the serial
+/// recursion, the points in progress are finished, no group takes another, and the command
+/// fails naming the signal; the same command run again keeps the points done and completes
+/// the recursion with the serial numbers.
+#[test]
+fn a_signal_stops_the_recursion_on_two_groups_and_the_same_command_completes_it() {
+    let (scene, serial) = serial_multiscale();
+    let dir = scratch("cluster-multiscale-signal");
+    let out = dir.join("groups");
+    let log_file = dir.join("log.txt");
+    let log_handle = std::fs::File::create(&log_file).unwrap();
+    let mut child = Command::new("mpirun")
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .args(["-n", "2", "--oversubscribe"])
+        .arg(binary())
+        .args(["multiscale", s(scene), "--out", s(&out)])
+        .stdout(log_handle.try_clone().unwrap())
+        .stderr(log_handle)
+        .spawn()
+        .unwrap();
+    let done = |d: &Path| {
+        std::fs::read_dir(d.join("scale_1/points")).map_or(0, |entries| {
+            entries
+                .filter(|e| e.as_ref().unwrap().path().join("scene.toml").exists())
+                .count()
+        })
+    };
+    let start = Instant::now();
+    while done(&out) < 1 {
+        assert!(start.elapsed() < Duration::from_secs(300), "no point done");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the recursion ended early"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGUSR1);
+    }
+    let status = child.wait().unwrap();
+    let log = std::fs::read_to_string(&log_file).unwrap();
+    assert!(!status.success(), "{log}");
+    assert!(
+        log.contains("stopped by a signal; rerunning the same command keeps the points done"),
+        "{log}"
+    );
+    assert!(
+        !out.join("multiscale.json").exists(),
+        "the recursion stopped before its end: {log}"
+    );
+    let kept = done(&out);
+    assert!(
+        (1..10).contains(&kept),
+        "{kept} points of scale 1 done: {log}"
+    );
+    let o = mpirun(2, &["multiscale", s(scene), "--out", s(&out)]);
+    assert_success(&o, "the recursion run again");
+    let log = text(&o);
+    assert!(log.matches("kept from").count() >= kept, "{log}");
+    assert_eq!(multiscale_numbers(&out), multiscale_numbers(serial));
+}

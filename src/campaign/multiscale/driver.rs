@@ -273,7 +273,10 @@ impl On<'_> {
 /// The estimated cost of each point of `pressures` × `velocities` (pressure-major), for the order
 /// of the work queue: from the measured times of `own`, the points of the same scale run so far
 /// (the larger of the two rows around the pressure, at the same velocity), else from those of
-/// `finer`, the next finer scale (the row at the same place in its pressure range), else equal.
+/// `finer`, the next finer scale (the row at the same place in its pressure range), else the
+/// pressure itself: without a measurement the higher pressures go first (a deeper contact
+/// takes more Newton iterations: 35–133 below 1 MPa, about 1 000 at 1.8–2.4 MPa in the reduced
+/// tread case of docs/multiscale/README.md).
 fn estimated_costs(
     pressures: &[f64],
     velocities: &[f64],
@@ -308,7 +311,7 @@ fn estimated_costs(
                         let k = (t * (g.rows.len() - 1) as f64).round() as usize;
                         at(&g.rows[k].1, v)
                     }
-                    None => 1.0,
+                    None => p,
                 }
             })
         })
@@ -1183,6 +1186,52 @@ mod tests {
         assert!((shares[2][0] - 0.2).abs() < 1e-15);
         assert!((shares[1][0] - 0.15).abs() < 1e-15);
         assert!((shares[1][1] - 0.08).abs() < 1e-15);
+    }
+
+    fn state(p: f64, v: f64, wall_s: f64) -> PointState {
+        PointState {
+            pressure: p,
+            velocity: v,
+            mu: 0.1,
+            mu_interface: 0.0,
+            contact_pressure_mean: p,
+            contact_pressure_quantiles: vec![p; crate::contact::PRESSURE_QUANTILE_LEVELS.len()],
+            contact_fraction: 0.5,
+            budget: [None; 4],
+            newton_iterations: 10,
+            wall_s,
+        }
+    }
+
+    #[test]
+    fn the_queue_is_ordered_by_measured_times_else_by_pressure() {
+        let v = [0.1, 1.0];
+        let grid = |rows: &[(f64, [f64; 2])]| Grid {
+            rows: rows
+                .iter()
+                .map(|&(p, w)| (p, vec![state(p, v[0], w[0]), state(p, v[1], w[1])]))
+                .collect(),
+            ..Grid::default()
+        };
+        // A midpoint costs the larger of its neighbours at the same velocity.
+        let own = grid(&[(1.0, [2.0, 5.0]), (4.0, [3.0, 40.0])]);
+        assert_eq!(
+            estimated_costs(&[2.0, 8.0], &v, &own, None),
+            [3.0, 40.0, 3.0, 40.0]
+        );
+        // A first pass costs what the finer scale's point at the same place of its range did.
+        let finer = grid(&[(0.1, [1.0, 2.0]), (0.3, [3.0, 4.0]), (0.9, [5.0, 6.0])]);
+        assert_eq!(
+            estimated_costs(&[10.0, 100.0], &v, &Grid::default(), Some(&finer)),
+            [1.0, 2.0, 5.0, 6.0]
+        );
+        // Without a measurement, the higher pressure first.
+        let c = estimated_costs(&[0.5, 2.0], &v, &Grid::default(), None);
+        assert_eq!(
+            crate::campaign::groups::priority_order(&c),
+            [2, 3, 0, 1],
+            "{c:?}"
+        );
     }
 
     #[test]

@@ -397,6 +397,45 @@ mod tests {
     }
 
     #[test]
+    fn a_state_crosses_the_queue_bit_for_bit() {
+        let s = PointState {
+            pressure: 0.1 + 0.2,
+            velocity: 1e-300,
+            mu: 0.063711859250823,
+            mu_interface: -0.0,
+            contact_pressure_mean: 1.0 / 3.0,
+            contact_pressure_quantiles: PRESSURE_QUANTILE_LEVELS.iter().map(|l| l / 7.0).collect(),
+            contact_fraction: f64::NAN,
+            budget: [Some(1e-3 / 3.0), None, Some(0.0), None],
+            newton_iterations: 17,
+            wall_s: 2.5,
+        };
+        let text = serde_json::to_string(&StateBits::of(&s, true)).unwrap();
+        let back: StateBits = serde_json::from_str(&text).unwrap();
+        assert!(back.ran);
+        let t = back.state();
+        let bits = |s: &PointState| {
+            let mut b: Vec<u64> = [
+                s.pressure,
+                s.velocity,
+                s.mu,
+                s.mu_interface,
+                s.contact_pressure_mean,
+                s.contact_fraction,
+                s.wall_s,
+            ]
+            .iter()
+            .chain(&s.contact_pressure_quantiles)
+            .map(|x| x.to_bits())
+            .collect();
+            b.extend(s.budget.iter().map(|x| x.map_or(1, f64::to_bits)));
+            b.push(s.newton_iterations as u64);
+            b
+        };
+        assert_eq!(bits(&t), bits(&s));
+    }
+
+    #[test]
     fn point_folders_are_named_by_their_values() {
         let a = point_dir(Path::new("x"), 0.1, 1.0);
         let b = point_dir(Path::new("x"), 0.1 * (1.0 + 1e-12), 1.0);

@@ -609,6 +609,15 @@ fn the_multiscale_recursion_on_two_groups_gives_the_serial_numbers_bit_for_bit()
     );
     assert_success(&o, "the recursion with two ranks per point");
     assert!(!text(&o).contains("[group"), "{}", text(&o));
+    // On two ranks a point's sums go in another order: equal to rounding.
+    let (whole, serial_mu) = (
+        multiscale_numbers(&dir.join("whole")).0,
+        multiscale_numbers(serial).0,
+    );
+    for (a, b) in whole.iter().zip(&serial_mu) {
+        let (a, b) = (f64::from_bits(*a), f64::from_bits(*b));
+        assert!((a - b).abs() <= 1e-9 * b.abs(), "{a} against {b}");
+    }
     let o = mpirun(
         2,
         &[

@@ -311,7 +311,8 @@ impl StateBits {
 /// points as [`evaluate_point`] does and writes their folders; every rank returns the same
 /// states, in the order of `jobs`, and how many were run. A signal on any rank stops the queue:
 /// the points in progress are finished and no group takes another (as [`evaluate_all`] stops
-/// before its next point). Collective on the world.
+/// before its next point); with points left undone, the pass fails naming the signal.
+/// Collective on the world.
 pub fn evaluate_on_groups(
     petsc: &Petsc,
     groups: &crate::campaign::groups::Groups,
@@ -372,11 +373,11 @@ pub fn evaluate_on_groups(
             states[to_run[item]] = Some(bits.state());
         }
     }
-    if outcome.stopped || states.iter().any(Option::is_none) {
-        let what = states
-            .iter()
-            .position(Option::is_none)
-            .map_or(&jobs[to_run[0]].what, |i| &jobs[i].what);
+    // Stopped before every point was done (a signal during the last points lets the pass end;
+    // the signal stays recorded, and the next pass stops at its first claim, as the serial
+    // recursion stops before its next point).
+    if let Some(i) = states.iter().position(Option::is_none) {
+        let what = &jobs[i].what;
         return Err(format!(
             "{what}: stopped by a signal; rerunning the same command keeps the points done"
         ));

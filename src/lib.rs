@@ -17,7 +17,7 @@
 //! | [`scene`] | versioned TOML scenes: schema, parsing, validation, errors naming file/line/field |
 //! | [`iga`] | knot vectors, B-spline/NURBS bases, patches, quadrature, DOF spaces, element values |
 //! | [`material`] | constitutive laws: `P(F)`, `A = ∂P/∂F`, history (Neo-Hookean, Simo viscoelasticity) |
-//! | [`output`] | atomic file writes, the output-folder lock, CSV, SVG plots |
+//! | [`output`] | atomic file writes, the output-folder lock, CSV, plots (SVG, and PNG through a raster of their own) |
 //! | [`assembly`] | the one element loop, insertion sinks (CSR, dense, owned rows), the nonlinear-system and Newton traits |
 //! | [`roughness`] | the `[roughness]` section: self-affine and measured (CSV) spectra, FFT, harmonics per scale |
 //! | [`dma`] | Prony series fitted from DMA data: reader, WLF shift (given or fitted), non-negative regularized fit, report |

@@ -128,11 +128,12 @@ fn results_describe_themselves() {
         .collect();
     // The result files, then the VTK frames and the checkpoint the run left.
     assert_eq!(
-        files[..4],
+        files[..5],
         [
             "result.json",
             "timeseries.csv",
             "mu.svg",
+            "mu.png",
             "contact_profile.csv"
         ]
     );
@@ -141,7 +142,7 @@ fn results_describe_themselves() {
         "{files:?}"
     );
     assert!(
-        files[4..]
+        files[5..]
             .iter()
             .all(|f| f.starts_with("vtk/") || f.starts_with("checkpoint/")),
         "{files:?}"
@@ -199,6 +200,29 @@ fn results_describe_themselves() {
         assert_eq!(get(&ra, "TimeValue"), vec![r.0], "{}", r.2);
         assert_eq!(get(&sa, "TimeValue"), vec![s.0], "{}", s.2);
         assert_eq!(get(&ra, "displacement").len(), get(&ra, "Points").len());
+        // The points are the reference positions, the displacement takes them to the deformed
+        // RVE: the bottom row of points (the contact face) is the straight reference face, and
+        // its displacement follows the surface (it varies along x).
+        {
+            let (pts, disp) = (get(&ra, "Points"), get(&ra, "displacement"));
+            let row = pts
+                .chunks(3)
+                .collect::<Vec<_>>()
+                .windows(2)
+                .position(|w| w[1][0] < w[0][0])
+                .unwrap()
+                + 1;
+            let y0 = pts[1];
+            assert!(
+                (0..row).all(|i| (pts[3 * i + 1] - y0).abs() < 1e-12),
+                "{}: the points of the face are not on one line (deformed points?)",
+                r.2
+            );
+            let uy: Vec<f64> = (0..row).map(|i| disp[3 * i + 1]).collect();
+            let spread = uy.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                - uy.iter().cloned().fold(f64::INFINITY, f64::min);
+            assert!(spread > 0.0, "{}: the face's displacement is uniform", r.2);
+        }
         // Cell fields: J near 1 (K/G∞ = 100), symmetric Cauchy stresses, and the top row of
         // cells carries the contact forces of the step (per unit depth on L = 1): mean σ_yy = −F_N,
         // mean σ_xy = −F_T.
@@ -241,7 +265,9 @@ fn results_describe_themselves() {
         // The contact pressure on the face (the bottom row of points) integrates to F_N (up to
         // the trapezoidal rule on the samples and the face's slope), and is 0 off the face.
         let pressure = get(&ra, "contact_pressure");
-        let reference = get(&ra, "reference_position");
+        // The points are the reference positions (the deformed face is them plus the
+        // displacement).
+        let reference = get(&ra, "Points");
         let (face_p, face_x): (Vec<f64>, Vec<f64>) = (0..cells_x + 1)
             .map(|i| (pressure[i], reference[3 * i]))
             .unzip();
@@ -263,8 +289,13 @@ fn results_describe_themselves() {
             let ((x0, y0), (x1, y1)) = (line[i - 1], line[i]);
             y0 + (y1 - y0) * (x - x0) / (x1 - x0)
         };
-        // The rubber's lowest sample row is its contact face.
-        let points = get(&ra, "Points");
+        // The rubber's lowest sample row is its contact face, deformed: points + displacement.
+        let displacement = get(&ra, "displacement");
+        let points: Vec<f64> = get(&ra, "Points")
+            .iter()
+            .zip(&displacement)
+            .map(|(x, u)| x + u)
+            .collect();
         let xs: Vec<f64> = points.chunks(3).map(|p| p[0]).collect();
         let row = xs.windows(2).position(|w| w[1] < w[0]).unwrap() + 1;
         let face: Vec<(f64, f64)> = points.chunks(3).take(row).map(|p| (p[0], p[1])).collect();

@@ -24,6 +24,25 @@ fn a_one_scale_recursion_is_a_plain_run_of_its_rve() {
     assert_success(&o, "rubberfric multiscale one_scale.toml");
     let report = read_json(&out.join("multiscale.json"));
     let mu_ms = report["mu"][0].as_f64().unwrap();
+    // mu_vs_velocity.csv: the velocity with its unit, μ as in multiscale.json; the plot also as
+    // a PNG.
+    let csv = std::fs::read_to_string(out.join("mu_vs_velocity.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    // The scene's [units] are mm and s.
+    assert_eq!(header[0], "velocity [mm/s]", "{csv}");
+    assert_eq!(&header[1..4], ["mu", "mu_error", "mu_linear_sum"], "{csv}");
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    assert!((first[1] / mu_ms - 1.0).abs() < 1e-11, "{csv}");
+    assert_eq!(
+        &std::fs::read(out.join("mu_vs_velocity.png")).unwrap()[..4],
+        b"\x89PNG"
+    );
     // The same RVE as a plain scene: the template with its own sinusoid, pressure and velocity.
     let plain = scene(
         "steady_linear_limit.toml",

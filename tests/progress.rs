@@ -96,3 +96,55 @@ fn a_short_run_keeps_no_checkpoint_unless_asked() {
     assert_success(&o, "run --checkpoint-every");
     assert!(b.join("checkpoint/latest").exists());
 }
+
+/// `sweep --quiet`: each point's line and its result, and none of the phase and period lines
+/// of its run, which a plain sweep prints; the outputs are the same.
+#[test]
+fn a_quiet_sweep_prints_each_point_and_its_result_only() {
+    let dir = scratch("progress-sweep-quiet");
+    let scene = quick_scene(&dir);
+    let sweep = |name: &str, quiet: bool| {
+        let out = dir.join(name);
+        let mut args = vec![
+            "sweep",
+            scene.to_str().unwrap(),
+            "--velocity",
+            "1.6,16",
+            "--out",
+        ];
+        let out_s = out.to_str().unwrap().to_string();
+        let mut owned: Vec<String> = args.drain(..).map(String::from).collect();
+        owned.push(out_s);
+        if quiet {
+            owned.push("--quiet".into());
+        }
+        let refs: Vec<&str> = owned.iter().map(String::as_str).collect();
+        let o = run(&refs);
+        assert_success(&o, "sweep");
+        (text(&o), out)
+    };
+    let (loud, loud_out) = sweep("loud", false);
+    let (quiet, quiet_out) = sweep("quiet", true);
+    assert!(
+        loud.contains("period") || loud.contains("pressure phase"),
+        "the plain sweep prints its runs' progress:\n{loud}"
+    );
+    assert!(
+        !quiet.contains("period  1") && !quiet.contains("pressure phase"),
+        "{quiet}"
+    );
+    for k in 1..=2 {
+        assert!(quiet.contains(&format!("sweep {k}/2: p = ")), "{quiet}");
+    }
+    assert_eq!(quiet.matches("  mu = ").count(), 2, "{quiet}");
+    assert!(quiet.lines().count() < loud.lines().count());
+    // Same numbers either way.
+    let rows = |out: &std::path::Path| {
+        let t = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        t.lines()
+            .skip(1)
+            .map(|l| l.split(',').take(5).collect::<Vec<_>>().join(","))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(rows(&loud_out), rows(&quiet_out));
+}

@@ -206,6 +206,9 @@ fn the_command_writes_the_report() {
         "moduli.svg",
         "tan_delta.svg",
         "shift.svg",
+        "moduli.png",
+        "tan_delta.png",
+        "shift.png",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }

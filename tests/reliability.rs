@@ -562,3 +562,50 @@ fn a_run_predicted_far_beyond_the_work_bound_is_refused_unless_allow_long() {
     assert_eq!(status.code(), Some(130));
     assert_eq!(read_json(&out.join("result.json"))["status"], "interrupted");
 }
+
+// ---------------------------------------------------------------------------------------------
+// A results stage that cannot write
+// ---------------------------------------------------------------------------------------------
+
+/// A result file that cannot be written at the results stage (here a folder stands where
+/// `mu.svg` goes, so its rename fails as a full disk fails a write) ends the run with exit 1
+/// and the folder named, and leaves no `result.json`: written last, it stands only for a
+/// complete set of outputs. (Before, `result.json` was written first and said "complete"
+/// beside the missing files.)
+#[test]
+fn a_result_file_that_cannot_be_written_leaves_no_result_json() {
+    let dir = scratch("results-unwritable");
+    let scene = write(&dir, "scene.toml", &steady_scene());
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("mu.svg")).unwrap();
+    std::fs::write(
+        out.join("mu.svg").join("keep"),
+        "a folder where a result goes",
+    )
+    .unwrap();
+    let o = run(&["run", s(&scene), "--out", s(&out)]);
+    let t = text(&o);
+    assert!(!t.contains("panicked"), "{t}");
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("writing results into") && t.contains(s(&out)),
+        "the message names the folder: {t}"
+    );
+    assert!(
+        !out.join("result.json").exists(),
+        "a result.json beside a missing mu.svg: {}",
+        std::fs::read_to_string(out.join("result.json")).unwrap_or_default()
+    );
+    // Once the obstacle is gone the same run writes everything.
+    std::fs::remove_dir_all(out.join("mu.svg")).unwrap();
+    let o = run(&["run", s(&scene), "--out", s(&out)]);
+    assert_success(&o, "run after the folder is cleared");
+    let r = read_json(&out.join("result.json"));
+    assert_eq!(r["status"], "complete");
+    for f in r["files"].as_array().unwrap() {
+        assert!(
+            out.join(f.as_str().unwrap()).exists(),
+            "{f} is listed but missing"
+        );
+    }
+}

@@ -5,7 +5,10 @@
 //! a refusal must be a named error (`rubberfric: error: …`, exit 1) with a `result.json` of
 //! status "failed" when the run had started.
 //!
-//! `RUBBERFRIC_RUN_FUZZ=N` runs N scenes instead of 100 (the counts are printed).
+//! `RUBBERFRIC_RUN_FUZZ=N` runs N scenes instead of 100 (the counts are printed), and
+//! `RUBBERFRIC_RUN_FUZZ_FIRST=K` starts at the K-th runnable scene of the same seeded sequence
+//! (the first K are drawn and classified but not run), so that runs of `FIRST = 0, N = 700` and
+//! `FIRST = 700, N = 300` together cover the 1000 scenes of one `N = 1000` run.
 
 mod support;
 
@@ -63,6 +66,8 @@ struct Counts {
     mutated: usize,
     rejected_by_reader: usize,
     predicted_long: usize,
+    /// Runnable scenes before `RUBBERFRIC_RUN_FUZZ_FIRST`, not run.
+    skipped: usize,
     run: usize,
     finished: usize,
     named_errors: usize,
@@ -78,6 +83,10 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(100);
+    let first: usize = std::env::var("RUBBERFRIC_RUN_FUZZ_FIRST")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
     // Small bases (coarse meshes, few steps) so that most mutations run in seconds.
     let coarse = |text: String| {
         with_sets(
@@ -103,7 +112,7 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
     let mut rng = SeededRng::new(20261225);
     let mut c = Counts::default();
     let mut failures = Vec::new();
-    while c.run < wanted && c.mutated < 200 * wanted {
+    while c.run < wanted && c.mutated < 200 * (wanted + first) {
         let base = &sources[c.mutated % sources.len()];
         c.mutated += 1;
         let text = mutate(base, &mut rng);
@@ -118,6 +127,10 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
         let predicted = predicted_work(&scene, 1).0;
         if predicted > MAX_PREDICTED_S || scene.size_estimate().bytes > 200_000_000 {
             c.predicted_long += 1;
+            continue;
+        }
+        if c.skipped < first {
+            c.skipped += 1;
             continue;
         }
         c.run += 1;

@@ -77,13 +77,41 @@ fn a_dash_reads_the_scene_from_standard_input() {
 
     let dir = scratch("stdin-run");
     let out = dir.join("out");
-    let o = run_with_stdin(
-        &["run", "-", "--out", out.to_str().unwrap()],
-        &quick_scene().replace("pressure = 0.5", "pressure = 0.3"),
-    );
+    let input = quick_scene().replace("pressure = 0.5", "pressure = 0.3");
+    let o = run_with_stdin(&["run", "-", "--out", out.to_str().unwrap()], &input);
     assert_success(&o, "run -");
     let r = read_json(&out.join("result.json"));
     assert_eq!(r["scene"]["scene"]["loading"]["pressure"], 0.3);
+    // The provenance says where the scene came from and keeps its text, which no file holds.
+    let p = &r["provenance"];
+    assert_eq!(p["scene_file"], "<stdin>", "{p}");
+    assert_eq!(r["scene"]["file"], "<stdin>");
+    assert_eq!(p["scene_text"].as_str(), Some(input.as_str()), "{p}");
+    let hash = p["scene_text_hash"].as_str().unwrap_or_default();
+    assert!(
+        hash.starts_with("fnv1a64:") && hash.len() == "fnv1a64:".len() + 16,
+        "{p}"
+    );
+    // A scene from a file has neither (its file is named).
+    let file_out = dir.join("from-file");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, &input).unwrap();
+    assert_success(
+        &run(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            file_out.to_str().unwrap(),
+        ]),
+        "run FILE",
+    );
+    let q = read_json(&file_out.join("result.json"));
+    assert_eq!(q["provenance"]["scene_file"], path.to_str().unwrap());
+    assert!(
+        q["provenance"].get("scene_text").is_none(),
+        "{}",
+        q["provenance"]
+    );
 }
 
 #[test]

@@ -187,7 +187,6 @@ fn two_ranks_write_pieces_that_form_the_serial_frame() {
             &[
                 "Points",
                 "displacement",
-                "reference_position",
                 "contact_pressure",
                 "J",
                 "cauchy_stress",
@@ -289,7 +288,8 @@ fn the_dissipation_over_a_steady_period_is_the_work_of_friction() {
             rate.iter().all(|&d| d >= 0.0),
             "step {n}: a negative dissipation rate"
         );
-        let x = array(&a, "reference_position");
+        // The points are the reference positions.
+        let x = array(&a, "Points");
         // Points per row: where x falls back.
         let nx = x
             .chunks(3)

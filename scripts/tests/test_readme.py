@@ -155,6 +155,10 @@ class QuickStart(unittest.TestCase):
         self.assertRegex(done.stdout, rf"(?m)^mu = {mu:.6f} ")
         self.assertIn(repr(mu), done.stdout.split())
         self.assertTrue((self.out / "mu.svg").is_file())
+        # The PNG the quick start points at, beside every SVG.
+        for png in (self.out / "mu.png", self.out / "sweep" / "mu_vs_velocity.png",
+                    self.out / "sweep" / "mu_vs_pressure.png"):
+            self.assertEqual(png.read_bytes()[:8], b"\x89PNG\r\n\x1a\n", png)
         for plot in ("mu_vs_velocity.svg", "mu_vs_pressure.svg"):
             self.assertTrue((self.out / "sweep" / plot).is_file(), plot)
         lines = (self.out / "sweep" / "table" / "friction_table.csv").read_text().splitlines()

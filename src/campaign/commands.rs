@@ -244,7 +244,7 @@ pub fn sweep(
     pressure: Option<String>,
     temperature: Option<String>,
     out: &Path,
-    (resume, allow_long): (bool, bool),
+    (resume, allow_long, quiet): (bool, bool, bool),
     cluster: &SweepCluster,
     petsc_options: &[String],
 ) -> Result<u8, String> {
@@ -330,6 +330,7 @@ pub fn sweep(
                 resume,
                 shard,
                 costs,
+                quiet,
             };
             let outcome = sweep::run_sweep_on(petsc, groups, &scene, &grid, out, &plan)?;
             let root = groups.world_rank() == 0;

@@ -317,6 +317,7 @@ pub fn record_invocation(scene: &Option<PathBuf>, petsc_options: &[String], stor
         petsc_options: petsc_options.to_vec(),
         scene_file: scene
             .as_ref()
-            .map_or_else(|| stored.to_string(), |p| p.display().to_string()),
+            .map_or_else(|| stored.to_string(), |p| crate::scene::display_name(p)),
+        ..Default::default()
     });
 }

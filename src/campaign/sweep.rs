@@ -426,6 +426,9 @@ pub struct SweepPlan {
     /// measured seconds of an earlier sweep of the grid or of the previous scale; `None`: the
     /// work model of [`super::session::predicted_seconds`].
     pub costs: Option<Vec<f64>>,
+    /// Leave out the progress lines of each point's run (`sweep --quiet`): each point's line
+    /// and result, warnings and errors stay.
+    pub quiet: bool,
 }
 
 /// The measured seconds (`wall_s`) of the points of an earlier sweep folder `dir` at the grid
@@ -636,6 +639,7 @@ pub fn run_sweep_on(
         .collect();
     // After PETSc's initialization, which installs its own SIGTERM handler.
     crate::friction::interrupt::install()?;
+    crate::friction::observe::set_step_lines(!plan.quiet);
     let total = scenes.len();
     let root = groups.world_rank() == 0;
     let tag = if groups.count > 1 {
@@ -756,7 +760,11 @@ pub fn run_sweep_on(
                 spec,
                 &mut crate::friction::observe::Unobserved,
                 &control(resume),
-                &mut |line| print(line),
+                &mut |line| {
+                    if !plan.quiet || line.trim_start().starts_with("warning") {
+                        print(line)
+                    }
+                },
             )
             .map(|(s, _)| s)
         };
@@ -1135,7 +1143,7 @@ fn write_outputs(
         for n in &notes {
             plot = plot.note(n);
         }
-        write_atomic(&out.join("mu_vs_velocity.svg"), plot.to_svg().as_bytes())?;
+        plot.write(&out.join("mu_vs_velocity.svg"))?;
     }
     if with_t && velocities.iter().all(|&v| v > 0.0) {
         // Time–temperature superposition: μ(v, T) = μ(a_T v, T_ref) when only τ depends on T.
@@ -1168,7 +1176,7 @@ fn write_outputs(
                 plot = plot.error_bars(&label(format!("p = {}", short(p)), t), pts);
             }
         }
-        write_atomic(&out.join("mu_master_curve.svg"), plot.to_svg().as_bytes())?;
+        plot.write(&out.join("mu_master_curve.svg"))?;
     }
     if pressures.len() > 1 {
         let positive = pressures.iter().all(|&p| p > 0.0);
@@ -1228,7 +1236,7 @@ fn write_outputs(
         for n in &notes {
             plot = plot.note(n);
         }
-        write_atomic(&out.join("mu_vs_pressure.svg"), plot.to_svg().as_bytes())?;
+        plot.write(&out.join("mu_vs_pressure.svg"))?;
     }
     Ok(())
 }

@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! rubberfric run [SCENE] [--set SECTION.KEY=VALUE]... [--quiet] [--out DIR] [--checkpoint-every N] [--resume DIR] [--target-error E] [--error-estimate] [PETSc options...]
-//! rubberfric sweep [SCENE] [--set SECTION.KEY=VALUE]... [--velocity LIST] [--pressure LIST] [--temperature LIST] [--out DIR] [PETSc options...]
+//! rubberfric sweep [SCENE] [--set SECTION.KEY=VALUE]... [--velocity LIST] [--pressure LIST] [--temperature LIST] [--quiet] [--out DIR] [PETSc options...]
 //! rubberfric prony-fit DMA.csv [--out DIR] [--per-decade N] [--wlf C1,C2 --reference-temperature T] [--modulus shear|tensile] [--bulk-modulus K]
 //! rubberfric validate SCENE...
 //! rubberfric theory SCENE [--pressure P] [--velocity LIST] [--ratio R] [--out DIR]
@@ -90,6 +90,9 @@ pub enum Command {
         /// (8 hours of solving on one core).
         #[arg(long)]
         allow_long: bool,
+        /// Print only each point's line and result, warnings and errors (no per-run progress).
+        #[arg(long)]
+        quiet: bool,
         /// Under mpirun: ranks that solve one grid point together; the ranks form groups of
         /// this many, each solving its own points (default: 1 where the RVE fits one rank).
         #[arg(long, value_name = "K")]
@@ -303,6 +306,7 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             out,
             resume,
             allow_long,
+            quiet,
             ranks_per_point,
             shard,
             merge,
@@ -314,7 +318,7 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             pressure,
             temperature,
             &out,
-            (resume, allow_long),
+            (resume, allow_long, quiet),
             &commands::SweepCluster {
                 ranks_per_point,
                 shard,

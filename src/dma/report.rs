@@ -381,8 +381,10 @@ pub fn write_report(r: &FitReport, out: &Path) -> Result<(), String> {
         b.flush()
     })
     .map_err(|e| format!("writing {}: {e}", path.display()))?;
-    for (name, svg) in plots(r) {
-        w(name, svg.as_bytes())?;
+    for (name, plot) in plots(r) {
+        let path = out.join(name);
+        plot.write(&path)
+            .map_err(|e| format!("writing {}: {e}", path.display()))?;
     }
     Ok(())
 }
@@ -390,8 +392,8 @@ pub fn write_report(r: &FitReport, out: &Path) -> Result<(), String> {
 /// Most markers a plot draws per temperature.
 pub const MAX_MARKERS: usize = 400;
 
-/// The plots `(file name, SVG)`.
-pub fn plots(r: &FitReport) -> Vec<(&'static str, String)> {
+/// The plots `(SVG file name, plot)`; each is written as an SVG and a PNG beside it.
+pub fn plots(r: &FitReport) -> Vec<(&'static str, Plot)> {
     let (lo, hi) = r.points.iter().fold((f64::INFINITY, 0.0f64), |a, p| {
         (a.0.min(p.master.omega), a.1.max(p.master.omega))
     });
@@ -478,10 +480,7 @@ pub fn plots(r: &FitReport) -> Vec<(&'static str, String)> {
         "fit",
         model.iter().map(|m| (m.0, m.1 .1 / m.1 .0)).collect(),
     );
-    let mut out = vec![
-        ("moduli.svg", moduli.to_svg()),
-        ("tan_delta.svg", tan.to_svg()),
-    ];
+    let mut out = vec![("moduli.svg", moduli), ("tan_delta.svg", tan)];
     if many {
         let mut shift = Plot::new(
             "shift factor: WLF law and the overlaps of the sweeps",
@@ -513,7 +512,7 @@ pub fn plots(r: &FitReport) -> Vec<(&'static str, String)> {
                 curve,
             );
         }
-        out.push(("shift.svg", shift.to_svg()));
+        out.push(("shift.svg", shift));
     }
     out
 }

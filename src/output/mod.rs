@@ -1,10 +1,11 @@
-//! Outputs: atomic file writes, CSV tables and SVG line plots.
+//! Outputs: atomic file writes, CSV tables and line plots (SVG and PNG).
 //!
 //! Every result file is written to a temporary file in the destination directory and renamed over
 //! the destination, so a crash leaves either the previous file or the complete new one, never a
 //! half-written result.
 
 pub mod plot;
+pub mod raster;
 
 use std::fs;
 use std::io::Write;

@@ -1,7 +1,16 @@
-//! SVG line plots drawn with `plotters`: round ticks (decades on a logarithmic x axis), the legend
-//! inside the plot area, error bars, and notes (why a curve is absent) in the plot.
+//! Line plots drawn with `plotters`: round ticks (decades on a logarithmic x axis), the legend
+//! inside the plot area, error bars, and notes (why a curve is absent) in the plot. Each plot is
+//! written as an SVG and, drawn the same way into a raster ([`super::raster`]), a PNG beside it.
+
+use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
+
+use super::raster::Image;
+use super::write_atomic;
+
+/// The size of a plot in pixels.
+const SIZE: (u32, u32) = (900, 520);
 
 /// How a series is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -204,16 +213,17 @@ impl Plot {
         ((x0, x1), (y0, y1))
     }
 
+    /// Whether the x axis is drawn logarithmic: decade ticks need a decade, so over a shorter
+    /// range the axis is linear.
+    fn drawn_log(&self) -> bool {
+        let ((x0, x1), _) = self.ranges();
+        self.log_x && x1 / x0 >= 10.0
+    }
+
     /// Renders the plot as an SVG document.
     pub fn to_svg(&self) -> String {
         let mut out = String::new();
-        let ((x0, x1), _) = self.ranges();
-        // Decade ticks need a decade: over a shorter range the axis is linear.
-        let drawn = if self.log_x && x1 / x0 >= 10.0 {
-            self.draw(&mut out, true)
-        } else {
-            self.draw(&mut out, false)
-        };
+        let drawn = self.draw(SVGBackend::with_string(&mut out, SIZE), self.drawn_log());
         if let Err(e) = drawn {
             // Drawing into a string cannot fail but for a degenerate range; say so in the SVG.
             out = format!(
@@ -225,7 +235,32 @@ impl Plot {
         out
     }
 
-    fn draw(&self, out: &mut String, log: bool) -> Result<(), String> {
+    /// Renders the plot as a PNG image (8-bit RGB, the SVG's size), the same drawing as
+    /// [`Plot::to_svg`] with the text in a bitmap font.
+    pub fn to_png(&self) -> Vec<u8> {
+        let mut image = Image::new(SIZE.0, SIZE.1);
+        if let Err(e) = self.draw(image.backend(), self.drawn_log()) {
+            image = Image::new(SIZE.0, 80);
+            let root = image.backend().into_drawing_area();
+            let _ = root.draw(&Text::new(
+                format!("{}: {e}", self.title),
+                (10, 30),
+                ("sans-serif", 14).into_font().color(&BLACK),
+            ));
+        }
+        image.to_png()
+    }
+
+    /// Writes the plot to `svg` (an `.svg` path) and as a PNG beside it (the same name ending in
+    /// `.png`), both atomically; returns the PNG's path.
+    pub fn write(&self, svg: &Path) -> std::io::Result<PathBuf> {
+        write_atomic(svg, self.to_svg().as_bytes())?;
+        let png = svg.with_extension("png");
+        write_atomic(&png, &self.to_png())?;
+        Ok(png)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, backend: DB, log: bool) -> Result<(), String> {
         let text = |e: &dyn std::fmt::Display| e.to_string();
         let ((x0, x1), (mut y0, mut y1)) = self.ranges();
         // Room for the notes below the data.
@@ -240,7 +275,7 @@ impl Plot {
             y1 += (y1 - y0) * h / (1.0 - h);
             position = SeriesLabelPosition::UpperRight;
         }
-        let root = SVGBackend::with_string(out, (900, 520)).into_drawing_area();
+        let root = backend.into_drawing_area();
         root.fill(&WHITE).map_err(|e| text(&e))?;
         let mut builder = ChartBuilder::on(&root);
         builder
@@ -317,10 +352,11 @@ impl Plot {
                     .draw()
                     .map_err(|e| text(&e))?;
                 // Bottom left inside the plotting area (margin 12, y labels 70, x labels 46).
+                let height = SIZE.1 as i32;
                 for (i, note) in self.notes.iter().rev().enumerate() {
                     root.draw(&Text::new(
                         note.clone(),
-                        (12 + 70 + 8, 520 - 12 - 46 - 22 - 17 * i as i32),
+                        (12 + 70 + 8, height - 12 - 46 - 22 - 17 * i as i32),
                         ("sans-serif", 13).into_font().color(&BLACK.mix(0.75)),
                     ))
                     .map_err(|e| text(&e))?;
@@ -413,6 +449,56 @@ mod tests {
         );
     }
 
+    /// The PNG is the SVG's drawing: its size, white background, and the series' colours where
+    /// the SVG draws them (a line in the first colour, markers in the second).
+    #[test]
+    fn the_png_draws_the_series_in_their_colours() {
+        let plot = Plot::new("mu(t)", "t", "mu")
+            .line("a line", vec![(0.0, 1.0), (1.0, 2.0)])
+            .markers("some markers", vec![(0.5, 1.2)])
+            .note("a note");
+        let png = plot.to_png();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let decoder = png::Decoder::new(&png[..]);
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), SIZE);
+        let count = |c: RGBColor| {
+            buf.chunks(3)
+                .filter(|p| p[0] == c.0 && p[1] == c.1 && p[2] == c.2)
+                .count()
+        };
+        assert!(count(WHITE) > buf.len() / 3 / 2, "mostly white");
+        assert!(
+            count(COLORS[0]) > 200,
+            "the line: {} pixels",
+            count(COLORS[0])
+        );
+        assert!(
+            count(COLORS[1]) > 20,
+            "the marker: {} pixels",
+            count(COLORS[1])
+        );
+        // Text (title, ticks, labels, legend, note) in black or grey.
+        let dark = buf.chunks(3).filter(|p| p.iter().all(|&v| v < 100)).count();
+        assert!(dark > 500, "{dark} dark pixels");
+    }
+
+    #[test]
+    fn write_puts_a_png_beside_the_svg() {
+        let dir = std::env::temp_dir().join(format!("rubberfric-plot-{}", std::process::id()));
+        let svg = dir.join("mu.svg");
+        let png = Plot::new("t", "x", "y")
+            .line("l", vec![(0.0, 0.0), (1.0, 1.0)])
+            .write(&svg)
+            .unwrap();
+        assert_eq!(png, dir.join("mu.png"));
+        assert!(std::fs::read_to_string(&svg).unwrap().contains("</svg>"));
+        assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn empty_and_degenerate_plots_still_render() {
         assert!(Plot::new("empty", "x", "y").to_svg().contains("</svg>"));
@@ -420,5 +506,7 @@ mod tests {
             .log_x()
             .markers("p", vec![(1.0, 0.5)]);
         assert!(one.to_svg().contains("<circle"));
+        assert_eq!(&one.to_png()[..4], b"\x89PNG");
+        assert_eq!(&Plot::new("empty", "x", "y").to_png()[..4], b"\x89PNG");
     }
 }

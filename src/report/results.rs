@@ -4,7 +4,7 @@
 //! `result.json` carries the run's `status` (`complete`, `not_steady`, `interrupted`) with a
 //! `status_detail` that says why any promised number is null, the homogenized coefficient (`mu.mean/min/max/steady`, over the last whole
 //! period), the dimensionless groups of the scene, the small-deformation predictions of
-//! docs/theory.md (`analytic.mu_linear`, null outside full contact or for non-sinusoidal surfaces;
+//! docs/theory.md (`analytic.mu_linear`, null outside full contact or for surfaces that vary in z;
 //! `analytic.full_contact_pressure`), the contact state, solver statistics and timing; since schema
 //! version 2 also the provenance (version, command line, PETSc options), the resolved scene and
 //! the list of the run's files ([`RunResult`], typed).
@@ -34,8 +34,14 @@ pub struct Invocation {
     /// The PETSc options from the command line (the scene's `[solver] petsc_options` apply where
     /// these are silent).
     pub petsc_options: Vec<String>,
-    /// The scene file as given (`(default scene)` for the embedded one).
+    /// The scene file as given (`(default scene)` for the embedded one, `<stdin>` for `-`).
     pub scene_file: String,
+    /// A scene read from standard input: its text as read and the text's hash
+    /// (`fnv1a64:…`), since no file keeps it (absent for a scene file).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scene_text: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scene_text_hash: Option<String>,
 }
 
 static INVOCATION: std::sync::OnceLock<Invocation> = std::sync::OnceLock::new();
@@ -46,7 +52,15 @@ pub fn set_invocation(invocation: Invocation) {
 }
 
 fn invocation() -> Invocation {
-    INVOCATION.get().cloned().unwrap_or_default()
+    let mut invocation = INVOCATION.get().cloned().unwrap_or_default();
+    if let Some(text) = crate::scene::stdin_text() {
+        invocation.scene_text = Some(text.to_string());
+        invocation.scene_text_hash = Some(format!(
+            "fnv1a64:{:016x}",
+            super::checkpoint::fnv1a(text.as_bytes())
+        ));
+    }
+    invocation
 }
 
 /// Where a result comes from.
@@ -592,6 +606,7 @@ fn result_files(spec: &RveSpec, s: &RunSummary) -> Vec<String> {
     let mut files = vec!["result.json".to_string(), "timeseries.csv".to_string()];
     if !spec.output.no_plots {
         files.push("mu.svg".into());
+        files.push("mu.png".into());
     }
     if !s.contact_profiles.is_empty() {
         files.push(PROFILE_FILE.into());
@@ -738,8 +753,9 @@ pub fn write_all_with(
             }
         }
         let p = dir.join("mu.svg");
-        write_atomic(&p, plot.to_svg().as_bytes())?;
+        let png = plot.write(&p)?;
         written.push(p.display().to_string());
+        written.push(png.display().to_string());
     }
     // Last, so that a result.json that lists the files is written only when they are.
     let p = dir.join("result.json");

@@ -1,9 +1,12 @@
-//! VTK snapshots of the deformed RVE and the rigid surface for ParaView: XML structured grids
-//! (`.vts`) with their arrays appended in binary, and a `.pvd` collection that orders them in time.
+//! VTK snapshots of the RVE and the rigid surface for ParaView: XML structured grids (`.vts`) with
+//! their arrays appended in binary, and a `.pvd` collection that orders them in time.
 //!
 //! The NURBS field is sampled on a grid of `SAMPLES` points per element edge in each parametric
-//! direction, evenly within each knot span (each element's sample cells are its own): points are the current positions `x = X(ξ) + u(ξ)`, with point data `displacement`,
-//! `reference_position` and `contact_pressure` (on the contact face), and cell data `J`,
+//! direction, evenly within each knot span (each element's sample cells are its own). The points
+//! are the reference positions `X(ξ)` and the point data `displacement` is `u(ξ)`, so that the
+//! deformed RVE `x = X + u` is what a warp by the displacement (ParaView's Warp By Vector, scale
+//! 1) draws, once: the convention of finite-element output, with one meaning for each of the two.
+//! Further point data: `contact_pressure` (on the contact face); cell data `J`,
 //! `cauchy_stress` and `dissipation_rate` (element means over the quadrature points). `u(ξ) =
 //! Σ_A R_A(ξ) u_A` uses the rational basis of the patch (same evaluation as its geometry map).
 //! The rigid surface at the same instant is a grid of its own
@@ -253,8 +256,8 @@ pub struct ElementFields<'a> {
     pub dissipation_rate: &'a [f64],
 }
 
-/// Writes the piece of the deformed RVE over `block` at time `time` to `path`: the sample
-/// points, point data `displacement` and `reference_position` (from `value`, the displacement
+/// Writes the piece of the RVE over `block` at time `time` to `path`: the sample points at their
+/// reference positions, point data `displacement` (from `value`, the displacement
 /// unknown of a global DOF) and `contact_pressure` (`p_h = Σ_A R_A p_A` on the contact face, the
 /// bottom row of points, from `pressure`, the nodal pressure of a control point; 0 elsewhere),
 /// and with `fields` the cell data `J` and `cauchy_stress` (each element's value on its sample
@@ -274,8 +277,7 @@ pub fn write_piece(
     let counts = sample_counts(patch);
     let (lo, hi) = piece_extent(patch, block);
     let n: usize = (0..3).map(|d| hi[d] - lo[d] + 1).product();
-    let (mut points, mut disp, mut refpos, mut contact) = (
-        Vec::with_capacity(3 * n),
+    let (mut points, mut disp, mut contact) = (
         Vec::with_capacity(3 * n),
         Vec::with_capacity(3 * n),
         Vec::with_capacity(n),
@@ -289,9 +291,8 @@ pub fn write_piece(
                 let none = |_: usize| 0.0;
                 let on_face: &dyn Fn(usize) -> f64 = if j == 0 { pressure } else { &none };
                 let (x, u, p) = evaluate(patch, space, value, on_face, xi);
-                points.extend((0..3).map(|c| x[c] + u[c]));
+                points.extend_from_slice(&x);
                 disp.extend_from_slice(&u);
-                refpos.extend_from_slice(&x);
                 contact.push(p);
             }
         }
@@ -325,11 +326,7 @@ pub fn write_piece(
         hi,
         time,
         &points,
-        &[
-            ("displacement", 3, disp),
-            ("reference_position", 3, refpos),
-            ("contact_pressure", 1, contact),
-        ],
+        &[("displacement", 3, disp), ("contact_pressure", 1, contact)],
         &cells,
     );
     write_atomic(path, &doc)
@@ -365,7 +362,6 @@ pub fn write_master(
     </FieldData>
     <PPointData Vectors="displacement">
       <PDataArray type="Float64" Name="displacement" NumberOfComponents="3"/>
-      <PDataArray type="Float64" Name="reference_position" NumberOfComponents="3"/>
       <PDataArray type="Float64" Name="contact_pressure" NumberOfComponents="1"/>
     </PPointData>
 "#

@@ -63,7 +63,8 @@ pub struct ContactWords {
 
 /// Small-deformation predictions for a single sinusoid: the full-contact pressure
 /// `k h |E*(k v)|/2` (Westergaard `π E* h/λ` at `v = 0`) and, in full contact in plane strain,
-/// `μ = (k h)² Im E*(k v)/(4 p0)`; `None` for other surfaces.
+/// `μ = (k h)² Im E*(k v)/(4 p0)`, also in 3D for a surface invariant in z (a sinusoid, ridges
+/// or a sum), whose field is the plane-strain one; `None` for other surfaces.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Analytic {
     pub full_contact_pressure: Option<f64>,
@@ -645,7 +646,8 @@ fn analytic_with(scene: &Scene, params: &ViscoelasticParams, surface: &SurfaceSh
     use crate::material::prony::{linear_full_contact_mu, linear_full_contact_pressure};
     let k = 2.0 * std::f64::consts::PI / scene.geometry.wavelength;
     let harmonics: Vec<(f64, f64)> = match (&scene.surface, surface) {
-        (scene::Surface::Sinusoid { amplitude, .. }, _) => vec![(k, *amplitude)],
+        (scene::Surface::Sinusoid { amplitude, .. }, _)
+        | (scene::Surface::Ridges { amplitude }, _) => vec![(k, *amplitude)],
         (scene::Surface::Sum { .. }, SurfaceShape::Sum(sum)) => sum
             .terms()
             .iter()
@@ -664,7 +666,9 @@ fn analytic_with(scene: &Scene, params: &ViscoelasticParams, surface: &SurfaceSh
         .map(|&(k, h)| linear_full_contact_pressure(params, k, h, v))
         .sum();
     let p0 = scene.loading.pressure;
-    let mu = (p0 >= p_full && scene.geometry.dim == 2).then(|| {
+    // The harmonics above are those of surfaces invariant in z (in 3D too: the field is the
+    // plane-strain one, docs/theory.md §5).
+    let mu = (p0 >= p_full).then(|| {
         harmonics
             .iter()
             .map(|&(k, h)| linear_full_contact_mu(params, k, h, p0, v))

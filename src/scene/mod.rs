@@ -34,7 +34,7 @@ pub use derived::{sliding_time_step, SizeEstimate};
 pub use error::{echo, SceneError};
 pub use overrides::Override;
 pub use plausibility::{PRESSURE_RATIO_BAND, SPECTRUM_MARGIN_DECADES};
-pub use reader::{display_name, is_stdin, SceneFile};
+pub use reader::{display_name, is_stdin, stdin_text, SceneFile};
 pub use schema::{
     Adapt, Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic,
     LoadMethod, Loading, Locking, Material, Output, OutsidePolicy, PeriodicRule, Predictor, Scene,

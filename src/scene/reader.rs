@@ -14,9 +14,26 @@ use super::error::{locate, parse_error};
 use super::overrides::{self, Override};
 use super::{FrictionLawSpec, Scene, SceneError, DEFAULT_SCENE};
 
+/// The scene text read from standard input, once read (the process reads it at most once).
+static STDIN_TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// The text of the scene read from standard input (`-`) by this process, if it read one: the
+/// provenance of its results keeps it, as no file does.
+pub fn stdin_text() -> Option<&'static str> {
+    STDIN_TEXT.get().map(String::as_str)
+}
+
 /// The text of the scene file `path`, named `name` in errors: an error when it cannot be read
 /// or is not UTF-8 (naming the line of the first invalid byte).
 fn read_text(path: &Path, name: &str) -> Result<String, SceneError> {
+    let text = read_text_of(path, name)?;
+    if is_stdin(path) {
+        let _ = STDIN_TEXT.set(text.clone());
+    }
+    Ok(text)
+}
+
+fn read_text_of(path: &Path, name: &str) -> Result<String, SceneError> {
     let bytes = if is_stdin(path) {
         let mut bytes = Vec::new();
         std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes).map(|_| bytes)

@@ -225,8 +225,9 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
     .line("Persson 1D (line scan)", curve(&r.persson_1d.mu))
     .line("Klüppel–Heinrich", curve(&r.klueppel_heinrich.mu));
     let path = out.join("theory.svg");
-    write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
+    let png = plot.write(&path).map_err(io(&path))?;
     written.push(path);
+    written.push(png);
 
     let plot = Plot::new(
         &format!("full contact, p0 = {} {}", r.pressure, units.stress),
@@ -238,8 +239,9 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
     .line("Persson 2D, P = 1", curve(&r.persson_2d_full.mu))
     .markers("Σ harmonics (k h)² Im E*(kv)/(4 p0)", curve(&sum));
     let path = out.join("theory_full_contact.svg");
-    write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
+    let png = plot.write(&path).map_err(io(&path))?;
     written.push(path);
+    written.push(png);
 
     let mut plot = Plot::new("Persson 1D per scale", &x_label, "friction coefficient μ")
         .log_x()
@@ -252,8 +254,9 @@ pub fn write(scene: &TheoryScene, r: &TheoryResults, out: &Path) -> Result<Vec<P
         );
     }
     let path = out.join("theory_per_scale.svg");
-    write_atomic(&path, plot.to_svg().as_bytes()).map_err(io(&path))?;
+    let png = plot.write(&path).map_err(io(&path))?;
     written.push(path);
+    written.push(png);
 
     let spectrum = match &scene.spectrum {
         Spectrum::SelfAffine(s) => serde_json::json!({

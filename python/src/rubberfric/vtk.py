@@ -2,8 +2,9 @@
 (``.pvts``, one ``.vts`` piece per rank) and the ``.pvd`` collection, read with the standard
 library only.
 
-:func:`read_vtk` returns a :class:`Grid`: the points, the point data (``displacement``,
-``reference_position``, ``contact_pressure``) and cell data (``J``, ``cauchy_stress`` as nine
+:func:`read_vtk` returns a :class:`Grid`: the points (the reference positions of the rubber; its
+deformed positions are ``points + point_data["displacement"]``), the point data (``displacement``,
+``contact_pressure``) and cell data (``J``, ``cauchy_stress`` as nine
 row-major components, ``dissipation_rate``) and the field data (``TimeValue``). A ``.pvts`` is put
 together from its pieces by their extents, so the result is the same as for the serial frame.
 Arrays are numpy arrays when numpy is importable (shape ``(n,)`` for one component, ``(n, k)``

@@ -715,7 +715,7 @@ pub fn run_multiscale(
         cpu_s: cpu_seconds() - cpu,
     };
     if petsc.rank() == 0 {
-        write_outputs(&report, out)?;
+        write_outputs(&report, &ms.template.units, out)?;
         for (iv, v) in report.velocities.iter().enumerate() {
             let dominant = report
                 .error
@@ -945,15 +945,20 @@ fn contributions(grids: &[Grid]) -> Vec<Vec<f64>> {
     contributions_of(&coarsest, &finer)
 }
 
-fn write_outputs(report: &MultiscaleReport, out: &Path) -> Result<(), String> {
+fn write_outputs(
+    report: &MultiscaleReport,
+    units: &crate::scene::Units,
+    out: &Path,
+) -> Result<(), String> {
     let text = |e: &dyn std::fmt::Display| {
         format!("writing the multiscale results into {}: {e}", out.display())
     };
     let json = serde_json::to_string_pretty(report).map_err(|e| text(&e))?;
     write_atomic(&out.join("multiscale.json"), json.as_bytes()).map_err(|e| text(&e))?;
     let n = report.scales.len();
+    // The velocity carries its unit (`velocity [mm/s]`); μ and its parts have none.
     let mut header: Vec<String> = vec![
-        "velocity".into(),
+        format!("velocity [{}/{}]", units.length, units.time),
         "mu".into(),
         "mu_error".into(),
         "mu_linear_sum".into(),
@@ -1031,7 +1036,7 @@ fn write_outputs(report: &MultiscaleReport, out: &Path) -> Result<(), String> {
             xy(c),
         );
     }
-    write_atomic(&out.join("mu_vs_velocity.svg"), plot.to_svg().as_bytes())
+    plot.write(&out.join("mu_vs_velocity.svg"))
         .map_err(|e| text(&e))?;
     Ok(())
 }

@@ -67,9 +67,10 @@ fn the_committed_tables_hold_the_sweep_values_in_every_layout() {
     // CSV: pressure-major, both axes ascending.
     let csv = std::fs::read_to_string(table.join("friction_table.csv")).unwrap();
     let mut lines = csv.lines();
+    // The axes with the units of the sweep's scene.
     assert_eq!(
         lines.next().unwrap(),
-        "pressure,velocity,mu_mean,mu_steady,mu_uncertainty"
+        "pressure [MPa],velocity [mm/s],mu_mean,mu_steady,mu_uncertainty"
     );
     let grid: Vec<Vec<f64>> = lines.map(numbers).collect();
     assert_eq!(grid.len(), 15);

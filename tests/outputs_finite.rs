@@ -144,3 +144,32 @@ fn theory_tables_have_units_and_integer_scales() {
     assert!(theory.starts_with("velocity ["), "{theory}");
     assert_no_non_finite(&out);
 }
+
+/// `prony-fit` of data at one temperature: `master_curve.csv` leaves the temperature cells
+/// empty (they were `NaN`), and no file it writes holds NaN or inf; the plots come as SVG and
+/// PNG.
+#[test]
+fn a_single_temperature_fit_writes_no_nan() {
+    let out = scratch("outputs-finite-prony");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dma/synthetic_master.csv");
+    let o = run(&[
+        "prony-fit",
+        data.to_str().unwrap(),
+        "--per-decade",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_success(&o, "prony-fit");
+    let curve = std::fs::read_to_string(out.join("master_curve.csv")).unwrap();
+    let second = curve.lines().nth(1).unwrap();
+    assert_eq!(second.split(',').nth(1), Some(""), "{second}");
+    assert_no_non_finite(&out);
+    for f in ["moduli", "tan_delta"] {
+        assert!(out.join(format!("{f}.svg")).exists());
+        assert_eq!(
+            &std::fs::read(out.join(format!("{f}.png"))).unwrap()[..4],
+            b"\x89PNG"
+        );
+    }
+}

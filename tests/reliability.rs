@@ -568,7 +568,7 @@ fn a_run_predicted_far_beyond_the_work_bound_is_refused_unless_allow_long() {
 // ---------------------------------------------------------------------------------------------
 
 /// A result file that cannot be written at the results stage (here a folder stands where
-/// `mu.svg` goes, so its rename fails as a full disk fails a write) ends the run with exit 1
+/// `timeseries.csv` goes, so its rename fails as a full disk fails a write) ends the run with exit 1
 /// and the folder named, and leaves no `result.json`: written last, it stands only for a
 /// complete set of outputs. (Before, `result.json` was written first and said "complete"
 /// beside the missing files.)
@@ -577,9 +577,9 @@ fn a_result_file_that_cannot_be_written_leaves_no_result_json() {
     let dir = scratch("results-unwritable");
     let scene = write(&dir, "scene.toml", &steady_scene());
     let out = dir.join("out");
-    std::fs::create_dir_all(out.join("mu.svg")).unwrap();
+    std::fs::create_dir_all(out.join("timeseries.csv")).unwrap();
     std::fs::write(
-        out.join("mu.svg").join("keep"),
+        out.join("timeseries.csv").join("keep"),
         "a folder where a result goes",
     )
     .unwrap();
@@ -593,11 +593,11 @@ fn a_result_file_that_cannot_be_written_leaves_no_result_json() {
     );
     assert!(
         !out.join("result.json").exists(),
-        "a result.json beside a missing mu.svg: {}",
+        "a result.json beside a missing timeseries.csv: {}",
         std::fs::read_to_string(out.join("result.json")).unwrap_or_default()
     );
     // Once the obstacle is gone the same run writes everything.
-    std::fs::remove_dir_all(out.join("mu.svg")).unwrap();
+    std::fs::remove_dir_all(out.join("timeseries.csv")).unwrap();
     let o = run(&["run", s(&scene), "--out", s(&out)]);
     assert_success(&o, "run after the folder is cleared");
     let r = read_json(&out.join("result.json"));

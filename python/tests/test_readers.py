@@ -39,6 +39,19 @@ class Csv(TempDir):
         self.assertEqual(list(df.columns), ["pressure", "velocity", "mu_mean"])
         self.assertEqual(df["mu_mean"].tolist(), [0.1, 0.2])
 
+    def test_empty_cells_and_a_table_with_units(self):
+        # A steady sweep's table: axes with units, the uncertainty unknown (empty cells).
+        path = self.tmp / "friction_table.csv"
+        path.write_text("pressure [MPa],velocity [mm/s],mu_mean,mu_steady,mu_uncertainty\n"
+                        "0.5,1,0.1,0.1,\n0.5,10,0.2,0.2,\n")
+        rows = rubberfric.read_csv(path, as_frame=False)
+        self.assertTrue(math.isnan(rows[0]["mu_uncertainty"]))
+        t = rubberfric.read_friction_table(path)
+        self.assertEqual((t.pressures, t.velocities), ([0.5], [1.0, 10.0]))
+        self.assertEqual(t.mu(0.5, 10.0), 0.2)
+        self.assertTrue(math.isnan(t.value("uncertainty", 0, 0)))
+        self.assertEqual(rubberfric.column_units(path), {"pressure": "MPa", "velocity": "mm/s"})
+
     def test_malformed(self):
         (self.tmp / "sweep.csv").write_text("a,b\n1,2,3\n")
         with self.assertRaises(ValueError) as e:
@@ -71,7 +84,8 @@ class CommittedSweep(unittest.TestCase):
         self.assertEqual(t.pressures, [0.25, 0.5, 1.0])
         self.assertEqual(len(t.velocities), 5)
         with open(FRICTION_TABLE_DOCS / "table" / "friction_table.csv", newline="") as fh:
-            for r in csv.DictReader(fh):
+            for row in csv.DictReader(fh):
+                r = {readers.column_name(k): v for k, v in row.items()}  # "pressure [MPa]"
                 i, j = t.pressures.index(float(r["pressure"])), t.velocities.index(float(r["velocity"]))
                 self.assertEqual(t.value("steady", i, j), float(r["mu_steady"]))
                 self.assertEqual(t.value("mean", i, j), float(r["mu_mean"]))

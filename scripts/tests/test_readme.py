@@ -162,7 +162,7 @@ class QuickStart(unittest.TestCase):
         for plot in ("mu_vs_velocity.svg", "mu_vs_pressure.svg"):
             self.assertTrue((self.out / "sweep" / plot).is_file(), plot)
         lines = (self.out / "sweep" / "table" / "friction_table.csv").read_text().splitlines()
-        self.assertEqual(lines[0], "pressure,velocity,mu_mean,mu_steady,mu_uncertainty")
+        self.assertEqual(lines[0], "pressure [MPa],velocity [mm/s],mu_mean,mu_steady,mu_uncertainty")
         grid = {(float(r.split(",")[0]), float(r.split(",")[1])) for r in lines[1:]}
         self.assertEqual(grid, {(p, v) for p in (0.5, 1.0) for v in (1.6, 16.0, 160.0)})
         # `cat` printed the table.

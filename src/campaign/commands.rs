@@ -189,7 +189,7 @@ pub fn table(sweep: &Path, out: Option<PathBuf>, resample: Option<usize>) -> Res
             s.units.stress, s.units.length, s.units.time
         ));
     }
-    let written = table.write_all(&out, &comments)?;
+    let written = table.write_all(&out, &comments, scene.as_ref().map(|s| &s.units))?;
     println!(
         "table: {} pressures × {} velocities, mu from {:.6} to {:.6}",
         table.pressures.len(),

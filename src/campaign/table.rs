@@ -244,10 +244,15 @@ impl FrictionTable {
         s
     }
 
-    /// Writes every layout into `dir`: the CSV, a MOOSE file per quantity (the uncertainty only
-    /// where every point has one), an Abaqus file for the mean and the steady estimate. Returns
-    /// the files written.
-    pub fn write_all(&self, dir: &Path, comments: &[String]) -> Result<Vec<PathBuf>, String> {
+    /// Writes every layout into `dir`: the CSV (its axes with the `units`' labels, when given),
+    /// a MOOSE file per quantity (the uncertainty only where every point has one), an Abaqus file
+    /// for the mean and the steady estimate. Returns the files written.
+    pub fn write_all(
+        &self,
+        dir: &Path,
+        comments: &[String],
+        units: Option<&crate::scene::Units>,
+    ) -> Result<Vec<PathBuf>, String> {
         let mut written = Vec::new();
         let mut put = |name: String, text: String| -> Result<(), String> {
             let path = dir.join(name);
@@ -256,7 +261,11 @@ impl FrictionTable {
             written.push(path);
             Ok(())
         };
-        put(CSV_FILE.to_string(), self.to_csv())?;
+        let velocity = units.map(|u| format!("{}/{}", u.length, u.time));
+        let labels = units
+            .zip(velocity.as_deref())
+            .map(|(u, v)| (u.stress.as_str(), v));
+        put(CSV_FILE.to_string(), self.to_csv_with(labels))?;
         for q in Quantity::ALL {
             if self.values(q).iter().all(|x| x.is_finite()) {
                 put(moose_file(q), self.to_moose(q))?;
@@ -515,9 +524,23 @@ mod tests {
     fn every_layout_reads_back_to_the_same_numbers() {
         let t = linear_table();
         let dir = std::env::temp_dir().join(format!("rubberfric-table-{}", std::process::id()));
-        let written = t.write_all(&dir, &["test".into()]).unwrap();
+        let written = t.write_all(&dir, &["test".into()], None).unwrap();
         assert_eq!(written.len(), 6, "{written:?}");
         assert_eq!(FrictionTable::read(&dir.join(CSV_FILE)).unwrap(), t);
+        // With units the axes name them, and the table reads back the same.
+        let units = crate::scene::Units {
+            length: "mm".into(),
+            stress: "MPa".into(),
+            time: "s".into(),
+        };
+        let with_units = dir.join("with-units");
+        t.write_all(&with_units, &[], Some(&units)).unwrap();
+        let text = std::fs::read_to_string(with_units.join(CSV_FILE)).unwrap();
+        assert!(
+            text.starts_with("pressure [MPa],velocity [mm/s],mu_mean,mu_steady,mu_uncertainty\n"),
+            "{text}"
+        );
+        assert_eq!(FrictionTable::read(&with_units.join(CSV_FILE)).unwrap(), t);
         for q in Quantity::ALL {
             let (x, y, z) = read_moose(&dir.join(moose_file(q))).unwrap();
             assert_eq!(

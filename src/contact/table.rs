@@ -12,7 +12,9 @@
 //!   in the CSV, after a single period or for a steady solve).
 //!
 //! The layout read here is the **CSV** (`friction_table.csv`): a header
-//! `pressure,velocity,mu_mean,mu_steady,mu_uncertainty`, then one row per grid point,
+//! `pressure,velocity,mu_mean,mu_steady,mu_uncertainty` (the axes with their units as written,
+//! `pressure [MPa],velocity [mm/s]`; a header name is matched without its ` [unit]`), then one
+//! row per grid point,
 //! pressure-major, both axes ascending. [`FrictionTable::read`] reads it: the interface law a
 //! multiscale driver loads. The tables are made from a sweep, and written in the MOOSE and Abaqus
 //! layouts as well, by the campaign layer (`crate::campaign::table`).
@@ -368,10 +370,19 @@ impl FrictionTable {
         self.interpolate_with_slopes(q, pressure, velocity).0
     }
 
-    /// The CSV layout.
+    /// The CSV layout, its axes without units ([`FrictionTable::to_csv_with`]).
     pub fn to_csv(&self) -> String {
+        self.to_csv_with(None)
+    }
+
+    /// The CSV layout; with `units = Some((stress, velocity))` the header names the axes' units,
+    /// `pressure [MPa],velocity [mm/s]`.
+    pub fn to_csv_with(&self, units: Option<(&str, &str)>) -> String {
+        let (p_unit, v_unit) = units.map_or((String::new(), String::new()), |(p, v)| {
+            (format!(" [{p}]"), format!(" [{v}]"))
+        });
         let mut s = format!(
-            "pressure,velocity,{},{},{}\n",
+            "pressure{p_unit},velocity{v_unit},{},{},{}\n",
             Quantity::Mean.column(),
             Quantity::Steady.column(),
             Quantity::Uncertainty.column()
@@ -417,7 +428,7 @@ impl FrictionTable {
             .map(|n| {
                 header
                     .iter()
-                    .position(|h| h == n)
+                    .position(|h| h.split(" [").next().map(str::trim) == Some(*n))
                     .ok_or_else(|| fail(1, format!("no column `{n}` in the header")))
             })
             .collect::<Result<Vec<_>, _>>()?;

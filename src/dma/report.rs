@@ -366,9 +366,12 @@ pub fn write_report(r: &FitReport, out: &Path) -> Result<(), String> {
         for p in &r.points {
             writeln!(
                 b,
-                "{},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
+                "{},{},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}",
                 p.data.line,
-                p.data.temperature.unwrap_or(f64::NAN),
+                // Data of one temperature: an empty cell, not NaN.
+                p.data
+                    .temperature
+                    .map_or(String::new(), |t| format!("{t:.12e}")),
                 p.log10_shift,
                 p.data.frequency,
                 p.reduced_frequency(),

@@ -38,8 +38,11 @@ def _frame(rows: list[dict], columns: list[str], as_frame):
 
 
 def number(text: str):
-    """``int`` for an integer, ``float`` for any other number (``NaN``, ``1e-3``), else the string."""
+    """``int`` for an integer, ``float`` for any other number (``NaN``, ``1e-3``), NaN for an
+    empty cell (a number the run could not give), else the string."""
     s = text.strip()
+    if not s:
+        return math.nan
     if _INT.match(s):
         return int(s)
     try:

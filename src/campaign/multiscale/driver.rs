@@ -374,6 +374,7 @@ fn write_table(
                 ms.scales[k].wavelength,
                 ms.scales[k].amplitude
             )],
+            Some(&ms.template.units),
         )?;
     }
     petsc.barrier();

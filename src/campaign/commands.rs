@@ -189,7 +189,7 @@ pub fn table(sweep: &Path, out: Option<PathBuf>, resample: Option<usize>) -> Res
             s.units.stress, s.units.length, s.units.time
         ));
     }
-    let written = table.write_all(&out, &comments)?;
+    let written = table.write_all(&out, &comments, scene.as_ref().map(|s| &s.units))?;
     println!(
         "table: {} pressures × {} velocities, mu from {:.6} to {:.6}",
         table.pressures.len(),
@@ -244,7 +244,7 @@ pub fn sweep(
     pressure: Option<String>,
     temperature: Option<String>,
     out: &Path,
-    (resume, allow_long): (bool, bool),
+    (resume, allow_long, quiet): (bool, bool, bool),
     cluster: &SweepCluster,
     petsc_options: &[String],
 ) -> Result<u8, String> {
@@ -330,6 +330,7 @@ pub fn sweep(
                 resume,
                 shard,
                 costs,
+                quiet,
             };
             let outcome = sweep::run_sweep_on(petsc, groups, &scene, &grid, out, &plan)?;
             let root = groups.world_rank() == 0;

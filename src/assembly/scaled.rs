@@ -114,6 +114,23 @@ impl NonlinearSystem for Scaled<'_> {
     fn fields(&self) -> Vec<super::Field> {
         self.system.fields()
     }
+
+    fn has_schur_approximation(&self) -> bool {
+        self.system.has_schur_approximation()
+    }
+
+    /// The system's approximation times `factor`, as the Jacobian it approximates.
+    fn schur_approximation(&mut self, matrix: &mut dyn MatrixInsert) -> Result<(), EvalError> {
+        if self.factor == 1.0 {
+            return self.system.schur_approximation(matrix);
+        }
+        let mut sink = ScaledSink {
+            target: matrix,
+            factor: self.factor,
+            buffer: Vec::new(),
+        };
+        self.system.schur_approximation(&mut sink)
+    }
 }
 
 /// A Newton solver that solves every system [`Scaled`] by `factor`; its reports give the residual

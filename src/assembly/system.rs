@@ -58,6 +58,19 @@ pub trait NonlinearSystem {
     fn fields(&self) -> Vec<Field> {
         Vec::new()
     }
+    /// Whether [`Self::schur_approximation`] assembles anything (false by default).
+    fn has_schur_approximation(&self) -> bool {
+        false
+    }
+    /// Adds this rank's part of an assembled approximation `Ŝ` of the Schur complement
+    /// `S = A₁₁ − A₁₀ A₀₀⁻¹ A₀₁` of the Jacobian at the last state it was evaluated at, where `0`
+    /// is the field with the near-null space and `1` every other unknown, for a
+    /// Schur-complement preconditioner (rows and columns by global index, inside the Jacobian's
+    /// pattern). Rows it leaves empty are not approximated (the solver chooses what to use
+    /// there). Nothing by default.
+    fn schur_approximation(&mut self, _matrix: &mut dyn MatrixInsert) -> Result<(), EvalError> {
+        Ok(())
+    }
 }
 
 /// A named group of unknowns (a displacement field, a plate, contact multipliers, ...) as a block

@@ -58,17 +58,36 @@ use crate::material::{volumetric_energy, Material, MaterialLaw, NeoHookean, Visc
 pub trait VolumetricSplit {
     /// The bulk modulus `K = U''(1)`.
     fn bulk_modulus(&self) -> f64;
+    /// The shear modulus of the law's tangent at the undeformed state over a time step `dt`: the
+    /// modulus of the isochoric stiffness that the displacement block of the mixed tangent
+    /// carries (the Schur-complement approximation of [`schur_coefficient`] is scaled by it).
+    fn step_shear_modulus(&self, dt: f64) -> f64;
 }
 
 impl VolumetricSplit for NeoHookean {
     fn bulk_modulus(&self) -> f64 {
         self.params().bulk_modulus
     }
+    fn step_shear_modulus(&self, _dt: f64) -> f64 {
+        self.params().shear_modulus
+    }
 }
 
 impl VolumetricSplit for Viscoelastic {
     fn bulk_modulus(&self) -> f64 {
         self.params().bulk_modulus
+    }
+    /// Simo's step: `G∞ (1 + Σ_i β_i e^{−Δt/(2τ_i)})`, between `G₀ = G∞ (1 + Σ β_i)` (`Δt → 0`)
+    /// and `G∞` (`Δt ≫ τ_i`).
+    fn step_shear_modulus(&self, dt: f64) -> f64 {
+        let p = self.params();
+        let delta: f64 = self
+            .stiffness_ratios()
+            .iter()
+            .zip(&p.relaxation_times)
+            .map(|(beta, tau)| beta * (-0.5 * dt / tau).exp())
+            .sum();
+        p.long_term_shear_modulus * (1.0 + delta)
     }
 }
 
@@ -79,6 +98,63 @@ impl VolumetricSplit for MaterialLaw {
             MaterialLaw::Viscoelastic(m) => m.bulk_modulus(),
         }
     }
+    fn step_shear_modulus(&self, dt: f64) -> f64 {
+        match self {
+            MaterialLaw::NeoHookean(m) => m.step_shear_modulus(dt),
+            MaterialLaw::Viscoelastic(m) => m.step_shear_modulus(dt),
+        }
+    }
+}
+
+/// The coefficient `c = 1/K + 3/(4 G_Δt)` of the Schur-complement approximation
+/// `Ŝ = −s² c M` of the mixed saddle point (`M` the pressure mass matrix, `s` the pressure
+/// scale; docs/theory.md § "Mixed displacement–pressure formulation", the block
+/// preconditioner): `1/K` from the pressure block `−s² ∫ θ'(p) N_m N_n dV` at `p ≪ K`, `3/(4G)` from
+/// the divergence of the isochoric stiffness `2G dev ε` on gradient fields. `G_Δt` is the law's
+/// [`VolumetricSplit::step_shear_modulus`].
+pub fn schur_coefficient<M: VolumetricSplit + ?Sized>(material: &M, dt: f64) -> f64 {
+    1.0 / material.bulk_modulus() + 0.75 / material.step_shear_modulus(dt)
+}
+
+/// The element block of the Schur-complement approximation `Ŝ_mn = −s² c ∫ N_m N_n dV` of one
+/// displacement element (reference volume; `n_p × n_p` row-major, overwritten), with
+/// `pressure_basis` as in [`MixedKernel::residual`], `scale = s` and `coefficient = c`
+/// ([`schur_coefficient`]).
+pub fn schur_mass_block(
+    ev: &ElementValues,
+    pressure_basis: &[f64],
+    n_p: usize,
+    scale: f64,
+    coefficient: f64,
+    out: &mut [f64],
+) -> Result<(), KernelError> {
+    if pressure_basis.len() != ev.n_points() * n_p {
+        return Err(KernelError::Size {
+            argument: "pressure_basis (points × pressure functions)",
+            expected: ev.n_points() * n_p,
+            got: pressure_basis.len(),
+        });
+    }
+    if out.len() != n_p * n_p {
+        return Err(KernelError::Size {
+            argument: "out (pressure functions squared)",
+            expected: n_p * n_p,
+            got: out.len(),
+        });
+    }
+    out.fill(0.0);
+    let factor = -scale * scale * coefficient;
+    for q in 0..ev.n_points() {
+        let w = factor * ev.point(q).weight;
+        let nq = &pressure_basis[q * n_p..(q + 1) * n_p];
+        for (m, nm) in nq.iter().enumerate() {
+            let row = &mut out[m * n_p..(m + 1) * n_p];
+            for (o, nn) in row.iter_mut().zip(nq) {
+                *o += w * nm * nn;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `θ(p)` with `U'(θ) = p`, and `θ'(p) = 1/U''(θ)`, for `U = K/4 (J² − 1 − 2 ln J)`.

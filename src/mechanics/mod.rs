@@ -32,5 +32,7 @@ mod tests;
 
 pub use deformation::{point_deformations, PointDeformation};
 pub use dense_newton::{DenseProblem, NewtonInfo, NewtonParams};
-pub use mixed::{dilatation_of_pressure, MixedKernel, VolumetricSplit};
+pub use mixed::{
+    dilatation_of_pressure, schur_coefficient, schur_mass_block, MixedKernel, VolumetricSplit,
+};
 pub use solid::{KernelError, Locking, SolidKernel, SolidScratch};

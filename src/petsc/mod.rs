@@ -24,6 +24,7 @@ mod error;
 mod mat;
 mod nest;
 pub mod policy;
+mod schur;
 mod snes;
 mod split;
 mod system;
@@ -32,8 +33,8 @@ mod vector;
 pub use error::{PetscError, Result};
 pub use mat::{Ksp, Matrix};
 pub use policy::{
-    scalable_saddle_point_options, scalable_solver_options, wants_scalable, ITERATIVE_ABOVE,
-    MULTIPLIERS_ITERATIVE_ABOVE,
+    scalable_mixed_options, scalable_saddle_point_options, scalable_solver_options, wants_scalable,
+    ITERATIVE_ABOVE, MULTIPLIERS_ITERATIVE_ABOVE,
 };
 pub use snes::{CallbackError, NonlinearProblem, Snes, SolveInfo};
 pub use split::check_fields;

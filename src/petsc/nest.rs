@@ -241,7 +241,7 @@ pub fn nest_nonzeros(nest: &Matrix, fields: usize) -> Result<usize> {
 }
 
 /// The block `(i, j)` of a nest (borrowed), or `None` if it is empty.
-fn sub_matrix(nest: &Matrix, i: usize, j: usize) -> Result<Option<Matrix>> {
+pub(super) fn sub_matrix(nest: &Matrix, i: usize, j: usize) -> Result<Option<Matrix>> {
     let mut raw: sys::Mat = std::ptr::null_mut();
     unsafe {
         check(sys::MatNestGetSubMat(
@@ -284,7 +284,7 @@ impl<'a> NestInsert<'a> {
 }
 
 /// Field and field index of a DOF (`usize::MAX` for a fixed one).
-fn locate_dof(layout: &FieldLayout, d: &Dof) -> (usize, Int) {
+pub(super) fn locate_dof(layout: &FieldLayout, d: &Dof) -> (usize, Int) {
     match d {
         Dof::Free(g) => layout.locate(*g),
         Dof::Fixed => (usize::MAX, -1),

@@ -8,7 +8,9 @@
 //! | displacement above it | FGMRES + field split with GAMG ([`scalable_solver_options`]) |
 //! | contact multipliers up to [`MULTIPLIERS_ITERATIVE_ABOVE`] | MUMPS LU, which pivots |
 //! | contact multipliers above it | FGMRES + Schur split ([`scalable_saddle_point_options`]) |
-//! | mixed u/p (a pressure field) | MUMPS LU at any size |
+//! | mixed u/p (a pressure field), up to [`ITERATIVE_ABOVE`] | MUMPS LU |
+//! | mixed u/p above it, without contact multipliers | FGMRES + Schur split, GAMG on the displacement, the scaled pressure mass matrix for the Schur complement ([`scalable_mixed_options`]) |
+//! | mixed u/p with contact multipliers | MUMPS LU at any size |
 //! | steady sliding | [`steady_defaults`]: Newton with the line-coupled tangent, or Jacobian-free Newton–Krylov with the local tangent |
 //!
 //! `-iterative_above N` moves both thresholds.
@@ -68,6 +70,32 @@ const SCHUR_SPLIT: &str = "-pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_t
 /// point and the plate: small). The rows of inactive contact nodes are `m_A λ_A` with no
 /// displacement coupling, so that `Ŝ` is exact on them.
 pub fn scalable_saddle_point_options() -> String {
+    saddle_point_options(SCHUR_SPLIT)
+}
+
+/// The Schur-complement part of [`scalable_mixed_options`].
+const MIXED_SCHUR_SPLIT: &str = "-pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_type upper \
+     -pc_fieldsplit_schur_precondition user \
+     -fieldsplit_constraint_ksp_type preonly -fieldsplit_constraint_pc_type lu \
+     -fieldsplit_constraint_pc_factor_mat_solver_type mumps";
+
+/// The scalable linear solver of the mixed u/p saddle point (a pressure field, no contact
+/// multipliers): the Schur-complement split of [`scalable_saddle_point_options`] between the
+/// displacement (GAMG V-cycle, node blocks, rigid-body near-null space) and the merged plate DOF
+/// and pressures ([`super::split::saddle_point_fields`]), with the Schur complement
+/// `S = A₁₁ − A₁₀ A₀₀⁻¹ A₀₁` preconditioned by the system's assembled approximation
+/// (`user`, [`crate::assembly::NonlinearSystem::schur_approximation`]): the pressure mass
+/// matrix scaled by `−s² (1/K + 3/(4 G_Δt))`, spectrally equivalent to `S` uniformly in `K/G`
+/// and in the mesh (docs/theory.md), factored by MUMPS (one row per pressure unknown, about a
+/// 24th of the displacement DOFs in 3D). `-pc_fieldsplit_schur_precondition selfp` takes the
+/// diagonal approximation `A₁₁ − A₁₀ diag(A₀₀)⁻¹ A₀₁` instead (docs/scaling.md compares them).
+pub fn scalable_mixed_options() -> String {
+    saddle_point_options(MIXED_SCHUR_SPLIT)
+}
+
+/// The options of [`scalable_solver_options`] without its multiplicative split and its plate
+/// field, followed by the Schur split `schur`.
+fn saddle_point_options(schur: &str) -> String {
     let mut options: Vec<String> = super::parse_options(scalable_solver_options(true))
         .into_iter()
         .filter(|(name, _)| {
@@ -78,7 +106,7 @@ pub fn scalable_saddle_point_options() -> String {
             None => name,
         })
         .collect();
-    options.push(SCHUR_SPLIT.to_string());
+    options.push(schur.to_string());
     options.join(" ")
 }
 
@@ -115,10 +143,11 @@ pub(super) fn scalable_defaults(n: usize, threshold: usize, options: &str) -> Re
 }
 
 /// The direct solver, for the systems that do not take the scalable one: small ones, and the
-/// mixed formulation's saddle point (a "pressure" field) at any size, which the scalable field
-/// split has no block for yet (contact multipliers, whose rows of active nodes have a zero
-/// diagonal, take the Schur split of [`scalable_saddle_point_options`] above
-/// [`MULTIPLIERS_ITERATIVE_ABOVE`]).
+/// mixed formulation's saddle point (a "pressure" field) with contact multipliers at any size,
+/// for which no Schur split combines the two constraint fields yet (contact multipliers alone,
+/// whose rows of active nodes have a zero diagonal, take the Schur split of
+/// [`scalable_saddle_point_options`] above [`MULTIPLIERS_ITERATIVE_ABOVE`]; pressures alone the
+/// one of [`scalable_mixed_options`] above [`ITERATIVE_ABOVE`]).
 /// Unless the options chose a solver,
 /// `-ksp_type preonly -pc_type lu` by MUMPS, which runs on several ranks. Contact multipliers
 /// (`pivoting`) are factored by MUMPS, which pivots, also when the options chose LU without

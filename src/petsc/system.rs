@@ -12,13 +12,17 @@
 //! The linear solver is PETSc's choice by options. Above [`ITERATIVE_ABOVE`] unknowns, unless the
 //! options name a solver, it is the scalable one of [`scalable_solver_options`] — for a system
 //! with contact multipliers, above [`MULTIPLIERS_ITERATIVE_ABOVE`], the Schur-complement split of
-//! [`scalable_saddle_point_options`], on the Jacobian transformed by [`super::augment`]; the system's named fields
+//! [`scalable_saddle_point_options`], on the Jacobian transformed by [`super::augment`]; for the
+//! mixed u/p formulation (pressures, no multipliers) the Schur split of
+//! [`super::policy::scalable_mixed_options`] with the system's assembled approximation of the
+//! Schur complement ([`super::schur`]); the system's named fields
 //! ([`NonlinearSystem::fields`]) and near-null space reach the preconditioner in any case (a field
 //! split uses them, other preconditioners ignore the fields).
 
 use super::augment::Augmentation;
 use super::nest::{FieldLayout, NestInsert};
 use super::policy;
+use super::schur::SchurApproximation;
 use super::snes::{CallbackError, NonlinearProblem};
 use super::{Comm, GhostScatter, Int, Matrix, PetscError, Result, Snes, Vector};
 use crate::assembly::{
@@ -132,6 +136,8 @@ struct Callbacks<'s> {
     nest: Option<&'s FieldLayout>,
     /// The augmented-Lagrangian transformation of a saddle-point Jacobian.
     augmentation: Option<&'s mut Augmentation>,
+    /// The Schur-complement approximation re-assembled with every Jacobian.
+    schur: Option<&'s mut SchurApproximation>,
 }
 
 /// The declared COO sequence: `prefix` explicit zeros (the full preallocated pattern, so that the
@@ -170,6 +176,14 @@ impl NonlinearProblem for Callbacks<'_> {
             // Collective: on every rank, also after a local error.
             if let Some(augmentation) = self.augmentation.as_deref_mut() {
                 augmentation.transform_matrix().map_err(failure)?;
+            }
+            // Collective as well; a local error of the Jacobian comes first.
+            if let Some(schur) = self.schur.as_deref_mut() {
+                let approximation = schur
+                    .update(&mut *self.system, fields, jac)
+                    .map_err(failure)?;
+                local.map_err(CallbackError::from)?;
+                return approximation.map_err(CallbackError::from);
             }
             return local.map_err(CallbackError::from);
         }
@@ -242,6 +256,8 @@ pub struct SnesNewton {
     nest: Option<FieldLayout>,
     /// The saddle-point split's transformation of the Jacobian ([`super::augment`]).
     augmentation: Option<Box<Augmentation>>,
+    /// The assembled Schur-complement preconditioner of the mixed u/p split ([`super::schur`]).
+    schur: Option<SchurApproximation>,
 }
 
 impl SnesNewton {
@@ -261,8 +277,26 @@ impl SnesNewton {
         let multipliers = fields.iter().any(|f| f.name == "multiplier");
         let pressure = fields.iter().any(|f| f.name == "pressure");
         let mut schur_split = false;
+        let mut schur_user = false;
         let scalable = if pressure {
-            false
+            // The mixed u/p saddle point: the Schur split with the system's approximation of
+            // the Schur complement (not with contact multipliers as well).
+            match super::split::saddle_point_fields(&fields) {
+                Some(split)
+                    if !multipliers
+                        && system.has_schur_approximation()
+                        && policy::scalable_defaults(
+                            n,
+                            policy::ITERATIVE_ABOVE,
+                            &policy::scalable_mixed_options(),
+                        )? =>
+                {
+                    fields = split;
+                    schur_user = true;
+                    true
+                }
+                _ => false,
+            }
         } else if multipliers {
             // Contact multipliers: the Schur split between the displacement and the rest.
             match super::split::saddle_point_fields(&fields) {
@@ -335,6 +369,17 @@ impl SnesNewton {
                 owned_start,
             )?;
         }
+        // The assembled Schur-complement approximation, unless the options chose another one.
+        let schur = match &nest {
+            Some(_)
+                if schur_user
+                    && super::string_option("-pc_fieldsplit_schur_precondition")?.as_deref()
+                        == Some("user") =>
+            {
+                Some(SchurApproximation::new(snes.jacobian(), snes.pc()?)?)
+            }
+            _ => None,
+        };
         let augmentation = match sets {
             Some(sets) if schur_split => {
                 Augmentation::new(comm, snes.jacobian(), sets, snes.ksp()?)?
@@ -356,6 +401,7 @@ impl SnesNewton {
             root_gather: None,
             nest,
             augmentation,
+            schur,
         })
     }
 
@@ -434,6 +480,7 @@ impl NewtonSolver for SnesNewton {
             coo: self.coo,
             nest: self.nest.as_ref(),
             augmentation: self.augmentation.as_deref_mut(),
+            schur: self.schur.as_mut(),
         };
         let info = self.snes.solve(&mut callbacks, &mut self.x).map_err(text)?;
         Ok(SolveReport {

@@ -33,6 +33,7 @@
 //! | `volume` | the volume integrator: one element loop, the formulation (solid, mixed u/p, steady) |
 //! | `contact` | the contact passes, the Uzawa multipliers and the multiplier unknowns |
 //! | `fields` | the unknowns: read values, the Jacobian's pattern, the near null space, the field splits |
+//! | `schur` | the mixed formulation's Schur-complement approximation (scaled pressure mass matrix) |
 //! | `summary` | what a converged state reports: [`ContactSummary`], the element fields |
 
 use std::ops::Range;
@@ -46,6 +47,7 @@ use super::spec::{LoadMethod, RveSpec, SpecError};
 
 mod contact;
 mod fields;
+mod schur;
 mod summary;
 mod volume;
 
@@ -108,6 +110,8 @@ pub struct RveProblem<'a> {
     steady_slip: bool,
     /// Gauss points per element and face direction at which the contact area is sampled.
     face_samples: usize,
+    /// The mixed formulation's Schur-complement approximation (`None` without pressures).
+    schur: Option<schur::PressureSchur<'a>>,
 }
 
 /// The values `u` of one evaluation (this rank's read values, in the order of
@@ -167,6 +171,18 @@ impl<'a> RveProblem<'a> {
             0
         };
         let elements = rve.element_partition(partition.ranks)?[partition.rank].clone();
+        let schur = (spec.load.method != LoadMethod::Steady)
+            .then_some(rve.pressure.as_ref())
+            .flatten()
+            .map(|space| {
+                schur::PressureSchur::new(
+                    evaluator.clone(),
+                    space,
+                    spec.pressure_scale / spec.wavelength,
+                    rve.n_dofs() + n_multipliers,
+                    spec.material.clone(),
+                )
+            });
         let volume = Volume::new(rve, spec, evaluator, elements, rve.n_dofs() + n_multipliers)?;
         let n_unknowns = rve.n_dofs() + n_multipliers + volume.n_pressures();
         let mut owned = partition.owned.clone();
@@ -193,6 +209,7 @@ impl<'a> RveProblem<'a> {
             read_position,
             steady_slip,
             face_samples: spec.face_samples,
+            schur,
         })
     }
 
@@ -321,6 +338,20 @@ impl NonlinearSystem for RveProblem<'_> {
 
     fn read_indices(&self) -> &[usize] {
         &self.read_indices
+    }
+
+    /// With pressure unknowns: the pressure rows of `Ŝ = −s² (1/K + 3/(4 G_Δt)) M`, the scaled
+    /// pressure mass matrix ([`crate::mechanics::schur_coefficient`]); the plate and the
+    /// multipliers are left empty.
+    fn has_schur_approximation(&self) -> bool {
+        self.schur.is_some()
+    }
+
+    fn schur_approximation(&mut self, matrix: &mut dyn MatrixInsert) -> Result<(), EvalError> {
+        match &mut self.schur {
+            Some(schur) => schur.assemble(self.volume.elements(), self.state.dt, matrix),
+            None => Ok(()),
+        }
     }
 
     fn residual(&mut self, u: &[f64], r: &mut dyn VectorInsert) -> Result<(), EvalError> {

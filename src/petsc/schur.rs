@@ -7,7 +7,9 @@
 //! [`NonlinearSystem::schur_approximation`] (for the mixed u/p formulation: the pressure mass
 //! matrix scaled by `−s² (1/K + 3/(4G))`). Rows the system leaves empty (the plate DOF, which the
 //! split merges with the pressures) take the diagonal of the Jacobian's `A₁₁`. `Ŝ` has the
-//! non-zero pattern of `A₁₁`, inside which the system's entries must lie.
+//! non-zero pattern of `A₁₁`, inside which the system's entries must lie. The diagnostic option
+//! `-schur_approximation_scale c` multiplies the system's entries by `c` (default 1), to measure
+//! how the iterations depend on the scaling of `Ŝ` (docs/scaling.md).
 
 use super::error::{check, Result};
 use super::mat::Matrix;
@@ -32,6 +34,8 @@ pub(crate) fn set_schur_preconditioner_matrix(pc: sys::PC, matrix: &Matrix) -> R
 /// The assembled `Ŝ` of a 2 × 2 nest Jacobian (see the module documentation).
 pub(crate) struct SchurApproximation {
     matrix: Matrix,
+    /// The factor of `-schur_approximation_scale`.
+    scale: f64,
 }
 
 impl SchurApproximation {
@@ -52,8 +56,15 @@ impl SchurApproximation {
             ))?
         };
         let matrix = Matrix::from_raw(raw);
+        let scale = super::real_option("-schur_approximation_scale")?.unwrap_or(1.0);
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(PetscError::new(
+                -1,
+                &format!("-schur_approximation_scale {scale}: expected a positive factor"),
+            ));
+        }
         set_schur_preconditioner_matrix(pc, &matrix)?;
-        Ok(SchurApproximation { matrix })
+        Ok(SchurApproximation { matrix, scale })
     }
 
     /// Re-assembles `Ŝ` from `system` (the fields laid out by `layout`) and the diagonal of the
@@ -71,6 +82,9 @@ impl SchurApproximation {
             layout,
         });
         self.matrix.assemble()?;
+        if self.scale != 1.0 {
+            unsafe { check(sys::MatScale(self.matrix.raw(), self.scale))? };
+        }
         let a11 = sub_matrix(jacobian, 1, 1)?
             .ok_or_else(|| PetscError::new(-1, "the nest lost its block A₁₁"))?;
         let mut own = row_vector(&self.matrix)?;

@@ -9,7 +9,7 @@ mod support;
 use support::*;
 
 /// A 3D egg box with the mixed formulation (6 × 4 × 6 elements of degree 2, K/G∞ = 1000,
-/// viscoelastic, penalty contact): one pressure step and one period of sliding in 4 steps.
+/// viscoelastic, penalty contact): the pressure ramp and one period of sliding in 4 steps.
 fn mixed_egg_box() -> String {
     let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
     with_sets(

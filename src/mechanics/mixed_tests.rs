@@ -319,3 +319,73 @@ fn homogeneous_deformation_with_uniform_pressure_passes_the_patch_test() {
         }
     }
 }
+
+#[test]
+fn step_shear_modulus_spans_the_instantaneous_and_the_long_term_modulus() {
+    let law = viscoelastic();
+    // G∞ = 1, G₁ = 0.7 (τ = 0.3), G₂ = 1.5 (τ = 2).
+    assert!((law.step_shear_modulus(0.0) - 3.2).abs() < 1e-14);
+    assert!((law.step_shear_modulus(1e6) - 1.0).abs() < 1e-14);
+    let dt = 0.4;
+    let expected = 1.0 + 0.7 * (-0.5 * dt / 0.3f64).exp() + 1.5 * (-0.5 * dt / 2.0f64).exp();
+    assert!((law.step_shear_modulus(dt) - expected).abs() < 1e-14);
+    assert_eq!(neo_hookean(50.0).step_shear_modulus(0.7), 1.0);
+    let c = schur_coefficient(&neo_hookean(50.0), 0.0);
+    assert!((c - (1.0 / 50.0 + 0.75)).abs() < 1e-15);
+}
+
+#[test]
+fn schur_block_is_the_pressure_block_of_the_tangent_rescaled() {
+    // At the undeformed state with zero pressure the tangent's pressure block is
+    // −s² θ'(0) M = −(s²/K) M: the Schur block with coefficient c is it times c K.
+    for dim in [2, 3] {
+        let law = neo_hookean(1e3);
+        let patch = distorted_patch(dim, 2, true);
+        let pressure = PressureSpace::sub_grid(&patch).unwrap();
+        let ev = ElementEvaluator::new(&patch, Domain::Volume, None)
+            .unwrap()
+            .evaluate(1)
+            .clone();
+        let (mut unknowns, mut pv) = (Vec::new(), Vec::new());
+        pressure.element(1, &mut unknowns, &mut pv);
+        let (nu, np) = (ev.n_basis() * dim, unknowns.len());
+        let n = nu + np;
+        let s = 0.7;
+        let (mut r, mut t) = (vec![0.0; n], vec![0.0; n * n]);
+        MixedKernel::new(&law, dim, s)
+            .residual_and_tangent(
+                &ev,
+                &pv,
+                &vec![0.0; nu],
+                &vec![0.0; np],
+                0.0,
+                &[],
+                &mut [],
+                &mut r,
+                &mut t,
+            )
+            .unwrap();
+        let c = schur_coefficient(&law, 0.0);
+        let mut block = vec![0.0; np * np];
+        schur_mass_block(&ev, &pv, np, s, c, &mut block).unwrap();
+        let mut diff = 0.0f64;
+        for m in 0..np {
+            for k in 0..np {
+                let expected = c * 1e3 * t[(nu + m) * n + nu + k];
+                diff = diff.max((block[m * np + k] - expected).abs());
+            }
+        }
+        assert!(diff < 1e-12 * max_abs(&block), "dim {dim}: {diff}");
+        // Partition of unity: the entries sum to −s² c times the element's volume.
+        let volume: f64 = ev.points().map(|q| q.weight).sum();
+        let sum: f64 = block.iter().sum();
+        assert!(
+            (sum + s * s * c * volume).abs() < 1e-12 * volume,
+            "dim {dim}: {sum} against {}",
+            -s * s * c * volume
+        );
+        // Wrong sizes are errors, not panics.
+        assert!(schur_mass_block(&ev, &pv[1..], np, s, c, &mut block).is_err());
+        assert!(schur_mass_block(&ev, &pv, np, s, c, &mut block[1..]).is_err());
+    }
+}

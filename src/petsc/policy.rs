@@ -223,3 +223,61 @@ pub fn steady_defaults(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{scalable_mixed_options, scalable_saddle_point_options};
+    use crate::petsc::parse_options;
+
+    #[test]
+    fn the_mixed_split_is_the_saddle_point_split_with_the_assembled_schur_approximation() {
+        let mixed = parse_options(&scalable_mixed_options());
+        let contact = parse_options(&scalable_saddle_point_options());
+        let value = |options: &[(String, Option<String>)], name: &str| {
+            options
+                .iter()
+                .find(|(n, _)| n == name)
+                .and_then(|(_, v)| v.clone())
+        };
+        assert_eq!(
+            value(&mixed, "-pc_fieldsplit_schur_precondition").as_deref(),
+            Some("user")
+        );
+        assert_eq!(
+            value(&contact, "-pc_fieldsplit_schur_precondition").as_deref(),
+            Some("selfp")
+        );
+        assert_eq!(
+            value(&mixed, "-pc_fieldsplit_type").as_deref(),
+            Some("schur")
+        );
+        assert_eq!(
+            value(&mixed, "-fieldsplit_displacement_pc_type").as_deref(),
+            Some("gamg")
+        );
+        assert_eq!(
+            value(&mixed, "-fieldsplit_constraint_ksp_type").as_deref(),
+            Some("preonly")
+        );
+        // One field-split type, no plate field (the plate joins the constraint split).
+        assert_eq!(
+            mixed
+                .iter()
+                .filter(|(n, _)| n == "-pc_fieldsplit_type")
+                .count(),
+            1
+        );
+        assert!(mixed
+            .iter()
+            .all(|(n, _)| !n.starts_with("-fieldsplit_plate_")));
+        // Apart from the Schur complement's preconditioner the two splits are the same.
+        let without = |options: &[(String, Option<String>)]| -> Vec<(String, Option<String>)> {
+            options
+                .iter()
+                .filter(|(n, _)| n != "-pc_fieldsplit_schur_precondition")
+                .cloned()
+                .collect()
+        };
+        assert_eq!(without(&mixed), without(&contact));
+    }
+}

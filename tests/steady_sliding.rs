@@ -203,3 +203,46 @@ fn a_large_3d_steady_solve_takes_the_scalable_preconditioner() {
         "μ {m2} with the scalable preconditioner against {m1} factored"
     );
 }
+
+/// Steady sliding in 3D with the band of the line coupling (`solver.steady_tangent = "band"`,
+/// its defaults: MUMPS, reused for ten Newton iterations): two ranks (z-slabs, every material
+/// line on one rank, each rank evaluating its own lines) give the serial μ, and the band reaches
+/// the state of the local tangent.
+#[test]
+fn steady_3d_with_the_band_on_two_ranks_gives_the_serial_state() {
+    let text = std::fs::read_to_string(scene_path("good/ridges_3d.toml")).unwrap();
+    let with = |tangent: &'static str| {
+        with_sets(
+            &text,
+            &[
+                ("contact.enforcement", Set::S("penalty")),
+                ("loading.method", Set::S("steady")),
+                ("loading.steady_shifts", Set::I(2)),
+                ("discretization.elements_width", Set::I(4)),
+                ("solver.petsc_options", Set::S("")),
+                ("solver.steady_tangent", Set::S(tangent)),
+            ],
+            "ridges_3d.toml",
+        )
+    };
+    let band = with("band");
+    let serial = run_scene("steady-3d-band-serial", &band, 1);
+    let parallel = run_scene("steady-3d-band-mpi", &band, 2);
+    let local = run_scene("steady-3d-local", &with("local"), 1);
+    let (a, b, c) = (mu(&serial), mu(&parallel), mu(&local));
+    println!(
+        "band: serial μ = {a:.15e} ({} linear), 2 ranks μ = {b:.15e}; local μ = {c:.15e} ({} linear)",
+        num(&serial, "steady_solve.linear_iterations"),
+        num(&local, "steady_solve.linear_iterations")
+    );
+    assert_eq!(serial["steady_solve"]["tangent"], "band");
+    assert!(a > 0.0);
+    assert!(
+        (a / b - 1.0).abs() < 1e-9,
+        "serial μ = {a:e}, two ranks μ = {b:e}"
+    );
+    assert!(
+        (a / c - 1.0).abs() < 1e-7,
+        "band μ = {a:e}, local μ = {c:e}"
+    );
+}

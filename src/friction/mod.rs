@@ -303,6 +303,7 @@ fn steady_defaults(petsc: &Petsc, spec: &RveSpec, problem: &mut RveProblem) -> R
     crate::petsc::policy::steady_defaults(
         petsc,
         spec.steady_tangent == crate::scene::SteadyTangent::Line,
+        spec.steady_tangent == crate::scene::SteadyTangent::Band,
         problem.n_unknowns(),
         saddle_point,
     )

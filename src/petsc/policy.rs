@@ -168,6 +168,27 @@ pub(super) fn direct_defaults(pivoting: bool) -> Result<()> {
     Ok(())
 }
 
+/// The PETSc defaults of steady sliding with the band of the line coupling
+/// (`solver.steady_tangent = "band"`): Jacobian-free Newton–Krylov, GMRES to 1e-5, the band
+/// factored by MUMPS at any size and reused for ten Newton iterations across the
+/// continuation's solves (`-snes_lag_jacobian 10` and `-snes_lag_preconditioner 10`, both
+/// persisting). The residual products dominate the cost: on a 3.6·10³-DOF egg box the band
+/// refactored at every iteration took 4.9 GMRES iterations per Newton step, reused for five
+/// 6.1, for ten 7.9, never refactored 14.8, the local tangent never refactored 25.6; one
+/// V-cycle of GAMG on the band 63–83 (docs/steady-sliding.md, the band).
+fn banded_defaults(petsc: &Petsc) -> Result<()> {
+    petsc.set_default_option("-snes_mf_operator", None)?;
+    if !petsc.has_option("-pc_type")? {
+        petsc.set_default_options("-ksp_type gmres -pc_type lu")?;
+        petsc.set_default_option("-pc_factor_mat_solver_type", Some("mumps"))?;
+    }
+    petsc.set_default_options(
+        "-ksp_gmres_restart 200 -ksp_max_it 400 -ksp_rtol 1e-5 -snes_max_linear_solve_fail 50 \
+         -snes_lag_jacobian 10 -snes_lag_jacobian_persists \
+         -snes_lag_preconditioner 10 -snes_lag_preconditioner_persists",
+    )
+}
+
 /// Default PETSc options of a steady solve with viscoelastic rubber (options on the command line
 /// or in the scene win). With the line-coupled tangent: Newton with the exact Jacobian factored
 /// by MUMPS, unless `-snes_mf_operator` asks for the Jacobian-free solve with it as
@@ -179,10 +200,14 @@ pub(super) fn direct_defaults(pivoting: bool) -> Result<()> {
 pub fn steady_defaults(
     petsc: &Petsc,
     line_tangent: bool,
+    banded: bool,
     unknowns: usize,
     saddle_point: bool,
 ) -> std::result::Result<(), String> {
     let text = |e: PetscError| e.to_string();
+    if banded {
+        return banded_defaults(petsc).map_err(text);
+    }
     let scalable = !line_tangent && !saddle_point && wants_scalable(unknowns).map_err(text)?;
     if line_tangent {
         if !petsc.has_option("-snes_mf_operator").map_err(text)? {

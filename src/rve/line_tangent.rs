@@ -288,10 +288,18 @@ impl LineTangent {
     /// DOFs of the partners of its elements).
     pub fn add_pattern(&self, owned: &std::ops::Range<usize>, rows: &mut [Vec<usize>]) {
         if let Some(band) = &self.band {
+            // A DOF's row takes the columns of every element around it: merged as they come
+            // (sorted, without repeats) once a row has grown long, so that the pattern never
+            // holds the repeats of all its elements at once.
             for (e, cols) in &band.columns {
                 for &g in &band.rows[e] {
                     if owned.contains(&g) {
-                        rows[g - owned.start].extend_from_slice(cols);
+                        let row = &mut rows[g - owned.start];
+                        row.extend_from_slice(cols);
+                        if row.len() > 4 * cols.len() {
+                            row.sort_unstable();
+                            row.dedup();
+                        }
                     }
                 }
             }

@@ -383,15 +383,7 @@ impl LineTangent {
                             continue;
                         }
                         let tk = &terms[&pk];
-                        let n_dof = tk.map.len();
-                        for c in 0..nc {
-                            let (gc, tc) = (&tk.g[c * n_dof..(c + 1) * n_dof], &mut t[c * n_row..]);
-                            for (b, &col) in tk.map.iter().enumerate() {
-                                if col != usize::MAX {
-                                    tc[col] += wij * gc[b];
-                                }
-                            }
-                        }
+                        add_partner(&mut t, n_row, wij, &tk.g, &tk.map);
                     }
                     for (a, &r) in tq.map.iter().enumerate() {
                         if r == usize::MAX {
@@ -583,18 +575,7 @@ impl LineTangent {
                                 })
                                 .collect()
                         });
-                        let n_dof = map.len();
-                        for c in 0..nc {
-                            let (gc, tc) = (
-                                &tk.g[c * n_dof..(c + 1) * n_dof],
-                                &mut tp[c * n_cols..(c + 1) * n_cols],
-                            );
-                            for (b, &col) in map.iter().enumerate() {
-                                if col != usize::MAX {
-                                    tc[col] += wij * gc[b];
-                                }
-                            }
-                        }
+                        add_partner(tp, n_cols, wij, &tk.g, map);
                     }
                     let mut r = 0;
                     for (a, &g) in tq.map.iter().enumerate() {
@@ -616,5 +597,20 @@ impl LineTangent {
             }
         }
         Ok(())
+    }
+}
+
+/// `t_c += w · G_k,c` for each stress component `c` (rows of `t` of length `stride`), the
+/// partner's local DOFs at the columns `map` (`usize::MAX`: fixed, skipped); `g` holds `G_k`
+/// row-major, components × local DOFs.
+fn add_partner(t: &mut [f64], stride: usize, w: f64, g: &[f64], map: &[usize]) {
+    let n_dof = map.len();
+    for (c, gc) in g.chunks_exact(n_dof).enumerate() {
+        let tc = &mut t[c * stride..(c + 1) * stride];
+        for (&col, &gb) in map.iter().zip(gc) {
+            if col != usize::MAX {
+                tc[col] += w * gb;
+            }
+        }
     }
 }

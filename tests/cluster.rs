@@ -500,7 +500,13 @@ fn multiscale_scene(dir: &Path) -> PathBuf {
 }
 
 /// The serial recursion of [`multiscale_scene`], run once for the tests of this binary.
+///
+/// Every run of these tests (serial and under `mpirun`) uses one BLAS thread: MUMPS's dense
+/// kernels round differently with another OpenBLAS thread count, and a rank bound to one core
+/// runs one thread where a serial run takes every core (1e-13 relative on this recursion). Bit
+/// for bit holds at the same thread count.
 fn serial_multiscale() -> &'static (PathBuf, PathBuf) {
+    std::env::set_var("OPENBLAS_NUM_THREADS", "1");
     static SERIAL: std::sync::OnceLock<(PathBuf, PathBuf)> = std::sync::OnceLock::new();
     SERIAL.get_or_init(|| {
         let dir = scratch("cluster-multiscale-serial");

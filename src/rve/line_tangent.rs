@@ -264,25 +264,6 @@ impl LineTangent {
         self
     }
 
-    /// Number of matrix entries the coupling adds per owned row on average, over the rows of
-    /// this rank's elements (a figure of the band's cost).
-    pub fn mean_columns(&self) -> f64 {
-        match &self.band {
-            Some(band) if !band.columns.is_empty() => {
-                band.columns.values().map(Vec::len).sum::<usize>() as f64
-                    / band.columns.len() as f64
-            }
-            _ => {
-                let (mut sum, mut count) = (0usize, 0usize);
-                for row in &self.rows {
-                    sum += row.own_dofs.len() * row.dofs.len();
-                    count += row.own_dofs.len();
-                }
-                sum as f64 / count.max(1) as f64
-            }
-        }
-    }
-
     /// Adds the coupling's columns to the owned rows `rows` (row `owned.start + i` at `rows[i]`):
     /// every DOF of a row of elements couples with every DOF of that row (the band: with the
     /// DOFs of the partners of its elements).

@@ -181,7 +181,30 @@ fn assert_same_outputs(a: &Path, b: &Path, agreement: Agreement, what: &str) {
                 "{what}: result.json differs"
             )
         }
-        Agreement::Within1e12 => assert_json_close(&comparable(&ra), &comparable(&rb), "result"),
+        Agreement::Within1e12 => {
+            let (mut ca, mut cb) = (comparable(&ra), comparable(&rb));
+            // The quadrature-point measure of the contact counts the points with a positive
+            // interpolated pressure: a point at the contact edge whose pressure is zero to
+            // round-off may count in one run and not in the other (two ranks sum in an order
+            // that varies, so the states agree to 1e-12, not bit for bit). It may differ by one
+            // point's share; the continuous measures and the pressure profile above are held to
+            // 1e-12.
+            let key = "fraction_pointwise";
+            let (fa, fb) = (
+                num(&ca, "contact.fraction_pointwise"),
+                num(&cb, "contact.fraction_pointwise"),
+            );
+            // One element's share of the face along x (the elements of the resolved mesh).
+            let across = ca["scene"]["derived"]["elements"][0].as_f64().unwrap();
+            assert!(
+                (fa - fb).abs() <= 1.0 / across + 1e-12,
+                "{what}: contact.{key}: {fa} vs {fb} ({across} elements along x)"
+            );
+            for c in [&mut ca, &mut cb] {
+                c["contact"].as_object_mut().unwrap().remove(key);
+            }
+            assert_json_close(&ca, &cb, "result")
+        }
     }
     let frames = |d: &Path| {
         let mut names: Vec<String> = std::fs::read_dir(d.join("vtk"))

@@ -122,14 +122,14 @@ impl SteadyLines {
     }
 
     /// The lines that run through the elements `own` (of `n_elements`, `points_per_element`
-    /// quadrature points each) and the elements of those lines, when no line runs through both
-    /// `own` and other elements; `None` when some line does.
+    /// quadrature points each), when no line runs through both `own` and other elements; `None`
+    /// when some line does.
     pub fn local_to(
         &self,
         own: &[usize],
         n_elements: usize,
         points_per_element: usize,
-    ) -> Option<(Vec<usize>, Vec<usize>)> {
+    ) -> Option<Vec<usize>> {
         let mut is_own = vec![false; n_elements];
         for &e in own {
             is_own[e] = true;
@@ -147,10 +147,7 @@ impl SteadyLines {
                 lines.push(l);
             }
         }
-        let mut elements = own.to_vec();
-        elements.sort_unstable();
-        elements.dedup();
-        Some((lines, elements))
+        Some(lines)
     }
 
     /// The steady inputs `[H (6) | δ]` of the points of `subset` (line indices; `None`: every

@@ -46,9 +46,9 @@ pub(super) struct SteadyMode {
     /// Scale of the branch stresses: 1 is the steady state, 0 the relaxed elastic response.
     pub(super) coupling: f64,
     lines: SteadyLines,
-    /// The lines of this rank's elements and the elements they run through, when no line
-    /// crosses into another rank's elements; `None`: every line and element.
-    own_lines: Option<(Vec<usize>, Vec<usize>)>,
+    /// The lines of this rank's elements, when no line crosses into another rank's elements;
+    /// `None`: every line, through every element.
+    own_lines: Option<Vec<usize>>,
     /// The Jacobian's coupling along the lines (`solver.steady_tangent = "line"`; `None`: the
     /// local tangent alone).
     line_tangent: Option<LineTangent>,
@@ -123,28 +123,30 @@ impl<'a> Volume<'a> {
                 let lines = SteadyLines::new(&mut vol, spec.length).map_err(SpecError)?;
                 let n = lines.n_points() * STEADY_INPUTS;
                 let own_lines = lines.local_to(&elements, vol.n_items(), vol.n_points_per_item());
-                let full = || {
-                    LineTangent::new(
-                        &lines,
-                        &mut vol.clone(),
-                        &rve.space,
-                        rve.dim,
-                        spec.locking,
-                        &elements,
-                    )
-                };
                 let line_tangent = match spec.steady_tangent {
                     SteadyTangent::Local => None,
-                    SteadyTangent::Line => Some(full()),
-                    SteadyTangent::Band => Some(full().banded(
-                        owned,
-                        &mut vol,
-                        &rve.space,
-                        &lines,
-                        &SteadyViscoelastic { law },
-                        spec.load.velocity,
-                        spec.steady_band_tolerance,
-                    )),
+                    SteadyTangent::Line | SteadyTangent::Band => {
+                        let full = LineTangent::new(
+                            &lines,
+                            &mut vol,
+                            &rve.space,
+                            rve.dim,
+                            spec.locking,
+                            &elements,
+                        );
+                        Some(match spec.steady_tangent {
+                            SteadyTangent::Band => full.banded(
+                                owned,
+                                &mut vol,
+                                &rve.space,
+                                &lines,
+                                &SteadyViscoelastic { law },
+                                spec.load.velocity,
+                                spec.steady_band_tolerance,
+                            ),
+                            _ => full,
+                        })
+                    }
                 };
                 Formulation::Steady(Box::new(SteadyMode {
                     line_tangent,
@@ -511,8 +513,8 @@ fn steady_pass(
                 .map_err(|e| EvalError::Domain(e.to_string()))
         };
         match &steady.own_lines {
-            Some((_, line_elements)) => {
-                let items = line_elements.iter().copied();
+            Some(_) => {
+                let items = elements.iter().copied();
                 assemble_with(evaluator, &rve.space, items, None, None, None, first)?;
             }
             None => {
@@ -522,7 +524,7 @@ fn steady_pass(
         }
     }
     steady.lines.inputs(
-        steady.own_lines.as_ref().map(|(l, _)| l.as_slice()),
+        steady.own_lines.as_deref(),
         &steady.law,
         steady.velocity,
         steady.coupling,

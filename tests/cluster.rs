@@ -685,7 +685,7 @@ fn a_signal_stops_the_recursion_on_two_groups_and_the_same_command_completes_it(
     }
     let status = child.wait().unwrap();
     let log = std::fs::read_to_string(&log_file).unwrap();
-    assert!(!status.success(), "{log}");
+    assert_eq!(status.code(), Some(130), "{log}");
     assert!(
         log.contains("stopped by a signal; rerunning the same command keeps the points done"),
         "{log}"
@@ -704,4 +704,59 @@ fn a_signal_stops_the_recursion_on_two_groups_and_the_same_command_completes_it(
     let log = text(&o);
     assert!(log.matches("kept from").count() >= kept, "{log}");
     assert_eq!(multiscale_numbers(&out), multiscale_numbers(serial));
+}
+
+/// `schedule` on a multiscale output folder: its stages are the passes `multiscale.json` lists,
+/// in order; on one group the prediction is the sum of every point's measured time, and on as
+/// many groups as the largest pass has points, the sum of each pass's slowest point.
+#[test]
+fn schedule_of_a_multiscale_folder_takes_its_passes_as_stages() {
+    let (_, serial) = serial_multiscale();
+    let r = read_json(&serial.join("multiscale.json"));
+    let passes = r["passes"].as_array().expect("a passes list");
+    let times: Vec<Vec<f64>> = passes
+        .iter()
+        .map(|p| {
+            p["points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|q| q["wall_s"].as_f64().unwrap())
+                .collect()
+        })
+        .collect();
+    assert!(times.len() >= 2, "{times:?}");
+    let widest = times.iter().map(Vec::len).max().unwrap();
+    let total: f64 = times.iter().flatten().sum();
+    let bound: f64 = times
+        .iter()
+        .map(|t| t.iter().cloned().fold(0.0, f64::max))
+        .sum();
+    let shown = |x: f64| {
+        if x < 120.0 {
+            format!("{x:.1} s")
+        } else {
+            format!("{:.1} min", x / 60.0)
+        }
+    };
+    let groups = format!("1,{widest}");
+    let o = run(&["schedule", s(serial), "--groups", &groups]);
+    let log = text(&o);
+    assert_success(&o, "schedule of a multiscale folder");
+    assert!(
+        log.contains(&format!("schedule: {} stage(s) in order", times.len())),
+        "{log}"
+    );
+    assert!(
+        log.contains(&format!("1 group(s): {} predicted wall time", shown(total))),
+        "{log}"
+    );
+    assert!(
+        log.contains(&format!(
+            "{widest} group(s): {} predicted wall time",
+            shown(bound)
+        )),
+        "{log}"
+    );
+    assert!(log.contains("scale 1"), "{log}");
 }

@@ -422,9 +422,17 @@ pub fn multiscale(
             ranks_per_point
                 .unwrap_or_else(|| super::groups::default_ranks_per_point(unknowns, ranks))
         },
-        |petsc, groups| {
-            super::multiscale::driver::run_multiscale_on(petsc, groups, &ms, out)?;
-            Ok(0)
+        |petsc, groups| match super::multiscale::driver::run_multiscale_on(petsc, groups, &ms, out)
+        {
+            Ok(_) => Ok(0),
+            // A signal: the points done are kept, and the exit code says it (as `sweep`'s).
+            Err(e) if e.contains(super::multiscale::points::STOPPED) => {
+                if groups.world_rank() == 0 {
+                    eprintln!("rubberfric: {e}");
+                }
+                Ok(130)
+            }
+            Err(e) => Err(e),
         },
     )
 }

@@ -1,8 +1,9 @@
 //! `rubberfric schedule DIR… --groups N`: the wall time of a finished campaign predicted on `N`
 //! groups of ranks from its measured per-point times (`wall_s` of `sweep.csv`), to size a job.
 //!
-//! Each sweep folder is a stage; stages run one after the other (the scales of the multiscale
-//! recursion), the points of a stage side by side. Within a stage the work queue hands out the
+//! Each sweep folder is a stage, and so is each pass of a multiscale output folder (the passes
+//! its `multiscale.json` lists: probes, tables, refinement rounds, widenings); stages run one
+//! after the other, the points of a stage side by side. Within a stage the work queue hands out the
 //! points most expensive first to the group that is free first: with the measured times that is
 //! list scheduling in the longest-processing-time order (LPT, docs/theory.md §23), whose makespan is at most
 //! `4/3 − 1/(3N)` times the optimum and never below `max(total / N, longest point)`. The point
@@ -188,6 +189,63 @@ fn read_stage(dir: &Path) -> Result<Vec<Task>, String> {
     Ok(tasks)
 }
 
+/// The file of a multiscale output folder that lists its passes.
+const MULTISCALE_JSON: &str = "multiscale.json";
+
+/// The stages of a multiscale output folder: its passes in the order they ran, each named
+/// `DIR: what` and holding the measured times of its points.
+fn multiscale_stages(dir: &Path) -> Result<Vec<(PathBuf, Vec<Task>)>, String> {
+    let path = dir.join(MULTISCALE_JSON);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let passes = json
+        .get("passes")
+        .and_then(|p| p.as_array())
+        .ok_or_else(|| {
+            format!(
+                "{}: no `passes` list (written by this version of `rubberfric multiscale`; run \
+                 the recursion again in that folder: it keeps every finished point)",
+                path.display()
+            )
+        })?;
+    let mut stages = Vec::with_capacity(passes.len());
+    for (k, pass) in passes.iter().enumerate() {
+        let what = pass.get("what").and_then(|w| w.as_str()).unwrap_or("pass");
+        let number = |point: &serde_json::Value, key: &str| -> Result<f64, String> {
+            point.get(key).and_then(|x| x.as_f64()).ok_or_else(|| {
+                format!(
+                    "{}: passes[{k}] ({what}): a point without a number `{key}`",
+                    path.display()
+                )
+            })
+        };
+        let mut tasks = Vec::new();
+        for point in pass
+            .get("points")
+            .and_then(|p| p.as_array())
+            .map(Vec::as_slice)
+            .unwrap_or_default()
+        {
+            let seconds = number(point, "wall_s")?;
+            if seconds.is_finite() && seconds >= 0.0 {
+                tasks.push(Task {
+                    name: format!(
+                        "p = {:e}, v = {:e}",
+                        number(point, "pressure")?,
+                        number(point, "velocity")?
+                    ),
+                    seconds,
+                });
+            }
+        }
+        if !tasks.is_empty() {
+            stages.push((PathBuf::from(format!("{}: {what}", dir.display())), tasks));
+        }
+    }
+    Ok(stages)
+}
+
 /// A duration for people: seconds, minutes or hours.
 fn human(s: f64) -> String {
     if s < 120.0 {
@@ -207,6 +265,17 @@ pub fn schedule(dirs: &[PathBuf], groups: &[usize]) -> Result<u8, String> {
     }
     let mut stages = Vec::new();
     for d in dirs {
+        if d.join(MULTISCALE_JSON).is_file() {
+            let passes = multiscale_stages(d)?;
+            if passes.is_empty() {
+                return Err(format!(
+                    "{}: {MULTISCALE_JSON} lists no pass with a finished point",
+                    d.display()
+                ));
+            }
+            stages.extend(passes);
+            continue;
+        }
         let mut found = Vec::new();
         stages_under(d, 3, &mut found);
         if found.is_empty() {

@@ -49,6 +49,25 @@ pub struct PointReport {
     pub wall_s: f64,
 }
 
+/// One pass of the recursion as run: its points side by side (each scale's probes, table,
+/// refinement rounds and widening are passes, one after the other), for `rubberfric schedule`.
+#[derive(Clone, Debug, Serialize)]
+pub struct PassReport {
+    /// `scale 2`, `pressure pass, scale 3`, …
+    pub what: String,
+    /// Its points in the order of the grid, with their measured wall times (s; of the run that
+    /// produced the point, also where this invocation kept it from an earlier one).
+    pub points: Vec<PassPoint>,
+}
+
+/// One point of a [`PassReport`].
+#[derive(Clone, Debug, Serialize)]
+pub struct PassPoint {
+    pub pressure: f64,
+    pub velocity: f64,
+    pub wall_s: f64,
+}
+
 /// One scale of the recursion, as run.
 #[derive(Clone, Debug, Serialize)]
 pub struct ScaleReport {
@@ -129,6 +148,8 @@ pub struct MultiscaleReport {
     pub separation: Vec<SeparationIssue>,
     /// Every warning printed (separation, refinement stopped at its largest table).
     pub warnings: Vec<String>,
+    /// The passes in the order they ran ([`PassReport`]).
+    pub passes: Vec<PassReport>,
     pub wall_s: f64,
     pub cpu_s: f64,
 }
@@ -256,6 +277,8 @@ impl Grid {
 struct On<'a> {
     petsc: &'a Petsc<'a>,
     groups: &'a Groups,
+    /// The passes run so far.
+    passes: std::cell::RefCell<Vec<PassReport>>,
 }
 
 impl On<'_> {
@@ -349,6 +372,17 @@ fn run_rows(
         evaluate_all(on.petsc, &jobs)?
     };
     grid.runs += runs;
+    on.passes.borrow_mut().push(PassReport {
+        what: what.to_string(),
+        points: states
+            .iter()
+            .map(|s| PassPoint {
+                pressure: s.pressure,
+                velocity: s.velocity,
+                wall_s: s.wall_s,
+            })
+            .collect(),
+    });
     grid.wall_s += start.elapsed().as_secs_f64();
     grid.cpu_s += cpu_seconds() - cpu;
     let nv = velocities.len();
@@ -539,7 +573,11 @@ pub fn run_multiscale_on(
     ms: &MultiscaleScene,
     out: &Path,
 ) -> Result<MultiscaleReport, String> {
-    let on = On { petsc, groups };
+    let on = On {
+        petsc,
+        groups,
+        passes: Default::default(),
+    };
     let start = Instant::now();
     let cpu = cpu_seconds();
     let n = ms.scales.len();
@@ -830,6 +868,7 @@ pub fn run_multiscale_on(
         theories: theories(ms)?,
         separation,
         warnings,
+        passes: on.passes.take(),
         wall_s: start.elapsed().as_secs_f64(),
         cpu_s: cpu_seconds() - cpu,
     };

@@ -97,6 +97,10 @@ pub fn read_point(path: &Path) -> Result<PointState, String> {
     })
 }
 
+/// The end of the error of a pass stopped by SIGINT, SIGTERM or SIGUSR1 (`rubberfric
+/// multiscale` then exits with 130).
+pub const STOPPED: &str = "stopped by a signal; rerunning the same command keeps the points done";
+
 /// One point of a pass: the RVE scene at its pressure and velocity, and its folder.
 #[derive(Clone, Debug)]
 pub struct PointJob {
@@ -187,6 +191,10 @@ fn evaluate_point_tagged(
     let spec = RveSpec::from_scene(&job.scene).map_err(|e| format!("{at}: {e}"))?;
     let summary = crate::friction::simulate(petsc, &spec, &mut |line| say(line))
         .map_err(|e| format!("{at}: {e}"))?;
+    if summary.status == crate::friction::RunStatus::Interrupted {
+        // Nothing is written: the folder is not a finished point, and runs again.
+        return Err(format!("{at}: {STOPPED}"));
+    }
     if petsc.rank() == 0 {
         std::fs::create_dir_all(&job.dir)
             .map_err(|e| format!("creating {}: {e}", job.dir.display()))?;
@@ -198,7 +206,7 @@ fn evaluate_point_tagged(
     if job.spatial_error {
         if let Err(e) = crate::campaign::companions::run_companions(petsc, &job.scene, &job.dir) {
             if e.starts_with(crate::campaign::companions::STOPPED_BY_SIGNAL) {
-                return Err(format!("{at}: {e}"));
+                return Err(format!("{at}: {e}: {STOPPED}"));
             }
             // The point stands; its spatial term is left out of the bar (and listed).
             say(&format!("  warning: no spatial error for this point: {e}"));
@@ -238,10 +246,7 @@ pub fn evaluate_all(petsc: &Petsc, jobs: &[PointJob]) -> Result<(Vec<PointState>
     let mut runs = 0;
     for job in jobs {
         if crate::friction::interrupt::requested_on_any_rank() {
-            return Err(format!(
-                "{}: stopped by a signal; rerunning the same command keeps the points done",
-                job.what
-            ));
+            return Err(format!("{}: {STOPPED}", job.what));
         }
         let (s, ran) = evaluate_point(petsc, job)?;
         runs += ran as usize;
@@ -378,9 +383,7 @@ pub fn evaluate_on_groups(
     // recursion stops before its next point).
     if let Some(i) = states.iter().position(Option::is_none) {
         let what = &jobs[i].what;
-        return Err(format!(
-            "{what}: stopped by a signal; rerunning the same command keeps the points done"
-        ));
+        return Err(format!("{what}: {STOPPED}"));
     }
     Ok((states.into_iter().flatten().collect(), runs))
 }

@@ -133,6 +133,53 @@ fn run_refuses_a_scene_larger_than_the_memory_before_allocating() {
     assert!(!out.join("result.json").exists());
 }
 
+/// Steady sliding on 192 × 80 elements of degree 2 in 2D (3.1·10⁴ DOFs): the line tangent's
+/// assembled system is about 0.76 GB, its MUMPS factors about 1.6 GB more. Under a 2 GB
+/// address-space limit `run` refuses it before the first solve, naming the factors; `validate`
+/// prints the parts of the estimate.
+#[test]
+fn the_memory_check_counts_the_direct_solvers_factors() {
+    let dir = scratch("memory-with-factors");
+    let scene = with_sets(
+        &std::fs::read_to_string(scene_path("good/default_viscoelastic_2d.toml")).unwrap(),
+        &[
+            ("discretization.elements_per_wavelength", Set::I(192)),
+            ("discretization.elements_height", Set::I(80)),
+            ("loading.method", Set::S("steady")),
+        ],
+        "default_viscoelastic_2d.toml",
+    );
+    let path = dir.join("steady.toml");
+    std::fs::write(&path, scene).unwrap();
+    let o = run(&["validate", path.to_str().unwrap()]);
+    assert_success(&o, "validate");
+    let t = text(&o);
+    assert!(
+        t.contains("for the assembled system and history")
+            && t.contains("for the direct solver's factors (MUMPS LU)"),
+        "{t}"
+    );
+    let out = dir.join("out");
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 2000000; exec {} run {} --out {}",
+            binary().display(),
+            path.display(),
+            out.display()
+        ))
+        .output()
+        .unwrap();
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("MB for the direct solver's factors (MUMPS LU)")
+            && t.contains("address-space limit RLIMIT_AS"),
+        "{t}"
+    );
+    assert!(!out.join("result.json").exists());
+}
+
 #[test]
 fn run_checks_the_output_directory_before_the_first_step() {
     let dir = scratch("out-is-a-file");

@@ -44,11 +44,12 @@ fn validate_one(path: &Path) -> Result<(), String> {
         .collect();
     println!("{shown}: valid ({})", groups.join(", "));
     let size = scene.size_estimate();
+    let (needed, parts) = session::memory_needed(&scene);
     println!(
-        "  size: about {} DOFs, {} Jacobian non-zeros, {:.0} MB assembled (without a direct solver's factors)",
+        "  size: about {} DOFs, {} Jacobian non-zeros, {:.0} MB by the default solvers ({parts})",
         size.dofs,
         size.nonzeros,
-        size.bytes as f64 / 1e6
+        needed as f64 / 1e6
     );
     for w in &spec.warnings {
         println!("  warning: {w}");

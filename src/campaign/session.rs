@@ -117,18 +117,68 @@ pub fn warn_unused_options(petsc: &Petsc, command_line: &[String], scene_options
     }
 }
 
-/// Refuses a scene whose estimated memory exceeds the smallest of the limits on this process:
-/// the memory available on this machine, the address-space and data-segment limits
-/// (`RLIMIT_AS`, `RLIMIT_DATA`: `ulimit -v`/`-d`, `prlimit`) and the memory limit of its
-/// control group (cgroup v2 `memory.max`, v1 `memory.limit_in_bytes`). The message names the
-/// limit that refuses.
+/// The memory a run of `scene` needs by the defaults of the solver policy, in bytes, with what
+/// it is made of: the assembled system and history, and where the policy factors the matrix
+/// ([`policy::factors_by_default`]) the direct solver's factors and the COO insertion maps
+/// (where the sequence fits [`policy::COO_MAX_ENTRIES`]). Options that pick another solver are
+/// not seen. Against the peak resident memory of one Newton iteration less the process's 65 MB
+/// at start (docs/solvers.md, "Memory"): within −15 … +7 % from 8·10³ to 3·10⁴ DOFs.
+pub fn memory_needed(scene: &Scene) -> (u64, String) {
+    use crate::petsc::policy;
+    let size = scene.size_estimate();
+    let kind = policy::SystemKind {
+        unknowns: size.dofs as usize,
+        multipliers: scene.contact.enforcement == crate::scene::Enforcement::LagrangeMultiplier,
+        mixed: scene.discretization.locking == crate::scene::Locking::Mixed,
+        steady: (scene.loading.method == crate::scene::LoadMethod::Steady).then(|| {
+            scene
+                .solver
+                .steady_tangent
+                .unwrap_or(crate::scene::SteadyTangent::default_for(scene.geometry.dim))
+        }),
+    };
+    let factored = policy::factors_by_default(kind);
+    let factors = if factored { size.factor_bytes } else { 0 };
+    // The scalable path stores its Jacobian by fields, filled by MatSetValues.
+    let coo_entries = size.nonzeros.saturating_add(size.insertion_entries);
+    let coo = if factored && coo_entries <= policy::COO_MAX_ENTRIES as u64 {
+        coo_entries.saturating_mul(policy::COO_BYTES_PER_ENTRY)
+    } else {
+        0
+    };
+    let mb = |b: u64| format!("{:.0} MB", b as f64 / 1e6);
+    let mut parts = vec![format!(
+        "{} for the assembled system and history",
+        mb(size.bytes)
+    )];
+    if coo > 0 {
+        parts.push(format!("{} for the insertion maps", mb(coo)));
+    }
+    if factors > 0 {
+        parts.push(format!(
+            "{} for the direct solver's factors (MUMPS LU)",
+            mb(factors)
+        ));
+    }
+    (
+        size.bytes.saturating_add(coo).saturating_add(factors),
+        parts.join(", "),
+    )
+}
+
+/// Refuses a scene whose estimated memory ([`memory_needed`]) exceeds the smallest of the
+/// limits on this process: the memory available on this machine, the address-space and
+/// data-segment limits (`RLIMIT_AS`, `RLIMIT_DATA`: `ulimit -v`/`-d`, `prlimit`) and the memory
+/// limit of its control group (cgroup v2 `memory.max`, v1 `memory.limit_in_bytes`). The message
+/// names the limit that refuses.
 pub fn check_memory(scene: &Scene) -> Result<(), String> {
     let size = scene.size_estimate();
+    let (needed, parts) = memory_needed(scene);
     let limits = memory_limits();
     let Some((name, limit)) = limits.iter().min_by_key(|(_, b)| *b) else {
         return Ok(());
     };
-    if size.bytes <= *limit {
+    if needed <= *limit {
         return Ok(());
     }
     let others: Vec<String> = limits
@@ -137,11 +187,11 @@ pub fn check_memory(scene: &Scene) -> Result<(), String> {
         .map(|(n, b)| format!("{n}: {:.0} MB", *b as f64 / 1e6))
         .collect();
     Err(format!(
-        "the scene needs about {:.0} MB for its assembled system alone ({} DOFs from \
+        "the scene needs about {:.0} MB ({parts}; {} DOFs from \
          discretization.elements_per_wavelength/elements_height/elements_width and geometry.periods), \
          more than the {:.0} MB available: {name} is the smallest limit on this process{}; coarsen the mesh, \
          raise the limit, or pass --allow-large to run anyway",
-        size.bytes as f64 / 1e6,
+        needed as f64 / 1e6,
         size.dofs,
         *limit as f64 / 1e6,
         if others.is_empty() {

@@ -17,6 +17,43 @@
 
 use super::{Petsc, PetscError, Result};
 
+/// The longest insertion sequence declared for COO insertion of the Jacobian (the pattern's
+/// non-zeros plus every element block's entries), about 1.2 GB of PETSc's maps: beyond it the
+/// Jacobian is filled by `MatSetValues`.
+pub const COO_MAX_ENTRIES: usize = 50_000_000;
+
+/// Bytes per declared COO entry: about 24 inside PETSc, 8 for the values of an evaluation.
+pub const COO_BYTES_PER_ENTRY: u64 = 32;
+
+/// What a run's systems are, for [`factors_by_default`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SystemKind {
+    pub unknowns: usize,
+    /// Contact multipliers among the unknowns.
+    pub multipliers: bool,
+    /// A pressure field (mixed u/p).
+    pub mixed: bool,
+    /// Steady sliding, with its tangent.
+    pub steady: Option<crate::scene::SteadyTangent>,
+}
+
+/// Whether the defaults of this policy factor the system's matrix by MUMPS (options on the
+/// command line or in the scene, and `-iterative_above`, are not looked at): what the memory
+/// check of a run adds the factors for.
+pub fn factors_by_default(kind: SystemKind) -> bool {
+    use crate::scene::SteadyTangent;
+    let small = kind.unknowns <= ITERATIVE_ABOVE;
+    match kind.steady {
+        Some(SteadyTangent::Line | SteadyTangent::Band) => true,
+        Some(SteadyTangent::Local) => small || kind.multipliers || kind.mixed,
+        None => {
+            small
+                || (kind.multipliers && kind.mixed)
+                || (kind.multipliers && kind.unknowns <= MULTIPLIERS_ITERATIVE_ABOVE)
+        }
+    }
+}
+
 /// Unknowns above which the linear solver is, by default, the scalable one
 /// ([`scalable_solver_options`]); the option `-iterative_above N` moves the threshold. Below it a
 /// sparse direct factorization is faster on one or two cores (3D p = 2: at 2·10⁴ unknowns MUMPS
@@ -304,5 +341,50 @@ mod tests {
                 .collect()
         };
         assert_eq!(without(&mixed), without(&contact));
+    }
+
+    /// The memory check's view of the policy follows the table at the top of this file.
+    #[test]
+    fn what_the_defaults_factor() {
+        use super::{factors_by_default, SystemKind, ITERATIVE_ABOVE, MULTIPLIERS_ITERATIVE_ABOVE};
+        use crate::scene::SteadyTangent;
+        let kind = |unknowns, multipliers, mixed, steady| SystemKind {
+            unknowns,
+            multipliers,
+            mixed,
+            steady,
+        };
+        let big = ITERATIVE_ABOVE + 1;
+        assert!(factors_by_default(kind(
+            ITERATIVE_ABOVE,
+            false,
+            false,
+            None
+        )));
+        assert!(!factors_by_default(kind(big, false, false, None)));
+        assert!(factors_by_default(kind(big, true, false, None)));
+        assert!(!factors_by_default(kind(
+            MULTIPLIERS_ITERATIVE_ABOVE + 1,
+            true,
+            false,
+            None
+        )));
+        assert!(factors_by_default(kind(10 * big, true, true, None)));
+        assert!(!factors_by_default(kind(big, false, true, None)));
+        for t in [SteadyTangent::Line, SteadyTangent::Band] {
+            assert!(factors_by_default(kind(10 * big, false, false, Some(t))));
+        }
+        assert!(!factors_by_default(kind(
+            big,
+            false,
+            false,
+            Some(SteadyTangent::Local)
+        )));
+        assert!(factors_by_default(kind(
+            big,
+            true,
+            false,
+            Some(SteadyTangent::Local)
+        )));
     }
 }

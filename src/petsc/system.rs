@@ -95,8 +95,7 @@ impl MatrixInsert for CooCount {
     }
 }
 
-/// The longest insertion sequence declared for COO insertion (about 1.2 GB of PETSc's maps).
-const COO_MAX_ENTRIES: usize = 50_000_000;
+use super::policy::COO_MAX_ENTRIES;
 
 /// Collects the values of inserted blocks in insertion order (the sequence of a [`CooPattern`]).
 #[derive(Clone, Debug, Default, PartialEq)]

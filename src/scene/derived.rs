@@ -11,6 +11,51 @@ pub struct SizeEstimate {
     pub nonzeros: u64,
     /// Assembled Jacobian, vectors and history (without a direct solver's factors).
     pub bytes: u64,
+    /// Entries the element blocks insert into the Jacobian per assembly (the sequence of COO
+    /// insertion, beside the pattern's non-zeros).
+    pub insertion_entries: u64,
+    /// Bytes of a sparse LU factorization (MUMPS) of the Jacobian the run solves with: of the
+    /// local tangent, or in 2D steady sliding with the line tangent, of that denser matrix
+    /// ([`factor_bytes`]; in 3D the line and band tangents count as the local one, a lower
+    /// bound).
+    pub factor_bytes: u64,
+}
+
+/// Entries of the LU factors of a local-coupling Jacobian of `dofs` unknowns under MUMPS's
+/// nested-dissection ordering, and the bytes of the factorization per entry (factors and
+/// workspace), fitted to MUMPS 5.5 (`INFOG(29)`, `INFOG(22)`) on p = 2 meshes: 2D
+/// 2 112 / 8 064 / 31 488 unknowns gave 0.60 / 3.18 / 16.3·10⁶ entries (growth `n^1.22`), 3D
+/// 3 600 / 9 408 unknowns 5.58 / 26.1·10⁶ (`n^1.6` in this range, the separators' regime, above
+/// the asymptotic `n^{4/3}`), at 1.21–1.52 × 8 bytes per entry (docs/solvers.md, "Memory").
+fn local_factor_entries(dim: u32, dofs: u64) -> f64 {
+    let n = dofs as f64;
+    if dim == 3 {
+        1550.0 * n * (n / 3600.0).powf(0.6)
+    } else {
+        286.0 * n * (n / 2112.0).powf(0.22)
+    }
+}
+
+/// Bytes per factor entry: MUMPS's measured total over 8 × its entries was 1.21–1.52 for local
+/// tangents and 2.1–2.5 for the 2D line tangent.
+const FACTOR_BYTES_PER_ENTRY_LOCAL: f64 = 8.0 * 1.5;
+const FACTOR_BYTES_PER_ENTRY_LINE: f64 = 8.0 * 2.5;
+
+/// The bytes of the LU factorization of the Jacobian of a mesh of `nx × ny(+p) (× nz)` control
+/// points with `dofs` unknowns ([`SizeEstimate::factor_bytes`]). The 2D line tangent couples
+/// every control point with its whole row of elements: each row of `ny + p` is a dense block of
+/// `nx·dim·(p+1)` unknowns, and the factors hold about `0.75·(ny + p)·(nx·dim·(p+1))²` entries
+/// (measured 0.93 / 10.4·10⁶ at 48 × 20 / 96 × 40 elements against 1.37 / 10.5·10⁶ from the
+/// rule); with fewer, the local estimate.
+fn factor_bytes(dim: u32, p: u64, (nx, ny): (u64, u64), dofs: u64, line_tangent: bool) -> u64 {
+    let local = local_factor_entries(dim, dofs);
+    if line_tangent {
+        let block = (nx * dim as u64 * (p + 1)) as f64;
+        let line = 0.75 * (ny + p) as f64 * block * block;
+        (local.max(line) * FACTOR_BYTES_PER_ENTRY_LINE) as u64
+    } else {
+        (local * FACTOR_BYTES_PER_ENTRY_LOCAL) as u64
+    }
 }
 
 impl Surface {
@@ -66,8 +111,23 @@ impl Scene {
         // Periodic in x (and z): one control point per element; open in y: n + p.
         let points = nx.saturating_mul(ny + p).saturating_mul(nz);
         let dofs = points.saturating_mul(dim);
-        let coupled = (2 * p + 1).pow(g.dim);
-        let nnz = dofs.saturating_mul(coupled * dim);
+        let line_tangent = g.dim == 2
+            && self.loading.method == super::LoadMethod::Steady
+            && self
+                .solver
+                .steady_tangent
+                .unwrap_or(super::SteadyTangent::default_for(g.dim))
+                == super::SteadyTangent::Line;
+        // The 2D line tangent couples a control point with every one of the 2p + 1 rows of
+        // control points its elements touch, along the whole line.
+        let coupled = if line_tangent {
+            (2 * p + 1) * nx.min(points)
+        } else {
+            (2 * p + 1).pow(g.dim)
+        };
+        let nnz = dofs
+            .saturating_mul(coupled * dim)
+            .min(dofs.saturating_mul(dofs));
         let elements = nx.saturating_mul(ny).saturating_mul(nz);
         let history_per_point = match &self.material {
             Material::Viscoelastic { branches, .. } => 6 * branches.len() as u64 + 6,
@@ -82,10 +142,18 @@ impl Scene {
             .saturating_mul(12)
             .saturating_add(dofs.saturating_mul(8 * 10))
             .saturating_add(history);
+        let element_dofs = dim * (p + 1).pow(g.dim);
+        // The line tangent adds one dense block per row of elements, over the (p + 1) rows of
+        // control points along the whole line.
+        let row_block = if line_tangent { (p + 1) * nx * dim } else { 0 };
         SizeEstimate {
             dofs,
             nonzeros: nnz,
             bytes,
+            insertion_entries: elements
+                .saturating_mul(element_dofs * element_dofs)
+                .saturating_add(ny.saturating_mul(row_block.saturating_mul(row_block))),
+            factor_bytes: factor_bytes(g.dim, p, (nx, ny), dofs, line_tangent),
         }
     }
 
@@ -207,6 +275,44 @@ pub fn sliding_time_step(wavelength: f64, velocity: f64, steps_per_period: u64) 
 mod tests {
     use super::super::Harmonic;
     use super::*;
+
+    /// The factor model against the MUMPS 5.5 figures it was fitted to (entries of the
+    /// factors, `INFOG(29)`): within a quarter at each size, in 2D and 3D, with the local and
+    /// the line tangent.
+    #[test]
+    fn the_factor_estimate_follows_the_measured_mumps_factors() {
+        let entries = |dim, p, n: (u64, u64), dofs, line| {
+            let per = if line {
+                FACTOR_BYTES_PER_ENTRY_LINE
+            } else {
+                FACTOR_BYTES_PER_ENTRY_LOCAL
+            };
+            factor_bytes(dim, p, n, dofs, line) as f64 / per
+        };
+        for (dim, n, dofs, line, measured) in [
+            (2, (48, 20), 2_112, false, 603_191.0),
+            (2, (96, 40), 8_064, false, 3_177_841.0),
+            (2, (192, 80), 31_488, false, 16_261_163.0),
+            (2, (384, 160), 124_416, false, 79_000_137.0),
+            (3, (10, 10), 3_600, false, 5_580_001.0),
+            (3, (14, 14), 9_408, false, 26_083_345.0),
+            (3, (18, 18), 19_440, false, 85_327_471.0),
+            (2, (96, 40), 8_064, true, 10_364_987.0),
+            (2, (192, 80), 31_488, true, 85_803_517.0),
+        ] {
+            let e = entries(dim, 2, n, dofs, line);
+            assert!(
+                (e / measured - 1.0).abs() < 0.25,
+                "{dim}D, {dofs} DOFs, line {line}: {e:.3e} against {measured:.3e}"
+            );
+        }
+        // The line tangent's matrix is denser than the local one, and so are its factors.
+        let mut s = Scene::default_scene();
+        let local = s.size_estimate();
+        s.loading.method = super::super::LoadMethod::Steady;
+        let line = s.size_estimate();
+        assert!(line.nonzeros > 2 * local.nonzeros && line.factor_bytes > local.factor_bytes);
+    }
 
     #[test]
     fn dimensionless_groups_of_the_default_scene() {

@@ -228,6 +228,15 @@ fn bad_spectra_and_profiles_stop_theory_with_named_errors() {
     );
     // A good profile runs (its file relative to the scene's folder).
     write("good.csv", 256, None);
+    theory_fails(
+        &dir,
+        "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\ndetrend = \"linear\"",
+        &[
+            "[roughness]",
+            "unknown variant `linear`",
+            "`line` or `mean`",
+        ],
+    );
     let scene = scene_with_roughness(&dir, "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"");
     let o = support::run(&[
         "theory",
@@ -240,4 +249,19 @@ fn bad_spectra_and_profiles_stop_theory_with_named_errors() {
         dir.join("good").to_str().unwrap(),
     ]);
     support::assert_success(&o, "theory on a profile");
+    let scene = scene_with_roughness(
+        &dir,
+        "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\ndetrend = \"mean\"\nwindow = \"none\"",
+    );
+    let o = support::run(&[
+        "theory",
+        scene.to_str().unwrap(),
+        "--pressure",
+        "0.2",
+        "--velocity",
+        "1",
+        "--out",
+        dir.join("good_mean").to_str().unwrap(),
+    ]);
+    support::assert_success(&o, "theory on a periodic profile, mean subtracted");
 }

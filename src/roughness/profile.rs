@@ -14,8 +14,15 @@
 //! `4^b`. Scaling by a power of two is exact, so the result is that of the unscaled arithmetic
 //! wherever that does not overflow (the DFT's `|Z_n|² ~ N² z²` would from `|z| ~ 10¹⁵⁰` on).
 //!
-//! **Detrending.** The least-squares line `a + b x` is subtracted (mean and tilt of the
-//! measurement). A sine of `m` periods over the record correlates with `x`
+//! **Detrending** ([`Detrend`]). By default the least-squares line `a + b x` is subtracted (mean
+//! and tilt of the measurement); `detrend = "mean"` subtracts the mean only, for a record that is
+//! already one period of a periodic profile (a synthetic sum of grid harmonics, or a record made
+//! periodic). The least-squares line of a periodic record is not zero: on the grid `x_j = jΔx`,
+//! `j < N`, a cosine `h cos(2πmx/L)` has `Σ_j j cos(2πmj/N) = −N/2`, so the fitted slope is
+//! `b = −6hN/(L(N² − 1)) ≈ −6h/(NL)` and the detrending adds a sawtooth of jump `≈ 6h/N` whose lines
+//! (amplitude `6h/(πNm)`, line `m`) carry a slope variance that is the same for every line; the
+//! hysteresis integrands weigh `q² Im E*(qv)`, so these lines can carry a large part of μ where
+//! the loss peak lies at fine wavelengths (docs/theory.md §18.2). A sine of `m` periods over the record correlates with `x`
 //! (`∫_0^1 (x − ½) sin 2πmx dx = −1/(2πm)`), and the subtracted line is a sawtooth
 //! `x − ½ = −Σ_m sin(2πmx)/(πm)`: the detrending shifts the sine coefficient of every line `m` by
 //! `b/(πm)` (`b` the fitted slope), a bias of the lowest few lines of a measured profile (for one
@@ -68,6 +75,17 @@ pub enum Window {
     Hann,
     /// No window: a line per grid harmonic, leakage `∝ 1/m` from the ends' mismatch.
     None,
+}
+
+/// What the periodogram subtracts from the samples first (module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Detrend {
+    /// The least-squares line `a + b x` (mean and tilt of a measurement).
+    #[default]
+    Line,
+    /// The mean only: the record is one period of a periodic profile.
+    Mean,
 }
 
 /// An evenly sampled profile.
@@ -195,15 +213,16 @@ impl Profile {
         (self.x[self.x.len() - 1] - self.x[0]) / (self.x.len() - 1) as f64
     }
 
-    /// The heights minus their least-squares line `a + b x`.
-    pub fn detrended(&self) -> Vec<f64> {
-        let (z, scale) = self.detrended_scaled();
+    /// The heights minus their least-squares line `a + b x` ([`Detrend::Line`]) or their mean
+    /// ([`Detrend::Mean`]).
+    pub fn detrended(&self, detrend: Detrend) -> Vec<f64> {
+        let (z, scale) = self.detrended_scaled(detrend);
         z.into_iter().map(|v| v * scale).collect()
     }
 
     /// [`Profile::detrended`] divided by the power of two `2^b` of the heights (module doc), and
     /// `2^b`.
-    fn detrended_scaled(&self) -> (Vec<f64>, f64) {
+    fn detrended_scaled(&self, detrend: Detrend) -> (Vec<f64>, f64) {
         let (sx, sz) = (binary_scale(&self.x), binary_scale(&self.z));
         let x: Vec<f64> = self.x.iter().map(|v| v / sx).collect();
         let z: Vec<f64> = self.z.iter().map(|v| v / sz).collect();
@@ -212,7 +231,10 @@ impl Profile {
         let mz = z.iter().sum::<f64>() / n;
         let sxx: f64 = x.iter().map(|x| (x - mx) * (x - mx)).sum();
         let sxz: f64 = x.iter().zip(&z).map(|(x, z)| (x - mx) * (z - mz)).sum();
-        let b = sxz / sxx;
+        let b = match detrend {
+            Detrend::Line => sxz / sxx,
+            Detrend::Mean => 0.0,
+        };
         let detrended = x
             .iter()
             .zip(&z)
@@ -228,9 +250,10 @@ impl Profile {
         &self,
         hurst: Option<f64>,
         window: Window,
+        detrend: Detrend,
         name: &str,
     ) -> Result<LineSpectrum, RoughnessError> {
-        let (mut z, sz) = self.detrended_scaled();
+        let (mut z, sz) = self.detrended_scaled(detrend);
         if window == Window::Hann {
             let n = z.len() as f64;
             let c = (8.0f64 / 3.0).sqrt();

@@ -16,13 +16,14 @@
 //! file = "road.csv"   # columns x, z (header), scene units; relative to the scene's folder
 //! hurst = 0.8         # optional: H of the 2D companion spectrum (default: fitted)
 //! window = "hann"     # or "none": data window of the periodogram (default hann)
+//! detrend = "line"    # or "mean": subtract the least-squares line (default) or the mean only
 //! ```
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::profile::{Profile, Window};
+use super::profile::{Detrend, Profile, Window};
 use super::spectrum::{SelfAffine, Spectrum};
 use super::RoughnessError;
 
@@ -49,6 +50,8 @@ pub enum RoughnessSpec {
         hurst: Option<f64>,
         #[serde(default)]
         window: Window,
+        #[serde(default)]
+        detrend: Detrend,
     },
 }
 
@@ -153,6 +156,7 @@ impl RoughnessSpec {
             file,
             hurst,
             window,
+            detrend,
         } = self
         else {
             unreachable!("a spec without a self-affine spectrum is a profile")
@@ -160,6 +164,8 @@ impl RoughnessSpec {
         let path = base.join(file);
         let profile = Profile::from_file(&path)?;
         let name = path.display().to_string();
-        Ok(Spectrum::Lines(profile.spectrum(*hurst, *window, &name)?))
+        Ok(Spectrum::Lines(
+            profile.spectrum(*hurst, *window, *detrend, &name)?,
+        ))
     }
 }

@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use super::profile::{Profile, Window, MIN_POINTS};
+use super::profile::{Detrend, Profile, Window, MIN_POINTS};
 use super::spectrum::{line_scan_factor, ln_gamma};
 use super::*;
 
@@ -207,7 +207,7 @@ fn detrended_profile_keeps_the_power_of_a_tilted_sum_of_sinusoids() {
     let text = csv_of(1000, |x| 3.0 + 0.5 * x + signal(x));
     let lines = Profile::from_csv(&text, "synthetic.csv")
         .unwrap()
-        .spectrum(None, Window::None, "synthetic.csv")
+        .spectrum(None, Window::None, Detrend::Line, "synthetic.csv")
         .unwrap();
     // The detrending subtracts b (x − ½), b = −(6/π) Σ s_m/m with s_m = −h sin φ the sine
     // coefficients (∫_0^1 (x − ½) sin 2πmx dx = −1/(2πm), var x = 1/12), and the sawtooth
@@ -261,7 +261,9 @@ fn hann_window_keeps_the_power_of_a_harmonic_in_three_lines_and_stops_the_leakag
     let (n, m, h) = (512usize, 20usize, 0.01);
     let text = csv_of(n, |x| h * (2.0 * PI * m as f64 * x + 0.7).cos());
     let profile = Profile::from_csv(&text, "h.csv").unwrap();
-    let lines = profile.spectrum(Some(0.8), Window::Hann, "h.csv").unwrap();
+    let lines = profile
+        .spectrum(Some(0.8), Window::Hann, Detrend::Line, "h.csv")
+        .unwrap();
     let w = |k: usize| lines.variances[k - 1];
     assert!(rel(w(m), h * h / 3.0) < 1e-3, "{:e}", w(m));
     assert!(rel(w(m - 1), h * h / 12.0) < 1e-2 && rel(w(m + 1), h * h / 12.0) < 1e-2);
@@ -271,7 +273,9 @@ fn hann_window_keeps_the_power_of_a_harmonic_in_three_lines_and_stops_the_leakag
     let text = csv_of(n, |x| h * (2.0 * PI * 7.3 * x).sin());
     let profile = Profile::from_csv(&text, "l.csv").unwrap();
     let far = |window: Window| {
-        let l = profile.spectrum(Some(0.8), window, "l.csv").unwrap();
+        let l = profile
+            .spectrum(Some(0.8), window, Detrend::Line, "l.csv")
+            .unwrap();
         l.band_variance(2.0 * PI * 60.0, 2.0 * PI * 256.0, true) / l.variance()
     };
     let (plain, hann) = (far(Window::None), far(Window::Hann));
@@ -280,7 +284,7 @@ fn hann_window_keeps_the_power_of_a_harmonic_in_three_lines_and_stops_the_leakag
         "none: {plain:e}, hann: {hann:e}"
     );
     let total = profile
-        .spectrum(Some(0.8), Window::Hann, "l.csv")
+        .spectrum(Some(0.8), Window::Hann, Detrend::Line, "l.csv")
         .unwrap()
         .variance();
     assert!(
@@ -448,9 +452,12 @@ fn bad_profiles_stop_with_named_errors() {
     ));
     // A straight line has no roughness.
     let line = csv_of(64, |x| 1.0 + 2.0 * x);
-    let flat = Profile::from_csv(&line, "p.csv")
-        .unwrap()
-        .spectrum(None, Window::Hann, "p.csv");
+    let flat = Profile::from_csv(&line, "p.csv").unwrap().spectrum(
+        None,
+        Window::Hann,
+        Detrend::Line,
+        "p.csv",
+    );
     assert!(matches!(flat, Err(RoughnessError::ProfileFlat { .. })));
     // An unreadable file names itself.
     let missing = Profile::from_file(std::path::Path::new("/nonexistent/road.csv")).unwrap_err();
@@ -464,7 +471,7 @@ fn huge_heights_are_named_or_scaled_never_a_straight_line() {
     let n = 1 << 16;
     let huge = csv_of(n, |x| 1e300 * (2.0 * PI * 5.0 * x).sin());
     let result = Profile::from_csv(&huge, "huge.csv")
-        .and_then(|p| p.spectrum(None, Window::Hann, "huge.csv"));
+        .and_then(|p| p.spectrum(None, Window::Hann, Detrend::Line, "huge.csv"));
     let message = result.unwrap_err().to_string();
     assert!(
         !message.contains("straight line"),
@@ -483,11 +490,11 @@ fn huge_heights_are_named_or_scaled_never_a_straight_line() {
     for window in [Window::Hann, Window::None] {
         let unit = Profile::from_csv(&csv_of(n, shape), "unit.csv")
             .unwrap()
-            .spectrum(Some(0.8), window, "unit.csv")
+            .spectrum(Some(0.8), window, Detrend::Line, "unit.csv")
             .unwrap();
         let big = Profile::from_csv(&csv_of(n, |x| 1e152 * shape(x)), "big.csv")
             .unwrap()
-            .spectrum(Some(0.8), window, "big.csv")
+            .spectrum(Some(0.8), window, Detrend::Line, "big.csv")
             .unwrap();
         let peak = unit.variances.iter().copied().fold(0.0, f64::max);
         for (u, b) in unit.variances.iter().zip(&big.variances) {
@@ -536,7 +543,9 @@ fn a_synthetic_self_affine_profile_returns_its_spectrum_and_hurst_exponent() {
         });
         let profile = Profile::from_csv(&text, "self_affine.csv").unwrap();
         for window in [Window::None, Window::Hann] {
-            let measured = profile.spectrum(None, window, "self_affine.csv").unwrap();
+            let measured = profile
+                .spectrum(None, window, Detrend::Line, "self_affine.csv")
+                .unwrap();
             // H from the lines that carry the roughness.
             let (q, w): (Vec<f64>, Vec<f64>) = measured
                 .wavenumbers

@@ -520,3 +520,150 @@ fn klueppel_heinrich_without_an_active_cut_off_is_the_integral_over_the_whole_sp
         );
     }
 }
+
+/// The rubber of the direct-vs-recursion study (docs/multiscale/direct-vs-recursion.md): G∞ = 1,
+/// one branch G1 = 9, τ = 0.01, K = 1000.
+fn study_rubber() -> ViscoelasticParams {
+    ViscoelasticParams {
+        long_term_shear_modulus: 1.0,
+        bulk_modulus: 1000.0,
+        prony_moduli: vec![9.0],
+        relaxation_times: vec![0.01],
+    }
+}
+
+/// A CSV of `N` samples `x_j = j/N` (one period `L = 1`) of `Σ h cos(2πmx + φ)`.
+fn periodic_record(n: usize, parts: &[(usize, f64, f64)]) -> String {
+    let mut s = String::from("x,z\n");
+    for j in 0..n {
+        let x = j as f64 / n as f64;
+        let z: f64 = parts
+            .iter()
+            .map(|&(m, h, phi)| h * (2.0 * PI * m as f64 * x + phi).cos())
+            .sum();
+        s.push_str(&format!("{x:.17e},{z:.17e}\n"));
+    }
+    s
+}
+
+/// Persson 1D with `P = 1` of a profile's line spectrum at `p0`, per velocity.
+fn full_contact_1d_of_record(
+    text: &str,
+    detrend: crate::roughness::profile::Detrend,
+    p0: f64,
+    v: &[f64],
+) -> Vec<f64> {
+    use crate::roughness::profile::{Profile, Window};
+    let lines = Profile::from_csv(text, "record.csv")
+        .unwrap()
+        .spectrum(Some(0.8), Window::None, detrend, "record.csv")
+        .unwrap();
+    let spectrum = Spectrum::Lines(lines);
+    let scales = spectrum.scales(2.0).unwrap();
+    let nodes = spectrum.nodes(2.0).unwrap();
+    persson_1d(
+        &study_rubber(),
+        &spectrum,
+        &nodes,
+        &scales,
+        p0,
+        v,
+        ContactArea::Full,
+    )
+    .mu
+}
+
+#[test]
+fn full_contact_1d_persson_of_a_periodic_record_is_the_exact_sum_of_its_harmonics() {
+    // Two and three grid harmonics (the study's amplitudes h_i = 0.01 r_i^−0.8, with phases),
+    // read from a CSV of one period, the mean subtracted, no window: the periodogram has exactly
+    // the record's lines, and Persson 1D with P = 1 is Σ (k h)² Im E*(k v)/(4 p0) to round-off.
+    use crate::roughness::profile::Detrend;
+    let rubber = study_rubber();
+    let v = [0.16, 1.6, 16.0, 160.0, 1600.0];
+    let p0 = 1.0;
+    let h = |r: f64| 0.01 * r.powf(-0.8);
+    for parts in [
+        vec![(1, h(1.0), 0.0), (2, h(2.0), 0.0)],
+        vec![(1, h(1.0), 0.3), (3, h(3.0), 1.1), (9, h(9.0), 2.0)],
+    ] {
+        let mu = full_contact_1d_of_record(&periodic_record(256, &parts), Detrend::Mean, p0, &v);
+        for (i, &vi) in v.iter().enumerate() {
+            let exact: f64 = parts
+                .iter()
+                .map(|&(m, hm, _)| {
+                    let k = 2.0 * PI * m as f64;
+                    (k * hm).powi(2) * rubber.plane_strain_modulus(k * vi).im / (4.0 * p0)
+                })
+                .sum();
+            assert!(
+                rel(mu[i], exact) < 1e-10,
+                "{} harmonics, v = {vi}: {} vs {exact}",
+                parts.len(),
+                mu[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn least_squares_detrending_of_a_periodic_record_adds_the_predicted_sawtooth() {
+    // The same two-harmonic record with the default least-squares detrending: the fitted slope
+    // of a periodic record is not zero (Σ_j j ω^j = N/(ω − 1), ω = e^{2πi m/N}), and the
+    // subtracted line b Δx (j − j̄) has the DFT b Δx N/(ω̄_n − 1) at every line n ≥ 1. Persson 1D
+    // with P = 1 is the exact sum over the lines of (record − line), and 27 % above the sum of
+    // the two harmonics at v = 0.16.
+    use crate::roughness::profile::Detrend;
+    use nalgebra::Complex;
+    let rubber = study_rubber();
+    let (n, p0) = (256usize, 1.0);
+    let parts = [(1usize, 0.01, 0.0), (2, 0.01 * 2f64.powf(-0.8), 0.0)];
+    let v = [0.16, 1.6, 16.0];
+    let mu = full_contact_1d_of_record(&periodic_record(n, &parts), Detrend::Line, p0, &v);
+    let nf = n as f64;
+    let dx = 1.0 / nf;
+    let omega = |m: f64| Complex::from_polar(1.0, 2.0 * PI * m / nf);
+    // b = Σ_j (x_j − x̄) z_j / Σ_j (x_j − x̄)², Σ_j (x_j − x̄)² = Δx² N (N² − 1)/12.
+    let sxz: f64 = parts
+        .iter()
+        .map(|&(m, h, phi)| {
+            dx * h * (Complex::from_polar(1.0, phi) * nf / (omega(m as f64) - 1.0)).re
+        })
+        .sum();
+    let b = sxz / (dx * dx * nf * (nf * nf - 1.0) / 12.0);
+    for (i, &vi) in v.iter().enumerate() {
+        let mut predicted = 0.0;
+        for line in 1..n / 2 {
+            let mut z = -b * dx * nf / (omega(line as f64).conj() - 1.0);
+            for &(m, h, phi) in &parts {
+                if m == line {
+                    z += 0.5 * nf * h * Complex::from_polar(1.0, phi);
+                }
+            }
+            let w = 2.0 * z.norm_sqr() / (nf * nf);
+            let q = 2.0 * PI * line as f64;
+            predicted += q * q * (w / 2.0) * rubber.plane_strain_modulus(q * vi).im / p0;
+        }
+        // The Nyquist line (one-sided variance |Z|²/N²).
+        let z = -b * dx * nf / (omega(nf / 2.0).conj() - 1.0);
+        let q = PI * nf;
+        predicted +=
+            q * q * (z.norm_sqr() / (nf * nf) / 2.0) * rubber.plane_strain_modulus(q * vi).im / p0;
+        assert!(
+            rel(mu[i], predicted) < 1e-9,
+            "v = {vi}: {} vs {predicted}",
+            mu[i]
+        );
+        if i == 0 {
+            let exact: f64 = parts
+                .iter()
+                .map(|&(m, h, _)| {
+                    let k = 2.0 * PI * m as f64;
+                    (k * h).powi(2) * rubber.plane_strain_modulus(k * vi).im / (4.0 * p0)
+                })
+                .sum();
+            let excess = mu[i] / exact - 1.0;
+            assert!((0.26..0.28).contains(&excess), "excess {excess}");
+        }
+    }
+}

@@ -421,6 +421,31 @@ fn a_spectrum_scene_reports_its_realization_and_its_resolution() {
         "{:?}",
         shallow.warnings
     );
+    // The steepest slope: reported, at least the rms slope, and a warning beyond π/2 only.
+    let (m, rms) = (num(r, "max_slope"), num(r, "rms_slope"));
+    assert!(
+        m >= rms && m < std::f64::consts::FRAC_PI_2,
+        "{m} vs rms {rms}"
+    );
+    assert!(
+        spec.warnings.iter().all(|w| !w.contains("steepest slope")),
+        "{:?}",
+        spec.warnings
+    );
+    let steep = resolve(&rough_scene(
+        "type = \"spectrum\"\nseed = 3",
+        &ROUGHNESS.replace("rms_height = 0.003", "rms_height = 0.08"),
+        &fine,
+    ))
+    .unwrap();
+    let json = steep.resolved_json("rough.toml");
+    let slope = num(&json["derived"]["rough_surface"], "max_slope");
+    let w = steep.warnings.join("\n");
+    assert!(slope > std::f64::consts::FRAC_PI_2, "max slope {slope}");
+    assert!(
+        w.contains("steepest slope of the spectrum surface is") && w.contains("above π/2"),
+        "{w}"
+    );
 }
 
 /// Bad rough surfaces are refused, naming the field and what was expected.

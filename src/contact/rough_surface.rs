@@ -67,6 +67,8 @@ pub struct SurfaceStatistics {
     pub shortest_wavelength: f64,
     /// Largest `‖∇²s‖₂` found on the sampled points (at most the Hessian bound).
     pub max_curvature: f64,
+    /// Largest slope `|∇s|` found on the sampled points.
+    pub max_slope: f64,
 }
 
 /// A finite Fourier sum `s(x, z) = Σ_j A_j cos(q_j·(x, z) + φ_j)`.
@@ -257,14 +259,15 @@ impl FourierSurface {
     /// Statistics (rms height and slope exact, extremes sampled and polished by Newton).
     pub fn statistics(&self) -> SurfaceStatistics {
         let lmin = self.shortest_wavelength();
-        let (mx, mz) = sampled_extremes(self, self.period, lmin);
+        let e = sampled_extremes(self, self.period, lmin);
         SurfaceStatistics {
             rms_height: self.rms_height(),
             rms_slope: self.rms_slope(),
-            max_height: mx.0,
-            min_height: mz,
+            max_height: e.max_height,
+            min_height: e.min_height,
             shortest_wavelength: lmin,
-            max_curvature: mx.1,
+            max_curvature: e.max_curvature,
+            max_slope: e.max_slope,
         }
     }
 }
@@ -306,11 +309,15 @@ fn norm2(h: [[f64; 2]; 2]) -> f64 {
 /// `((max height, max ‖∇²s‖₂ sampled), min height)` of a surface periodic over `period` (an
 /// infinite `W`: invariant in z), sampled at `λ_min/16` (a profile) or `λ_min/6` (a surface) and
 /// the extremes polished by Newton on `∇s = 0`.
-fn sampled_extremes<S: RigidSurface + ?Sized>(
-    s: &S,
-    period: [f64; 2],
-    lmin: f64,
-) -> ((f64, f64), f64) {
+/// The sampled extremes of a surface: heights (polished by Newton), curvature and slope.
+struct Extremes {
+    max_height: f64,
+    min_height: f64,
+    max_curvature: f64,
+    max_slope: f64,
+}
+
+fn sampled_extremes<S: RigidSurface + ?Sized>(s: &S, period: [f64; 2], lmin: f64) -> Extremes {
     let per = if period[1].is_finite() { 6.0 } else { 16.0 };
     let nx = ((per * period[0] / lmin).ceil() as usize).max(8);
     let nz = if period[1].is_finite() {
@@ -322,9 +329,10 @@ fn sampled_extremes<S: RigidSurface + ?Sized>(
         period[0] / nx as f64,
         if nz > 1 { period[1] / nz as f64 } else { 0.0 },
     );
-    let (mut hi, mut lo, mut curv) = (
+    let (mut hi, mut lo, mut curv, mut slope) = (
         (f64::NEG_INFINITY, [0.0; 2]),
         (f64::INFINITY, [0.0; 2]),
+        0.0f64,
         0.0f64,
     );
     for j in 0..nz {
@@ -332,6 +340,7 @@ fn sampled_extremes<S: RigidSurface + ?Sized>(
             let p = [i as f64 * dx, j as f64 * dz];
             let jet = s.jet(p[0], p[1]);
             curv = curv.max(norm2(jet.hessian));
+            slope = slope.max(jet.gradient[0].hypot(jet.gradient[1]));
             if jet.height > hi.0 {
                 hi = (jet.height, p);
             }
@@ -377,7 +386,12 @@ fn sampled_extremes<S: RigidSurface + ?Sized>(
         }
         best
     };
-    ((polish(hi.1, 1.0), curv), polish(lo.1, -1.0))
+    Extremes {
+        max_height: polish(hi.1, 1.0),
+        min_height: polish(lo.1, -1.0),
+        max_curvature: curv,
+        max_slope: slope,
+    }
 }
 
 /// Coefficients `c` of the periodic cubic B-spline interpolating `f` on a uniform periodic grid:
@@ -568,14 +582,15 @@ impl PeriodicSpline {
         }
         let mean = s1 / w;
         let lmin = self.shortest_wavelength();
-        let ((max, curv), min) = sampled_extremes(self, self.period, lmin);
+        let e = sampled_extremes(self, self.period, lmin);
         SurfaceStatistics {
             rms_height: (s2 / w - mean * mean).max(0.0).sqrt(),
             rms_slope: (g2 / w).sqrt(),
-            max_height: max,
-            min_height: min,
+            max_height: e.max_height,
+            min_height: e.min_height,
             shortest_wavelength: lmin,
-            max_curvature: curv,
+            max_curvature: e.max_curvature,
+            max_slope: e.max_slope,
         }
     }
 }

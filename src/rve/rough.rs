@@ -8,7 +8,9 @@
 //! - the contact-face element size over the smallest radius of curvature (the largest `‖∇²s‖₂`
 //!   sampled on the surface): at most 0.5, as for the analytic surfaces;
 //! - the bottom element height against the decay depth `λ_min/2π` of the finest wavelength's
-//!   field: at most half of it.
+//!   field: at most half of it;
+//! - the steepest slope sampled on the surface: at most [`MAX_SLOPE`] `= π/2`, the slope
+//!   `2πh/λ` of the steepest sinusoid the analytic surfaces accept (`h/λ ≤ 0.25`).
 //!
 //! and as an error, the peak-to-valley height of the realization against `H/2`.
 
@@ -26,6 +28,11 @@ pub struct RoughError(pub String);
 
 /// Fewest elements per shortest wavelength before `validate` warns.
 pub const ELEMENTS_PER_SHORTEST: f64 = 8.0;
+
+/// Steepest slope `|∇s|` of a rough surface before `validate` warns: `π/2`, the largest slope
+/// `2πh/λ` of a sinusoid within the analytic surfaces' limit `h/λ ≤ 0.25` (steeper surfaces
+/// fold the contact face).
+pub const MAX_SLOPE: f64 = std::f64::consts::FRAC_PI_2;
 
 /// What the resolved scene reports of a rough surface (`derived.rough_surface`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -49,6 +56,8 @@ pub struct RoughInfo {
     /// The largest `‖∇²s‖₂` sampled, and the bound the projection uses.
     pub max_curvature: f64,
     pub hessian_bound: f64,
+    /// The steepest slope `|∇s|` sampled.
+    pub max_slope: f64,
     /// Elements per shortest wavelength along x (and z).
     pub elements_per_shortest_wavelength: Vec<f64>,
 }
@@ -256,6 +265,7 @@ pub fn info(scene: &Scene, shape: &SurfaceShape, st: SurfaceStatistics) -> Rough
         shortest_wavelength: st.shortest_wavelength,
         max_curvature: st.max_curvature,
         hessian_bound: shape.hessian_bound(),
+        max_slope: st.max_slope,
         elements_per_shortest_wavelength: per,
     }
 }
@@ -327,6 +337,12 @@ pub fn warnings(scene: &Scene, info: &RoughInfo) -> Vec<String> {
             info.kind,
             1.0 / info.max_curvature,
             (g.wavelength * info.max_curvature / 0.4).ceil()
+        ));
+    }
+    if info.max_slope > MAX_SLOPE {
+        out.push(format!(
+            "surface: the steepest slope of the {} surface is {:.3} (rms {:.3}), above π/2 = {MAX_SLOPE:.3},              the slope 2πh/λ of the steepest sinusoid the analytic surfaces accept (h/λ ≤ 0.25): the              contact face may fold; lower the roughness (rms_height or the heights of the file)",
+            info.kind, info.max_slope, info.rms_slope
         ));
     }
     let depth = lmin / (2.0 * std::f64::consts::PI);

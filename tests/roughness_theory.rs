@@ -237,31 +237,24 @@ fn bad_spectra_and_profiles_stop_theory_with_named_errors() {
             "`line` or `mean`",
         ],
     );
-    let scene = scene_with_roughness(&dir, "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"");
-    let o = support::run(&[
-        "theory",
-        scene.to_str().unwrap(),
-        "--pressure",
-        "0.2",
-        "--velocity",
-        "1,10",
-        "--out",
-        dir.join("good").to_str().unwrap(),
-    ]);
-    support::assert_success(&o, "theory on a profile");
-    let scene = scene_with_roughness(
-        &dir,
-        "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\ndetrend = \"mean\"\nwindow = \"none\"",
-    );
-    let o = support::run(&[
-        "theory",
-        scene.to_str().unwrap(),
-        "--pressure",
-        "0.2",
-        "--velocity",
-        "1",
-        "--out",
-        dir.join("good_mean").to_str().unwrap(),
-    ]);
-    support::assert_success(&o, "theory on a periodic profile, mean subtracted");
+    for (keys, out) in [
+        ("", "good"),
+        ("detrend = \"mean\"\nwindow = \"none\"", "good_mean"),
+    ] {
+        let scene = scene_with_roughness(
+            &dir,
+            &format!("[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\n{keys}"),
+        );
+        let o = support::run(&[
+            "theory",
+            scene.to_str().unwrap(),
+            "--pressure",
+            "0.2",
+            "--velocity",
+            "1,10",
+            "--out",
+            dir.join(out).to_str().unwrap(),
+        ]);
+        support::assert_success(&o, &format!("theory on a profile ({keys})"));
+    }
 }

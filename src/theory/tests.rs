@@ -532,6 +532,18 @@ fn study_rubber() -> ViscoelasticParams {
     }
 }
 
+/// `Σ (k h)² Im E*(k v)/(4 p0)` of grid harmonics `(m, h, φ)` over `L = 1`, from the modulus.
+fn exact_sum(parts: &[(usize, f64, f64)], v: f64, p0: f64) -> f64 {
+    let rubber = study_rubber();
+    parts
+        .iter()
+        .map(|&(m, h, _)| {
+            let k = 2.0 * PI * m as f64;
+            (k * h).powi(2) * rubber.plane_strain_modulus(k * v).im / (4.0 * p0)
+        })
+        .sum()
+}
+
 /// A CSV of `N` samples `x_j = j/N` (one period `L = 1`) of `Σ h cos(2πmx + φ)`.
 fn periodic_record(n: usize, parts: &[(usize, f64, f64)]) -> String {
     let mut s = String::from("x,z\n");
@@ -579,7 +591,6 @@ fn full_contact_1d_persson_of_a_periodic_record_is_the_exact_sum_of_its_harmonic
     // read from a CSV of one period, the mean subtracted, no window: the periodogram has exactly
     // the record's lines, and Persson 1D with P = 1 is Σ (k h)² Im E*(k v)/(4 p0) to round-off.
     use crate::roughness::profile::Detrend;
-    let rubber = study_rubber();
     let v = [0.16, 1.6, 16.0, 160.0, 1600.0];
     let p0 = 1.0;
     let h = |r: f64| 0.01 * r.powf(-0.8);
@@ -589,13 +600,7 @@ fn full_contact_1d_persson_of_a_periodic_record_is_the_exact_sum_of_its_harmonic
     ] {
         let mu = full_contact_1d_of_record(&periodic_record(256, &parts), Detrend::Mean, p0, &v);
         for (i, &vi) in v.iter().enumerate() {
-            let exact: f64 = parts
-                .iter()
-                .map(|&(m, hm, _)| {
-                    let k = 2.0 * PI * m as f64;
-                    (k * hm).powi(2) * rubber.plane_strain_modulus(k * vi).im / (4.0 * p0)
-                })
-                .sum();
+            let exact = exact_sum(&parts, vi, p0);
             assert!(
                 rel(mu[i], exact) < 1e-10,
                 "{} harmonics, v = {vi}: {} vs {exact}",
@@ -655,13 +660,7 @@ fn least_squares_detrending_of_a_periodic_record_adds_the_predicted_sawtooth() {
             mu[i]
         );
         if i == 0 {
-            let exact: f64 = parts
-                .iter()
-                .map(|&(m, h, _)| {
-                    let k = 2.0 * PI * m as f64;
-                    (k * h).powi(2) * rubber.plane_strain_modulus(k * vi).im / (4.0 * p0)
-                })
-                .sum();
+            let exact = exact_sum(&parts, vi, p0);
             let excess = mu[i] / exact - 1.0;
             assert!((0.26..0.28).contains(&excess), "excess {excess}");
         }

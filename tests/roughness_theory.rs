@@ -228,16 +228,33 @@ fn bad_spectra_and_profiles_stop_theory_with_named_errors() {
     );
     // A good profile runs (its file relative to the scene's folder).
     write("good.csv", 256, None);
-    let scene = scene_with_roughness(&dir, "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"");
-    let o = support::run(&[
-        "theory",
-        scene.to_str().unwrap(),
-        "--pressure",
-        "0.2",
-        "--velocity",
-        "1,10",
-        "--out",
-        dir.join("good").to_str().unwrap(),
-    ]);
-    support::assert_success(&o, "theory on a profile");
+    theory_fails(
+        &dir,
+        "[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\ndetrend = \"linear\"",
+        &[
+            "[roughness]",
+            "unknown variant `linear`",
+            "`line` or `mean`",
+        ],
+    );
+    for (keys, out) in [
+        ("", "good"),
+        ("detrend = \"mean\"\nwindow = \"none\"", "good_mean"),
+    ] {
+        let scene = scene_with_roughness(
+            &dir,
+            &format!("[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\n{keys}"),
+        );
+        let o = support::run(&[
+            "theory",
+            scene.to_str().unwrap(),
+            "--pressure",
+            "0.2",
+            "--velocity",
+            "1,10",
+            "--out",
+            dir.join(out).to_str().unwrap(),
+        ]);
+        support::assert_success(&o, &format!("theory on a profile ({keys})"));
+    }
 }

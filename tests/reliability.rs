@@ -563,6 +563,69 @@ fn a_run_predicted_far_beyond_the_work_bound_is_refused_unless_allow_long() {
     assert_eq!(read_json(&out.join("result.json"))["status"], "interrupted");
 }
 
+/// A scene that validates and is predicted at a second, but whose steps converge only through
+/// cutback after cutback (displacement-only elements, p = 3, at K/G∞ = 2³², as the run fuzz
+/// drew it): the run stops at its Newton budget, 50 × the work check's 5 iterations per load
+/// step (5 steps) plus one step's 7 × 25 for its cutbacks = 1425, with a named error, the
+/// locking advice as the likely cause and a failed result.json, instead of going on for minutes
+/// (before: 17 490 iterations, 392 cutbacks and 160 s for the fuzz's 17-step version, exit 0).
+#[test]
+fn a_run_that_converges_only_through_cutbacks_stops_at_its_newton_budget() {
+    let dir = scratch("reliability-newton-budget");
+    let text = std::fs::read_to_string(scene_path("good/sum_of_sinusoids_2d.toml")).unwrap();
+    let scene = write(
+        &dir,
+        "scene.toml",
+        &with_sets(
+            &text,
+            &[
+                ("loading.sliding_periods", Set::I(1)),
+                ("loading.steps_per_period", Set::I(4)),
+                ("loading.pressure_steps", Set::I(1)),
+                ("output.vtk_every", Set::I(0)),
+                ("material.bulk_modulus", Set::F(4294967296.0)),
+            ],
+            "sum_of_sinusoids_2d.toml",
+        ),
+    );
+    let predicted = {
+        let parsed = rubberfric::scene::Scene::from_file(&scene).unwrap();
+        rubberfric::campaign::session::predicted_seconds(&parsed)
+    };
+    assert!(predicted < 2.0, "predicted {predicted} s");
+    let out = dir.join("out");
+    let (code, t) = run_with_timeout(
+        &["run", s(&scene), "--quiet", "--out", s(&out)],
+        std::time::Duration::from_secs(120),
+        "the run at K/G = 2^32",
+    );
+    assert_eq!(code, Some(1), "{t}");
+    assert!(
+        t.contains("rubberfric: error: the Newton budget of the run is spent at step ")
+            && t.contains("more than the 1425 allowed")
+            && t.contains("--allow-long")
+            && t.contains("discretization.locking = \"mixed\""),
+        "{t}"
+    );
+    // The budget is checked after every solve: at most one solve (solver.max_newton = 25) over.
+    let spent: usize = t
+        .split("spent at step ")
+        .nth(1)
+        .and_then(|r| r.split(": ").nth(1))
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("the iterations spent in {t}"));
+    assert!((1426..=1425 + 25).contains(&spent), "{spent}: {t}");
+    let r = read_json(&out.join("result.json"));
+    assert_eq!(r["status"], "failed");
+    assert!(r["failure"]["step"].as_u64().is_some(), "{r}");
+    let cause = r["failure"]["likely_cause"].as_str().unwrap();
+    assert!(
+        cause.contains("K/G∞ = 4.295e9") && cause.contains("locking = \"none\""),
+        "{cause}"
+    );
+}
+
 // ---------------------------------------------------------------------------------------------
 // A results stage that cannot write
 // ---------------------------------------------------------------------------------------------

@@ -71,6 +71,8 @@ struct Counts {
     run: usize,
     finished: usize,
     named_errors: usize,
+    /// Of the named errors: runs stopped at their Newton budget.
+    newton_budget: usize,
     panics: usize,
     hangs: usize,
     nan_successes: usize,
@@ -182,6 +184,9 @@ fn mutated_scenes_run_without_panics_hangs_or_nan() {
             }
         } else if code == Some(1) && log.contains("rubberfric: error: ") {
             c.named_errors += 1;
+            if log.contains("the Newton budget of the run is spent") {
+                c.newton_budget += 1;
+            }
             // A run that started and failed says so in result.json.
             if let Ok(t) = std::fs::read_to_string(out.join("result.json")) {
                 let r: serde_json::Value = serde_json::from_str(&t).unwrap();

@@ -331,6 +331,7 @@ pub fn sweep(
                 shard,
                 costs,
                 quiet,
+                newton_budget: !allow_long,
             };
             let outcome = sweep::run_sweep_on(petsc, groups, &scene, &grid, out, &plan)?;
             let root = groups.world_rank() == 0;

@@ -34,7 +34,8 @@ pub struct RunRequest {
     #[arg(long)]
     pub allow_large: bool,
     /// Run even when the predicted work exceeds the bound of the work check (8 hours of
-    /// solving on one core).
+    /// solving on one core), and let the run take more Newton iterations than its budget (50
+    /// times the work check's per load step).
     #[arg(long)]
     pub allow_long: bool,
     /// Write a checkpoint into OUT/checkpoint every N steps and at the end (default: every
@@ -198,12 +199,20 @@ pub fn run(request: RunRequest) -> Result<u8, String> {
                 0
             }
         });
+        // A run whose steps converge only through cutback after cutback stops with an error
+        // once it has taken many times the Newton iterations of the work check's model.
+        let (iterations, basis, advice) = session::newton_budget(&scene);
         let control = RunControl {
             checkpoint_every,
             checkpoints: Some(&writes),
             resume: reads.as_ref().map(|r| r as &dyn CheckpointStore),
             interruptible: true,
             continue_sliding: false,
+            budget: (!allow_long).then_some(crate::friction::NewtonBudget {
+                iterations,
+                basis: &basis,
+                advice: &advice,
+            }),
         };
         crate::friction::observe::set_step_lines(!quiet);
         let status = run_scene(petsc, &spec, &out, &control, quiet)?;

@@ -212,6 +212,43 @@ pub fn predicted_work(scene: &Scene, points: usize) -> (f64, f64, &'static str, 
     (seconds, steps, what, per_iteration)
 }
 
+/// How many times the Newton iterations of [`check_work`]'s model a stepped run may take before
+/// it is stopped ([`newton_budget`]). The slowest converging cases of the stability suite take
+/// about 40 times (F-bar at K/G∞ = 10⁵: 202 iterations per step); a run whose every step needs
+/// cutbacks takes hundreds of times.
+pub const NEWTON_BUDGET_FACTOR: f64 = 50.0;
+
+/// The Newton budget of one stepped run of `scene`: [`NEWTON_BUDGET_FACTOR`] × the load steps ×
+/// [`NEWTON_PER_STEP`], plus the iterations of one step cut back `loading.max_cutbacks` times
+/// (so that a step that fails within the cutbacks the scene allows fails by them, with their
+/// message), with how it was set and what to change. `--allow-long` runs without it.
+pub fn newton_budget(scene: &Scene) -> (usize, String, String) {
+    let (_, steps, what, _) = predicted_work(scene, 1);
+    let cutbacks = scene.loading.max_cutbacks as usize;
+    let per_solve = scene.solver.max_newton as usize;
+    let iterations = (NEWTON_BUDGET_FACTOR * steps * NEWTON_PER_STEP).ceil() as usize
+        + (cutbacks + 1) * per_solve;
+    let basis = format!(
+        "{NEWTON_BUDGET_FACTOR} × the work check's {NEWTON_PER_STEP} per load step over {steps:.0} \
+         steps ({what}), plus {} for one step cut back loading.max_cutbacks = {cutbacks} times \
+         at solver.max_newton = {per_solve}",
+        (cutbacks + 1) * per_solve
+    );
+    let mut advice = Vec::new();
+    if crate::scene::locking_advice(scene).is_some() {
+        advice.push(format!(
+            "discretization.locking = \"mixed\" for K/G∞ = {:.3e} (the scene's warning says why)",
+            scene.material.bulk_modulus() / scene.material.shear_modulus()
+        ));
+    }
+    advice.push(
+        "more steps (loading.pressure_steps / loading.steps_per_period), or pass --allow-long \
+         to run without the budget"
+            .to_string(),
+    );
+    (iterations, basis, advice.join("; "))
+}
+
 /// The predicted seconds of solving of one run of `scene` on one core, by the model of
 /// [`check_work`] (load steps × Newton iterations × the cost of an iteration).
 pub fn predicted_seconds(scene: &Scene) -> f64 {

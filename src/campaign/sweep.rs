@@ -429,6 +429,9 @@ pub struct SweepPlan {
     /// Leave out the progress lines of each point's run (`sweep --quiet`): each point's line
     /// and result, warnings and errors stay.
     pub quiet: bool,
+    /// Stop a point's stepped run once it has spent its Newton budget
+    /// ([`super::session::newton_budget`]; off with `sweep --allow-long`).
+    pub newton_budget: bool,
 }
 
 /// The measured seconds (`wall_s`) of the points of an earlier sweep folder `dir` at the grid
@@ -747,12 +750,18 @@ pub fn run_sweep_on(
                 ""
             }
         ));
+        let (iterations, basis, advice) = super::session::newton_budget(scene);
         let control = |resume: bool| crate::friction::RunControl {
             checkpoint_every: 0,
             checkpoints: stepping.then_some(&store as &dyn crate::friction::CheckpointStore),
             resume: (stepping && resume).then_some(&store as &dyn crate::friction::CheckpointStore),
             interruptible: stepping,
             continue_sliding: false,
+            budget: plan.newton_budget.then_some(crate::friction::NewtonBudget {
+                iterations,
+                basis: &basis,
+                advice: &advice,
+            }),
         };
         let simulate = |resume: bool| {
             crate::friction::simulate_with(
@@ -1076,16 +1085,26 @@ fn write_outputs(
         Some(t) => format!("{head}, T = {}", short(t)),
         None => head,
     };
-    let x_of = |v: f64| tau_axis.map_or(v / lambda, |t| v * t / lambda);
+    // μ(v) is drawn against v in the scene's units (what the command line takes); the
+    // dimensionless vτ/λ (or v/λ) is a fixed multiple of it, named in the axis label.
+    let velocity_unit = format!("{}/{}", base.units.length, base.units.time);
     if velocities.len() > 1 && velocities.iter().all(|&v| v > 0.0) {
-        let x_label = if tau_axis.is_some() {
-            "v tau / lambda"
-        } else {
-            "v / lambda (excitation frequency)"
+        let x_label = match tau_axis {
+            Some(tau) => format!(
+                "v [{velocity_unit}]   (v tau / lambda = v x {} {}/{})",
+                short(tau / lambda),
+                base.units.time,
+                base.units.length
+            ),
+            None => format!(
+                "v [{velocity_unit}]   (excitation frequency v / lambda = v x {} /{})",
+                short(1.0 / lambda),
+                base.units.length
+            ),
         };
         let mut plot = Plot::new(
             "friction coefficient against sliding velocity (bars: transient uncertainty)",
-            x_label,
+            &x_label,
             "mu",
         )
         .log_x();
@@ -1100,43 +1119,32 @@ fn write_outputs(
                     .iter()
                     .filter(|r| same_value(r.pressure, p) && same_temperature(r.temperature, t))
                     .filter_map(|r| {
-                        r.mu.map(|m| (x_of(r.velocity), m, r.mu_uncertainty.unwrap_or(f64::NAN)))
+                        r.mu.map(|m| (r.velocity, m, r.mu_uncertainty.unwrap_or(f64::NAN)))
                     })
                     .collect();
                 let group = plot.series.len();
                 plot = plot.error_bars(&label(format!("p = {}", short(p)), t), pts);
-                // The analytic curve on a fine grid, where full contact holds.
-                let grid: Vec<(f64, Option<f64>)> = (0..=80)
-                    .map(|i| {
-                        let v = vmin * (vmax / vmin).powf(i as f64 / 80.0);
-                        let mut s = scene_at(t);
-                        s.loading.pressure = p;
-                        s.loading.velocity = v;
-                        (v, crate::rve::spec::analytic(&s).mu_linear)
-                    })
+                let theory = |v: f64| {
+                    let mut s = scene_at(t);
+                    s.loading.pressure = p;
+                    s.loading.velocity = v;
+                    crate::rve::spec::analytic(&s).mu_linear
+                };
+                // The analytic curve on a fine grid where full contact holds at every v; crosses
+                // at the sweep's velocities where it holds at some only.
+                let grid: Vec<f64> = (0..=80)
+                    .map(|i| vmin * (vmax / vmin).powf(i as f64 / 80.0))
                     .collect();
-                let curve: Vec<(f64, f64)> = grid
-                    .iter()
-                    .filter_map(|&(v, m)| m.map(|m| (x_of(v), m)))
-                    .collect();
-                if curve.len() < grid.len() {
-                    notes.push(match why_no_theory() {
-                        Some(why) => why,
-                        None if curve.is_empty() => format!(
-                            "linear theory absent for p = {}: partial contact (p0 below the full-contact pressure) at every v",
-                            short(p)
-                        ),
-                        None => format!(
-                            "linear theory for p = {} only where p0 reaches the full-contact pressure",
-                            short(p)
-                        ),
-                    });
-                }
-                if !curve.is_empty() {
-                    plot = plot
-                        .line(&label(format!("linear theory, p = {}", short(p)), t), curve)
-                        .colored_as(group);
-                }
+                let (drawn, note) = theory_series(
+                    plot,
+                    &label(format!("p = {}", short(p)), t),
+                    &grid,
+                    velocities,
+                    theory,
+                    why_no_theory(),
+                );
+                plot = drawn.colored_as(group);
+                notes.extend(note);
             }
         }
         notes.dedup();
@@ -1145,6 +1153,7 @@ fn write_outputs(
         }
         plot.write(&out.join("mu_vs_velocity.svg"))?;
     }
+    let x_of = |v: f64| tau_axis.map_or(v / lambda, |t| v * t / lambda);
     if with_t && velocities.iter().all(|&v| v > 0.0) {
         // Time–temperature superposition: μ(v, T) = μ(a_T v, T_ref) when only τ depends on T.
         let mut plot = Plot::new(
@@ -1204,32 +1213,33 @@ fn write_outputs(
                     .collect();
                 let group = plot.series.len();
                 plot = plot.error_bars(&label(format!("v = {}", short(v)), t), pts);
-                // The analytic curve where full contact holds, on a fine grid.
-                let lin: Vec<(f64, f64)> = (0..=80)
-                    .filter_map(|i| {
-                        let p = if positive {
+                let grid: Vec<f64> = (0..=80)
+                    .map(|i| {
+                        if positive {
                             pmin * (pmax / pmin).powf(i as f64 / 80.0)
                         } else {
                             pmin + (pmax - pmin) * i as f64 / 80.0
-                        };
-                        let mut s = scene_at(t);
-                        s.loading.pressure = p;
-                        s.loading.velocity = v;
-                        crate::rve::spec::analytic(&s)
-                            .mu_linear
-                            .map(|m| (p / g_inf, m))
+                        }
                     })
                     .collect();
-                if lin.len() < 81 {
-                    notes.push(why_no_theory().unwrap_or_else(|| {
-                        "linear theory only where p0 reaches the full-contact pressure".into()
-                    }));
-                }
-                if !lin.is_empty() {
-                    plot = plot
-                        .line(&label(format!("linear theory, v = {}", short(v)), t), lin)
-                        .colored_as(group);
-                }
+                let theory = |p: f64| {
+                    let mut s = scene_at(t);
+                    s.loading.pressure = p;
+                    s.loading.velocity = v;
+                    crate::rve::spec::analytic(&s).mu_linear
+                };
+                let on_axis: Vec<f64> = grid.iter().map(|p| p / g_inf).collect();
+                let at: Vec<f64> = pressures.iter().map(|p| p / g_inf).collect();
+                let (drawn, note) = theory_series(
+                    plot,
+                    &label(format!("v = {}", short(v)), t),
+                    &on_axis,
+                    &at,
+                    |x| theory(x * g_inf),
+                    why_no_theory(),
+                );
+                plot = drawn.colored_as(group);
+                notes.extend(note);
             }
         }
         notes.dedup();
@@ -1239,6 +1249,53 @@ fn write_outputs(
         plot.write(&out.join("mu_vs_pressure.svg"))?;
     }
     Ok(())
+}
+
+/// The linear theory `theory(x)` in `plot` beside the data of `what` (`p = 0.5`): a line over
+/// `grid` where it applies at every point of it; where it applies only in part (full contact
+/// only), crosses at the sweep's values `at` where it applies, labelled so, since a curve over
+/// the few grid points left looks like a drawing error; none where it applies nowhere. Returns
+/// the plot and the note that says why the line is absent or partial.
+fn theory_series(
+    plot: Plot,
+    what: &str,
+    grid: &[f64],
+    at: &[f64],
+    theory: impl Fn(f64) -> Option<f64>,
+    why_not: Option<String>,
+) -> (Plot, Option<String>) {
+    let curve: Vec<(f64, f64)> = grid
+        .iter()
+        .filter_map(|&x| theory(x).map(|m| (x, m)))
+        .collect();
+    if curve.len() == grid.len() {
+        return (plot.line(&format!("linear theory, {what}"), curve), None);
+    }
+    if let Some(why) = why_not {
+        return (plot, Some(why));
+    }
+    let crosses: Vec<(f64, f64)> = at
+        .iter()
+        .filter_map(|&x| theory(x).map(|m| (x, m)))
+        .collect();
+    if crosses.is_empty() {
+        return (
+            plot,
+            Some(format!(
+                "linear theory absent for {what}: partial contact (p0 below the full-contact \
+                 pressure) at every point"
+            )),
+        );
+    }
+    (
+        plot.crosses(
+            &format!("linear theory (full contact only), {what}"),
+            crosses,
+        ),
+        Some(format!(
+            "linear theory for {what} only where p0 reaches the full-contact pressure (crosses)"
+        )),
+    )
 }
 
 #[cfg(test)]

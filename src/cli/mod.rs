@@ -87,7 +87,8 @@ pub enum Command {
         #[arg(long)]
         resume: bool,
         /// Run even when the predicted work of the sweep exceeds the bound of the work check
-        /// (8 hours of solving on one core).
+        /// (8 hours of solving on one core), and let each point take more Newton iterations
+        /// than its budget (50 times the work check's per load step).
         #[arg(long)]
         allow_long: bool,
         /// Print only each point's line and result, warnings and errors (no per-run progress).

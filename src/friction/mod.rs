@@ -43,7 +43,7 @@ use observe::{Observer, Progress};
 pub use schedule::Phase;
 use schedule::{schedule, Stage};
 use stepper::Stepper;
-pub use stepper::{RunState, StepRecord, UzawaIterate};
+pub use stepper::{NewtonBudget, RunState, StepRecord, UzawaIterate};
 
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,6 +119,9 @@ pub struct RunControl<'c> {
     /// With `resume`: go on sliding even when the checkpoint's run had reached its steady state
     /// (to the scene's `loading.sliding_periods`; `--error-estimate`'s contact continuation).
     pub continue_sliding: bool,
+    /// The most Newton iterations the stepped load path may take ([`NewtonBudget`]; none:
+    /// unbounded).
+    pub budget: Option<NewtonBudget<'c>>,
 }
 
 impl RunControl<'_> {
@@ -496,6 +499,7 @@ impl Run<'_> {
             None => None,
         };
         let mut stepper = Stepper::new(spec, solver, problem);
+        stepper.budget = self.control.budget;
 
         let done_before = resumed.as_ref().map_or(0, |s| s.steps.len());
         let mut wall_before = 0.0;

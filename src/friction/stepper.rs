@@ -55,6 +55,20 @@ pub struct Totals {
     pub clamped: crate::contact::Excursion,
 }
 
+/// A bound on the Newton iterations of a whole run (a resumed run counts those before its
+/// checkpoint): the stepper stops with an error naming it once the iterations exceed it, so that
+/// a run whose steps converge only through cutback after cutback ends instead of going on for
+/// many times its predicted work.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonBudget<'b> {
+    /// The most Newton iterations the run may take.
+    pub iterations: usize,
+    /// How the bound was set (for the error message).
+    pub basis: &'b str,
+    /// What to change, and how to lift the bound (for the error message).
+    pub advice: &'b str,
+}
+
 /// A Newton solver (which owns the solution) and the RVE problem, advanced step by step.
 pub struct Stepper<'a, 's> {
     spec: &'a RveSpec,
@@ -73,6 +87,8 @@ pub struct Stepper<'a, 's> {
     /// Augmented Lagrangian: the final Uzawa iterate of every sliding step of this run
     /// (`estimate::contact_sensitivity`).
     pub contact_trace: Vec<UzawaIterate>,
+    /// The run's Newton budget (none: unbounded).
+    pub budget: Option<NewtonBudget<'a>>,
 }
 
 fn text(e: impl std::fmt::Display) -> String {
@@ -99,6 +115,7 @@ impl<'a, 's> Stepper<'a, 's> {
             last_increment: None,
             iterate: None,
             contact_trace: Vec::new(),
+            budget: None,
         }
     }
 
@@ -219,6 +236,22 @@ impl<'a, 's> Stepper<'a, 's> {
                 (converged, outcome) = self.solve_with_uzawa(&where_, &mut newton)?;
                 self.problem.set_ncp(Ncp::Max);
                 self.totals.complementarity_retries += 1;
+            }
+            if let Some(b) = self.budget {
+                let spent = self.totals.newton + newton;
+                if spent > b.iterations {
+                    return Err(format!(
+                        "the Newton budget of the run is spent at {where_}: {spent} iterations \
+                         and {} cutbacks in {number} load steps, more than the {} allowed ({}); \
+                         Newton converges only through cutback after cutback (sub-step {f:.3e} \
+                         of this step, last solve {}). Try {}",
+                        self.totals.cutbacks + cutbacks,
+                        b.iterations,
+                        b.basis,
+                        outcome.describe(),
+                        b.advice
+                    ));
+                }
             }
             if converged {
                 self.last_increment = if ds != 0.0 && dp == 0.0 {

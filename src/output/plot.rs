@@ -17,6 +17,8 @@ const SIZE: (u32, u32) = (900, 520);
 pub enum Style {
     Line,
     Markers,
+    /// Crosses (values of a formula at chosen points, beside measured markers).
+    Crosses,
     /// Markers with a vertical bar of ± the third value of each point.
     ErrorBars,
 }
@@ -142,6 +144,12 @@ impl Plot {
     pub fn markers(self, label: &str, points: Vec<(f64, f64)>) -> Plot {
         let p = points.into_iter().map(|(x, y)| (x, y, 0.0)).collect();
         self.push(label, p, Style::Markers)
+    }
+
+    /// Crosses at `points` (a formula's values where it applies, not a curve).
+    pub fn crosses(self, label: &str, points: Vec<(f64, f64)>) -> Plot {
+        let p = points.into_iter().map(|(x, y)| (x, y, 0.0)).collect();
+        self.push(label, p, Style::Crosses)
     }
 
     /// Markers with error bars `y ± error` (a non-finite error draws no bar).
@@ -308,6 +316,11 @@ impl Plot {
                         Style::Line => chart
                             .draw_series(LineSeries::new(xy, color.stroke_width(2)))
                             .map_err(|e| text(&e))?,
+                        Style::Crosses => chart
+                            .draw_series(
+                                xy.iter().map(|&p| Cross::new(p, 6, color.stroke_width(2))),
+                            )
+                            .map_err(|e| text(&e))?,
                         Style::Markers | Style::ErrorBars => {
                             if s.style == Style::ErrorBars {
                                 chart
@@ -339,6 +352,9 @@ impl Plot {
                             Style::Line => {
                                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                                     .into_dyn()
+                            }
+                            Style::Crosses => {
+                                Cross::new((x + 10, y), 6, color.stroke_width(2)).into_dyn()
                             }
                             _ => Circle::new((x + 10, y), 4, color.filled()).into_dyn(),
                         });

@@ -33,7 +33,9 @@ mod validate;
 pub use derived::{sliding_time_step, SizeEstimate};
 pub use error::{echo, SceneError};
 pub use overrides::Override;
-pub use plausibility::{PRESSURE_RATIO_BAND, SPECTRUM_MARGIN_DECADES};
+pub use plausibility::{
+    locking_advice, PRESSURE_RATIO_BAND, SLOW_NEWTON_BULK_RATIO, SPECTRUM_MARGIN_DECADES,
+};
 pub use reader::{display_name, is_stdin, stdin_text, SceneFile};
 pub use schema::{
     Adapt, Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic,

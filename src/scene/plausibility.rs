@@ -86,11 +86,40 @@ impl Scene {
                 }
             }
         }
+        if let Some(slow) = locking_advice(self) {
+            warnings.push(slow);
+        }
         if let Some(hint) = unit_hint(self) {
             warnings.push(hint);
         }
         warnings
     }
+}
+
+/// `K/G∞` from which displacement-based elements (`locking = "none"`, `"fbar"`) need markedly
+/// more Newton iterations per step (on the sum-of-sinusoids test scene, p = 3: 1.5–1.7 times
+/// those at K/G∞ = 10³ at 10⁴, 2.6–7 times at 10⁵; docs/stability.md).
+pub const SLOW_NEWTON_BULK_RATIO: f64 = 1e4;
+
+/// Advice for a nearly incompressible rubber on displacement-based elements: `K/G∞` at or
+/// above [`SLOW_NEWTON_BULK_RATIO`] with `discretization.locking` other than `"mixed"`.
+pub fn locking_advice(scene: &Scene) -> Option<String> {
+    let ratio = scene.material.bulk_modulus() / scene.material.shear_modulus();
+    let locking = scene.discretization.locking;
+    if !(ratio >= SLOW_NEWTON_BULK_RATIO) || locking == super::Locking::Mixed {
+        return None;
+    }
+    let name = match locking {
+        super::Locking::None => "none",
+        _ => "fbar",
+    };
+    Some(format!(
+        "material.bulk_modulus / material.shear_modulus = K/G∞ = {ratio:.3e} with \
+         discretization.locking = \"{name}\": displacement-based elements need more Newton \
+         iterations per step as K/G∞ grows (and cutbacks from about 10⁵); discretization.locking \
+         = \"mixed\" (degree ≥ 2, transient loading) keeps them at a few per step, or a K/G∞ \
+         of 10³ (ν ≈ 0.4995) is incompressible enough for rubber friction"
+    ))
 }
 
 /// A hint when the stresses look like another unit than the scene's label.
@@ -151,6 +180,32 @@ mod tests {
     #[test]
     fn the_default_scene_is_plausible() {
         assert_eq!(with(|_| {}), Vec::<String>::new());
+    }
+
+    #[test]
+    fn displacement_based_elements_at_a_large_bulk_ratio_get_the_locking_advice() {
+        use super::super::Locking;
+        let set = |k: f64, locking: Locking| {
+            with(|s| {
+                if let Material::Viscoelastic { bulk_modulus, .. } = &mut s.material {
+                    *bulk_modulus = k;
+                }
+                s.discretization.locking = locking;
+            })
+        };
+        let advised = |w: &[String]| w.iter().any(|w| w.contains("locking = \"mixed\""));
+        let g = Scene::default_scene().material.shear_modulus();
+        for locking in [Locking::None, Locking::Fbar] {
+            assert!(advised(&set(1e4 * g, locking)), "{locking:?}");
+            assert!(!advised(&set(0.99e4 * g, locking)), "{locking:?}");
+        }
+        assert!(!advised(&set(1e9 * g, Locking::Mixed)));
+        let w = set(4294967296.0 * g, Locking::None);
+        assert!(
+            w.iter()
+                .any(|w| w.contains("K/G∞ = 4.295e9") && w.contains("locking = \"none\"")),
+            "{w:?}"
+        );
     }
 
     #[test]

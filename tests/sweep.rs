@@ -168,4 +168,11 @@ fn a_resumed_sweep_runs_only_the_points_it_lacks() {
     );
     let table = run(&["table", sweep_dir.to_str().unwrap()]);
     assert_success(&table, "table of the resumed sweep");
+    // μ(v) is drawn against v in the scene's units, as the command line gave it; the label
+    // gives the factor to vτ/λ.
+    let svg = std::fs::read_to_string(sweep_dir.join("mu_vs_velocity.svg")).unwrap();
+    assert!(
+        svg.contains("v [mm/s]") && svg.contains("(v tau / lambda = v x 0.01 s/mm)"),
+        "{svg}"
+    );
 }

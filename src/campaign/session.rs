@@ -296,6 +296,12 @@ fn memory_limits() -> Vec<(String, u64)> {
 /// `memory.limit_in_bytes` (none when unlimited or unreadable).
 fn cgroup_limit() -> Option<(String, u64)> {
     let own = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    cgroup_limit_in(Path::new("/sys/fs/cgroup"), &own)
+}
+
+/// [`cgroup_limit`] for the membership `own` (the text of `/proc/self/cgroup`) under the cgroup
+/// file system mounted at `root`.
+fn cgroup_limit_in(root: &Path, own: &str) -> Option<(String, u64)> {
     let read = |file: PathBuf| -> Option<(String, u64)> {
         let text = std::fs::read_to_string(&file).ok()?;
         let bytes = text.trim().parse::<u64>().ok()?;
@@ -307,11 +313,11 @@ fn cgroup_limit() -> Option<(String, u64)> {
         let (_, controllers, path) = (parts.next()?, parts.next()?, parts.next()?);
         let path = path.trim_start_matches('/');
         if controllers.is_empty() {
-            if let Some(l) = read(Path::new("/sys/fs/cgroup").join(path).join("memory.max")) {
+            if let Some(l) = read(root.join(path).join("memory.max")) {
                 return Some(l);
             }
         } else if controllers.split(',').any(|c| c == "memory") {
-            let base = Path::new("/sys/fs/cgroup/memory");
+            let base = root.join("memory");
             if let Some(l) = read(base.join(path).join("memory.limit_in_bytes"))
                 .or_else(|| read(base.join("memory.limit_in_bytes")))
             {
@@ -357,4 +363,33 @@ pub fn record_invocation(scene: &Option<PathBuf>, petsc_options: &[String], stor
             .map_or_else(|| stored.to_string(), |p| crate::scene::display_name(p)),
         ..Default::default()
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cgroup_limit_in;
+
+    #[test]
+    fn the_cgroup_memory_limit_is_read_from_v2_and_v1_and_max_is_no_limit() {
+        let root = std::env::temp_dir().join(format!("rubberfric-cgroup-{}", std::process::id()));
+        let v2 = root.join("user.slice/job");
+        std::fs::create_dir_all(&v2).unwrap();
+        std::fs::write(v2.join("memory.max"), "8000000000\n").unwrap();
+        let (name, bytes) = cgroup_limit_in(&root, "0::/user.slice/job\n").unwrap();
+        assert_eq!(bytes, 8_000_000_000);
+        assert!(name.contains("memory.max"), "{name}");
+        std::fs::write(v2.join("memory.max"), "max\n").unwrap();
+        assert_eq!(cgroup_limit_in(&root, "0::/user.slice/job\n"), None);
+        let v1 = root.join("memory/batch");
+        std::fs::create_dir_all(&v1).unwrap();
+        std::fs::write(v1.join("memory.limit_in_bytes"), "4294967296\n").unwrap();
+        let own = "12:cpu,cpuacct:/batch\n11:memory:/batch\n";
+        let (name, bytes) = cgroup_limit_in(&root, own).unwrap();
+        assert_eq!(bytes, 4_294_967_296);
+        assert!(name.contains("memory.limit_in_bytes"), "{name}");
+        // v1's "no limit" is the largest page-aligned i64.
+        std::fs::write(v1.join("memory.limit_in_bytes"), "9223372036854771712\n").unwrap();
+        assert_eq!(cgroup_limit_in(&root, own), None);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }

@@ -1212,7 +1212,7 @@ fn write_outputs(
                     })
                     .collect();
                 let group = plot.series.len();
-                plot = plot.error_bars(&label(format!("v = {}", short(v)), t), pts);
+                plot = plot.error_bars(&label(format!("v = {} {velocity_unit}", short(v)), t), pts);
                 let grid: Vec<f64> = (0..=80)
                     .map(|i| {
                         if positive {
@@ -1232,7 +1232,7 @@ fn write_outputs(
                 let at: Vec<f64> = pressures.iter().map(|p| p / g_inf).collect();
                 let (drawn, note) = theory_series(
                     plot,
-                    &label(format!("v = {}", short(v)), t),
+                    &label(format!("v = {} {velocity_unit}", short(v)), t),
                     &on_axis,
                     &at,
                     |x| theory(x * g_inf),
@@ -1301,6 +1301,66 @@ fn theory_series(
 #[cfg(test)]
 mod tests {
     use super::parse_values;
+
+    #[test]
+    fn the_linear_theory_is_a_line_where_it_applies_everywhere_and_crosses_where_in_part() {
+        use crate::output::plot::{Plot, Style};
+        let grid: Vec<f64> = (0..=10).map(|i| 1.0 + i as f64).collect();
+        let at = [1.0, 5.0, 11.0];
+        let everywhere = |x: f64| Some(0.1 * x);
+        let (p, note) = super::theory_series(
+            Plot::new("t", "x", "y"),
+            "p = 1",
+            &grid,
+            &at,
+            everywhere,
+            None,
+        );
+        assert_eq!(p.series.len(), 1);
+        assert_eq!(p.series[0].style, Style::Line);
+        assert_eq!(p.series[0].points.len(), grid.len());
+        assert_eq!(note, None);
+        // Full contact below x = 3 only: a stub of two grid points would look like a drawing
+        // error; crosses at the sweep's point there instead, with the legend and a note.
+        let low = |x: f64| (x < 3.0).then_some(0.1 * x);
+        let (p, note) =
+            super::theory_series(Plot::new("t", "x", "y"), "p = 1", &grid, &at, low, None);
+        assert_eq!(p.series.len(), 1);
+        assert_eq!(p.series[0].style, Style::Crosses);
+        assert_eq!(
+            p.series[0].label,
+            "linear theory (full contact only), p = 1"
+        );
+        assert_eq!(p.series[0].points, vec![(1.0, 0.1, 0.0)]);
+        assert!(note
+            .unwrap()
+            .contains("only where p0 reaches the full-contact pressure"));
+        assert!(p
+            .to_svg()
+            .contains("linear theory (full contact only), p = 1"));
+        // Nowhere: nothing drawn, a note; and a reason given by the caller wins.
+        let (p, note) = super::theory_series(
+            Plot::new("t", "x", "y"),
+            "p = 1",
+            &grid,
+            &at,
+            |_| None,
+            None,
+        );
+        assert!(p.series.is_empty());
+        assert!(note.unwrap().contains("absent for p = 1"));
+        let why = Some("no linear theory: it is for a single sinusoid".to_string());
+        let (p, note) = super::theory_series(
+            Plot::new("t", "x", "y"),
+            "p = 1",
+            &grid,
+            &at,
+            low,
+            why.clone(),
+        );
+        assert!(p.series.is_empty());
+        assert_eq!(note, why);
+    }
 
     #[test]
     fn a_long_value_is_echoed_shortened() {

@@ -565,8 +565,8 @@ fn a_run_predicted_far_beyond_the_work_bound_is_refused_unless_allow_long() {
 
 /// A scene that validates and is predicted at a second, but whose steps converge only through
 /// cutback after cutback (displacement-only elements, p = 3, at K/G∞ = 2³², as the run fuzz
-/// drew it): the run stops at its Newton budget, 50 × the work check's 5 iterations per load
-/// step (5 steps) plus one step's 7 × 25 for its cutbacks = 1425, with a named error, the
+/// drew it): the run stops at its Newton budget, 20 × the work check's 5 iterations per load
+/// step (5 steps) plus one step's 7 × 25 for its cutbacks = 675, with a named error, the
 /// locking advice as the likely cause and a failed result.json, instead of going on for minutes
 /// (before: 17 490 iterations, 392 cutbacks and 160 s for the fuzz's 17-step version, exit 0).
 #[test]
@@ -602,7 +602,7 @@ fn a_run_that_converges_only_through_cutbacks_stops_at_its_newton_budget() {
     assert_eq!(code, Some(1), "{t}");
     assert!(
         t.contains("rubberfric: error: the Newton budget of the run is spent at step ")
-            && t.contains("more than the 1425 allowed")
+            && t.contains("more than the 675 allowed")
             && t.contains("--allow-long")
             && t.contains("discretization.locking = \"mixed\""),
         "{t}"
@@ -615,7 +615,7 @@ fn a_run_that_converges_only_through_cutbacks_stops_at_its_newton_budget() {
         .and_then(|r| r.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("the iterations spent in {t}"));
-    assert!((1426..=1425 + 25).contains(&spent), "{spent}: {t}");
+    assert!((676..=675 + 25).contains(&spent), "{spent}: {t}");
     let r = read_json(&out.join("result.json"));
     assert_eq!(r["status"], "failed");
     assert!(r["failure"]["step"].as_u64().is_some(), "{r}");

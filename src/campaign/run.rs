@@ -34,7 +34,7 @@ pub struct RunRequest {
     #[arg(long)]
     pub allow_large: bool,
     /// Run even when the predicted work exceeds the bound of the work check (8 hours of
-    /// solving on one core), and let the run take more Newton iterations than its budget (50
+    /// solving on one core), and let the run take more Newton iterations than its budget (20
     /// times the work check's per load step).
     #[arg(long)]
     pub allow_long: bool,

@@ -213,10 +213,11 @@ pub fn predicted_work(scene: &Scene, points: usize) -> (f64, f64, &'static str, 
 }
 
 /// How many times the Newton iterations of [`check_work`]'s model a stepped run may take before
-/// it is stopped ([`newton_budget`]). The slowest converging cases of the stability suite take
-/// about 40 times (F-bar at K/G∞ = 10⁵: 202 iterations per step); a run whose every step needs
-/// cutbacks takes hundreds of times.
-pub const NEWTON_BUDGET_FACTOR: f64 = 50.0;
+/// it is stopped ([`newton_budget`]): 100 per load step on average. Of the stability suite's
+/// cases only F-bar at K/G∞ = 10⁵ takes more (202 per step, 40 times; the mixed formulation
+/// takes 4 there), the next is at 5 times; a run whose every step converges only through
+/// cutbacks takes hundreds of times (1 000 per step at K/G∞ = 2³² on displacement elements).
+pub const NEWTON_BUDGET_FACTOR: f64 = 20.0;
 
 /// The Newton budget of one stepped run of `scene`: [`NEWTON_BUDGET_FACTOR`] × the load steps ×
 /// [`NEWTON_PER_STEP`], plus the iterations of one step cut back `loading.max_cutbacks` times

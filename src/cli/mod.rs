@@ -88,7 +88,7 @@ pub enum Command {
         resume: bool,
         /// Run even when the predicted work of the sweep exceeds the bound of the work check
         /// (8 hours of solving on one core), and let each point take more Newton iterations
-        /// than its budget (50 times the work check's per load step).
+        /// than its budget (20 times the work check's per load step).
         #[arg(long)]
         allow_long: bool,
         /// Print only each point's line and result, warnings and errors (no per-run progress).

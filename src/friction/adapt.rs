@@ -7,29 +7,74 @@
 //! once more, until every edge lies within [`EDGE_TOLERANCE`] of its smallest neighbouring
 //! element of its knot, or after [`MAX_PLACEMENTS`] placements (then the run says so). With the
 //! edges on knots the state does not depend on where the surface sits against the mesh, so each
-//! solve takes one surface position.
+//! solve takes one surface position. With [`EdgeContinuity::C0`] the knot on each edge is
+//! repeated to multiplicity p, so that displacement and multiplier may turn a corner there.
+//!
+//! The knots are moved by a secant step per edge on `g(t) = e(t) − t`, the distance of the
+//! discrete edge `e` from the knot `t` placed for it: the first placement puts the knots on the
+//! pilot's edges, the second goes halfway (the measured slope `de/dt` is about −1, so
+//! `g' ≈ −2`), the later ones take the secant of the last two placements of that edge,
+//! `t ← t − g (t − t_prev)/(g − g_prev)`, falling back to the halfway step when the secant slope
+//! is not clearly negative and limiting a step to twice the edge's distance.
 
 use std::time::Instant;
 
 use crate::iga::Grading;
 use crate::petsc::Petsc;
-use crate::rve::adapt::{self, edge_misfit, reference_edges, EDGE_TOLERANCE};
+use crate::rve::adapt::{self, edge_misfit, reference_edges, EdgeContinuity, EDGE_TOLERANCE};
 use crate::rve::RveSpec;
 
 use super::observe::Observer;
 use super::{Measured, RunControl, RunStatus, RunSummary};
 
-/// The share of an edge's move the knots follow from the second placement on.
+/// The share of an edge's move the knots follow at the second placement, and whenever the
+/// secant slope is unusable.
 pub const RELAXATION: f64 = 0.5;
 
 /// The most placements of the knots after the pilot solve.
-pub const MAX_PLACEMENTS: usize = 4;
+pub const MAX_PLACEMENTS: usize = 6;
+
+/// The next knot of each edge from the last two placements `(t, g)` of it (`g = e − t`, periodic
+/// differences, parametric): the secant root of `g`, or `t + RELAXATION · g` without a usable
+/// slope (`previous` absent or of another edge count, `dg/dt ≥ −0.2`, or the knots not moved).
+/// A step is at most `2 |g|`.
+pub fn secant_knots(
+    targeted: &[f64],
+    edges: &[f64],
+    previous: Option<(&[f64], &[f64])>,
+) -> Vec<f64> {
+    let wrap = |d: f64| d - d.round();
+    targeted
+        .iter()
+        .zip(edges)
+        .enumerate()
+        .map(|(j, (&t, &e))| {
+            let g = wrap(e - t);
+            let mut step = RELAXATION * g;
+            if let Some((tp, ep)) =
+                previous.filter(|(tp, ep)| tp.len() == targeted.len() && ep.len() == edges.len())
+            {
+                let dt = wrap(t - tp[j]);
+                let gp = wrap(ep[j] - tp[j]);
+                if dt.abs() > 1e-12 {
+                    let slope = (g - gp) / dt;
+                    if slope.is_finite() && slope < -0.2 {
+                        step = (-g / slope).clamp(-2.0 * g.abs(), 2.0 * g.abs());
+                    }
+                }
+            }
+            (t + step).rem_euclid(1.0)
+        })
+        .collect()
+}
 
 /// How the knots were placed on the contact edges.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Adaptation {
     /// The growth ratio of the element widths away from the edges.
     pub ratio: f64,
+    /// The continuity across the edge knots.
+    pub continuity: EdgeContinuity,
     /// The contact edges of the final state, reference x (sorted, in `[0, L)`).
     pub edges: Vec<f64>,
     /// The largest distance of an edge from its knot, in widths of its smaller neighbouring
@@ -83,6 +128,8 @@ pub(super) fn adapted(
     let mut current = spec.clone();
     current.load.steady_shifts = 1;
     let mut targeted: Option<Vec<f64>> = None;
+    // The knots and edges of the placement before the last (for the secant step).
+    let mut previous: Option<(Vec<f64>, Vec<f64>)> = None;
     let mut counts: Option<Vec<usize>> = None;
     let mut solves: Vec<AdaptationSolve> = Vec::new();
     let mut earlier = (0usize, 0usize, 0usize, 0usize);
@@ -152,6 +199,7 @@ pub(super) fn adapted(
             if let Some(report) = summary.steady_report.as_mut() {
                 report.adaptation = Some(Adaptation {
                     ratio,
+                    continuity: spec.edge_continuity,
                     edges: edges.iter().map(|x| x * length).collect(),
                     misfit: misfit.unwrap_or(0.0),
                     converged,
@@ -168,16 +216,34 @@ pub(super) fn adapted(
         earlier.1 += summary.cutbacks;
         earlier.2 += summary.uzawa_updates;
         earlier.3 += summary.complementarity_retries;
-        // The edges of a solve move away from the knots placed for them as much as those were
-        // off (the discrete edge stays clear of a node): the knots go halfway.
+        // The edges of a solve move away from the knots placed for them about as much as those
+        // were off (the discrete edge stays clear of a node): a secant step per edge.
         let next = match targeted.as_ref() {
-            Some(t) if t.len() == edges.len() => adapt::relaxed_edges(t, &edges, RELAXATION),
+            Some(t) if t.len() == edges.len() => {
+                let before = previous
+                    .as_ref()
+                    .map(|(tp, ep)| (tp.as_slice(), ep.as_slice()));
+                secant_knots(t, &edges, before)
+            }
             _ => edges.clone(),
         };
+        previous = targeted
+            .take()
+            .filter(|t| t.len() == edges.len())
+            .map(|t| (t, edges.clone()));
         let (placed, used) = adapt::placement(&next, spec.elements[0], ratio, counts.as_deref())?;
         counts = Some(used);
         current.elements[0] = placed.len() - 1;
-        current.lateral_grading[0] = Grading::Breakpoints(placed);
+        let multiplicity =
+            adapt::edge_multiplicities(&placed, &next, spec.degree, spec.edge_continuity);
+        current.lateral_grading[0] = if multiplicity.iter().all(|&m| m == 1) {
+            Grading::Breakpoints(placed)
+        } else {
+            Grading::Repeated {
+                breakpoints: placed,
+                multiplicity,
+            }
+        };
         targeted = Some(next);
         snapshots.restart(petsc.rank() == 0);
     }

@@ -119,6 +119,13 @@ pub enum Grading {
     Geometric { ratio: f64 },
     /// Explicit breakpoints, strictly increasing from 0 to 1.
     Breakpoints(Vec<f64>),
+    /// Explicit breakpoints, each repeated `multiplicity[j]` times in the knot vector
+    /// (`1 ≤ multiplicity ≤ p`: continuity `C^{p−m}` there; periodic: the first and last are
+    /// the same point and carry the same multiplicity).
+    Repeated {
+        breakpoints: Vec<f64>,
+        multiplicity: Vec<usize>,
+    },
 }
 
 impl Grading {
@@ -164,6 +171,29 @@ impl Grading {
                 check_increasing(b)?;
                 Ok(b.clone())
             }
+            Grading::Repeated { breakpoints, .. } => {
+                Grading::Breakpoints(breakpoints.clone()).breakpoints(elements)
+            }
+        }
+    }
+
+    /// The multiplicity of each breakpoint (1 unless [`Grading::Repeated`]).
+    pub fn multiplicities(&self, elements: usize) -> Result<Vec<usize>, KnotError> {
+        match self {
+            Grading::Repeated {
+                breakpoints,
+                multiplicity,
+            } => {
+                if multiplicity.len() != breakpoints.len() {
+                    return Err(KnotError::TooFewElements {
+                        elements: multiplicity.len().saturating_sub(1),
+                        minimum: breakpoints.len().saturating_sub(1),
+                        periodic: false,
+                    });
+                }
+                Ok(multiplicity.clone())
+            }
+            _ => Ok(vec![1; elements + 1]),
         }
     }
 }
@@ -307,6 +337,62 @@ impl KnotVector {
         knots.extend_from_slice(breakpoints);
         for k in 1..=degree {
             knots.push(breakpoints[k] + period);
+        }
+        Ok(Self::from_parts(degree, knots, true))
+    }
+
+    /// Periodic knot vector on the breakpoints `0 = b_0 < … < b_n = 1` with breakpoint `b_j`
+    /// repeated `multiplicity[j]` times (`1 ≤ m_j ≤ p`, `m_0 = m_n`: the same point of the
+    /// period). One period holds the knots `s_0 ≤ … ≤ s_{N−1}` (`N = Σ_{j<n} m_j`, `s_0 = 0`);
+    /// the extended vector is `s_{N−k} − 1` (`k = p…1`), `s_0 … s_{N−1}`, `s_k + 1` (`k = 0…p`),
+    /// with `N` distinct periodic functions (function `i` and `i + N` are one). The basis is
+    /// `C^{p−m_j}` at `b_j` (C⁰ for `m_j = p`) and `C^{p−1}` elsewhere; the elements are the
+    /// `n` non-empty spans. All multiplicities 1 give [`KnotVector::periodic`].
+    pub fn periodic_with_multiplicity(
+        degree: usize,
+        breakpoints: &[f64],
+        multiplicity: &[usize],
+    ) -> Result<Self, KnotError> {
+        if degree == 0 {
+            return Err(KnotError::ZeroDegree);
+        }
+        let n = breakpoints.len().saturating_sub(1);
+        if n == 0 || multiplicity.len() != n + 1 {
+            return Err(KnotError::TooFewElements {
+                elements: n,
+                minimum: degree + 1,
+                periodic: true,
+            });
+        }
+        check_increasing(breakpoints)?;
+        for (j, &m) in multiplicity.iter().enumerate() {
+            if m == 0 || m > degree || (j == n && m != multiplicity[0]) {
+                return Err(KnotError::InvalidMultiplicity {
+                    knot: breakpoints[j],
+                    multiplicity: m,
+                    maximum: if j == n { multiplicity[0] } else { degree },
+                });
+            }
+        }
+        let period = breakpoints[n] - breakpoints[0];
+        let one: Vec<f64> = (0..n)
+            .flat_map(|j| std::iter::repeat(breakpoints[j]).take(multiplicity[j]))
+            .collect();
+        let total = one.len();
+        if total < degree + 1 {
+            return Err(KnotError::TooFewElements {
+                elements: n,
+                minimum: degree + 1,
+                periodic: true,
+            });
+        }
+        let mut knots = Vec::with_capacity(total + 2 * degree + 1);
+        for k in (1..=degree).rev() {
+            knots.push(one[total - k] - period);
+        }
+        knots.extend_from_slice(&one);
+        for &s in one.iter().cycle().take(degree + 1) {
+            knots.push(s + period);
         }
         Ok(Self::from_parts(degree, knots, true))
     }
@@ -615,6 +701,10 @@ mod tests {
                 .unwrap(),
             );
         }
+        for p in 1..=4 {
+            v.push(repeated_sample(p, p));
+            v.push(repeated_sample(p, 1.max(p - 1)));
+        }
         v.push(
             KnotVector::open_from_knots(
                 3,
@@ -623,6 +713,104 @@ mod tests {
             .unwrap(),
         );
         v
+    }
+
+    /// Uneven periodic breakpoints with multiplicity `m` at 0 (≡ 1) and at 0.4 and 0.47.
+    fn repeated_sample(p: usize, m: usize) -> KnotVector {
+        let b = [0.0, 0.15, 0.4, 0.47, 0.55, 0.8, 1.0];
+        let mult = [m, 1, m, m, 1, 1, m];
+        KnotVector::periodic_with_multiplicity(p, &b, &mult).unwrap()
+    }
+
+    /// Derivatives `0..=p` from the left and the right of `u` of the periodic field `Σ c_{wrap(i)} N_i`.
+    fn one_sided(kv: &KnotVector, coeff: &[f64], u: f64) -> (Vec<f64>, Vec<f64>) {
+        let p = kv.degree();
+        let eval = |span: usize, x: f64| -> Vec<f64> {
+            let d = kv.basis_derivatives(span, x, p);
+            (0..=p)
+                .map(|k| {
+                    (0..=p)
+                        .map(|j| coeff[kv.wrap(span - p + j)] * d[k][j])
+                        .sum()
+                })
+                .collect()
+        };
+        let elements = kv.elements();
+        // The element ending at u (the last one for u = 0 ≡ 1) and the one starting there.
+        let ends = if u == 0.0 { 1.0 } else { u };
+        let left = elements.iter().find(|s| s.upper == ends).unwrap();
+        let right = elements.iter().find(|s| s.lower == u).unwrap();
+        (eval(left.span, left.upper), eval(right.span, right.lower))
+    }
+
+    /// A knot of multiplicity `m` makes the periodic field exactly `C^{p−m}` there: derivatives up
+    /// to `p − m` agree on both sides, the next one jumps (for a generic field); simple knots and
+    /// the period boundary behave the same way.
+    #[test]
+    fn repeated_periodic_knots_lower_the_continuity_there_only() {
+        for p in 1..=4 {
+            for m in 1..=p {
+                let kv = repeated_sample(p, m);
+                assert_eq!(kv.n_elements(), 6);
+                assert_eq!(kv.n_unique(), 3 + 3 * m);
+                assert!(kv.is_periodic());
+                let coeff: Vec<f64> = (0..kv.n_unique())
+                    .map(|i| ((i * 7 + 3) % 5) as f64 - 1.3 * i as f64 + 0.2 * (i * i) as f64)
+                    .collect();
+                for (b, mult) in [
+                    (0.0, m),
+                    (0.15, 1),
+                    (0.4, m),
+                    (0.47, m),
+                    (0.55, 1),
+                    (0.8, 1),
+                ] {
+                    let (l, r) = one_sided(&kv, &coeff, b);
+                    let smooth = p - mult;
+                    for k in 0..=smooth {
+                        let scale = 1.0 + l[k].abs() + r[k].abs();
+                        assert!(
+                            (l[k] - r[k]).abs() < 1e-9 * scale,
+                            "p={p} m={m} knot {b}: derivative {k} {} vs {}",
+                            l[k],
+                            r[k]
+                        );
+                    }
+                    let k = smooth + 1;
+                    assert!(
+                        (l[k] - r[k]).abs() > 1e-6 * (1.0 + l[k].abs()),
+                        "p={p} m={m} knot {b}: derivative {k} does not jump ({} vs {})",
+                        l[k],
+                        r[k]
+                    );
+                }
+            }
+        }
+    }
+
+    /// Multiplicity 1 everywhere is the plain periodic vector; bad multiplicities are refused.
+    #[test]
+    fn periodic_multiplicities_are_checked() {
+        let b = [0.0, 0.2, 0.5, 0.7, 1.0];
+        assert_eq!(
+            KnotVector::periodic_with_multiplicity(2, &b, &[1; 5]).unwrap(),
+            KnotVector::periodic(2, &b).unwrap()
+        );
+        for bad in [[1, 3, 1, 1, 1], [1, 0, 1, 1, 1], [2, 1, 1, 1, 1]] {
+            assert!(
+                matches!(
+                    KnotVector::periodic_with_multiplicity(2, &b, &bad),
+                    Err(KnotError::InvalidMultiplicity { .. })
+                ),
+                "{bad:?}"
+            );
+        }
+        assert!(KnotVector::periodic_with_multiplicity(2, &b, &[1; 4]).is_err());
+        assert!(KnotVector::periodic_with_multiplicity(2, &[0.0, 0.5, 0.5, 1.0], &[1; 4]).is_err());
+        // Two elements of degree 2 are too few unless a knot is repeated.
+        assert!(KnotVector::periodic_with_multiplicity(2, &[0.0, 0.5, 1.0], &[1; 3]).is_err());
+        let kv = KnotVector::periodic_with_multiplicity(2, &[0.0, 0.5, 1.0], &[2, 1, 2]).unwrap();
+        assert_eq!((kv.n_elements(), kv.n_unique()), (2, 3));
     }
 
     #[test]

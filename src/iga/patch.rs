@@ -335,7 +335,7 @@ impl Patch {
     }
 
     /// [`Patch::rectangle`] with the breakpoints along x spaced by `grading[0]` as well (a
-    /// periodic x takes [`Grading::Uniform`] or [`Grading::Breakpoints`]).
+    /// periodic x takes [`Grading::Uniform`], [`Grading::Breakpoints`] or [`Grading::Repeated`]).
     pub fn rectangle_graded(
         length: f64,
         height: f64,
@@ -853,7 +853,21 @@ fn lateral_knots(
 ) -> Result<KnotVector, KnotError> {
     match (periodic, grading) {
         (true, Grading::Uniform) => KnotVector::periodic_uniform(degree, elements),
+        (true, g @ Grading::Repeated { .. }) => KnotVector::periodic_with_multiplicity(
+            degree,
+            &g.breakpoints(elements)?,
+            &g.multiplicities(elements)?,
+        ),
         (true, g) => KnotVector::periodic(degree, &g.breakpoints(elements)?),
+        (false, g @ Grading::Repeated { .. }) => {
+            let (b, m) = (g.breakpoints(elements)?, g.multiplicities(elements)?);
+            let mut knots = vec![b[0]; degree + 1];
+            for j in 1..elements {
+                knots.extend(std::iter::repeat(b[j]).take(m[j]));
+            }
+            knots.extend(std::iter::repeat(b[elements]).take(degree + 1));
+            KnotVector::open_from_knots(degree, knots)
+        }
         (false, g) => KnotVector::open_graded(degree, elements, g),
     }
 }

@@ -238,6 +238,8 @@ pub struct SteadySolve {
 pub struct AdaptationRecord {
     /// Growth ratio of the element widths away from each edge.
     pub ratio: f64,
+    /// The continuity across the knot on each edge (`"c0"`: multiplicity p; `"smooth"`).
+    pub edge_continuity: &'static str,
     /// Whether every edge ended within `misfit_tolerance` of its knot.
     pub converged: bool,
     /// The largest distance of an edge from its knot, in widths of its smaller neighbouring
@@ -342,6 +344,7 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
             linear_iterations: r.linear_iterations as u64,
             adaptation: r.adaptation.as_ref().map(|a| AdaptationRecord {
                 ratio: a.ratio,
+                edge_continuity: a.continuity.name(),
                 converged: a.converged,
                 misfit: a.misfit,
                 misfit_tolerance: crate::rve::adapt::EDGE_TOLERANCE,

@@ -25,6 +25,51 @@
 
 use crate::contact::FaceSamples;
 
+/// The continuity of the basis across the knot on a contact edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EdgeContinuity {
+    /// The edge knot repeated to multiplicity p: C⁰ across the edge.
+    C0,
+    /// A simple edge knot: `C^{p−1}` across the edge.
+    Smooth,
+}
+
+impl EdgeContinuity {
+    /// The scene's name of it.
+    pub fn name(self) -> &'static str {
+        match self {
+            EdgeContinuity::C0 => "c0",
+            EdgeContinuity::Smooth => "smooth",
+        }
+    }
+}
+
+/// The multiplicity of each breakpoint (`breakpoints` from 0 to 1, periodic): `degree` on the
+/// breakpoints within `1e-12` of an edge (on both ends for an edge at 0), 1 elsewhere; all 1
+/// for [`EdgeContinuity::Smooth`].
+pub fn edge_multiplicities(
+    breakpoints: &[f64],
+    edges: &[f64],
+    degree: usize,
+    continuity: EdgeContinuity,
+) -> Vec<usize> {
+    let n = breakpoints.len() - 1;
+    let mut m = vec![1; n + 1];
+    if continuity == EdgeContinuity::Smooth {
+        return m;
+    }
+    for (j, &b) in breakpoints.iter().enumerate().take(n) {
+        if edges.iter().any(|&e| {
+            let d = (e - b).rem_euclid(1.0);
+            d.min(1.0 - d) < 1e-12
+        }) {
+            m[j] = degree;
+        }
+    }
+    m[n] = m[0];
+    m
+}
+
 /// The smallest-to-far-field width ratio the grading reaches at an edge.
 pub const EDGE_REFINEMENT: f64 = 8.0;
 
@@ -180,20 +225,6 @@ pub fn placement(
         }
     }
     Ok((wrapped, counts))
-}
-
-/// `t + ω (e − t)` for each pair of sorted periodic edges (parametric), the difference taken
-/// between nearest periodic images.
-pub fn relaxed_edges(targeted: &[f64], edges: &[f64], omega: f64) -> Vec<f64> {
-    targeted
-        .iter()
-        .zip(edges)
-        .map(|(&t, &e)| {
-            let d = e - t;
-            let d = d - d.round();
-            (t + omega * d).rem_euclid(1.0)
-        })
-        .collect()
 }
 
 fn is_edge(x: f64, edges: &[f64]) -> bool {

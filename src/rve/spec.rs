@@ -123,6 +123,9 @@ pub struct RveSpec {
     /// `discretization.adapt = "contact"`: the growth ratio of the element widths away from the
     /// contact edges (`None`: the knots stay where `lateral_grading` puts them).
     pub contact_adaptation: Option<f64>,
+    /// With `contact_adaptation`: whether the knot on each contact edge is repeated to
+    /// multiplicity p (C⁰ across the edge) or stays simple (`C^{p−1}`).
+    pub edge_continuity: crate::rve::adapt::EdgeContinuity,
     pub locking: Locking,
     pub material: MaterialLaw,
     /// The rigid surface in its own frame.
@@ -502,6 +505,10 @@ impl RveSpec {
                         .unwrap_or(scene::Discretization::DEFAULT_ADAPT_RATIO),
                 ),
                 Some(scene::Adapt::None) | None => None,
+            },
+            edge_continuity: match d.edge_continuity {
+                Some(scene::EdgeContinuity::Smooth) => crate::rve::adapt::EdgeContinuity::Smooth,
+                Some(scene::EdgeContinuity::C0) | None => crate::rve::adapt::EdgeContinuity::C0,
             },
             locking,
             material: material_of(scene)?,

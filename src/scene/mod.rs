@@ -36,8 +36,9 @@ pub use overrides::Override;
 pub use plausibility::{PRESSURE_RATIO_BAND, SPECTRUM_MARGIN_DECADES};
 pub use reader::{display_name, is_stdin, stdin_text, SceneFile};
 pub use schema::{
-    Adapt, Branch, Contact, Discretization, Enforcement, FrictionLawSpec, Geometry, Harmonic,
-    LoadMethod, Loading, Locking, Material, Output, OutsidePolicy, PeriodicRule, Predictor, Scene,
-    Solver, SteadyTangent, Surface, TableInterpolation, Units, DEFAULT_SCENE, SCENE_VERSION,
+    Adapt, Branch, Contact, Discretization, EdgeContinuity, Enforcement, FrictionLawSpec, Geometry,
+    Harmonic, LoadMethod, Loading, Locking, Material, Output, OutsidePolicy, PeriodicRule,
+    Predictor, Scene, Solver, SteadyTangent, Surface, TableInterpolation, Units, DEFAULT_SCENE,
+    SCENE_VERSION,
 };
 pub use temperature::{Arrhenius, ShiftLaw, TemperatureShift, Wlf};

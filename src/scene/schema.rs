@@ -208,6 +208,10 @@ pub struct Discretization {
     /// (default [`Discretization::DEFAULT_ADAPT_RATIO`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adapt_ratio: Option<f64>,
+    /// `adapt = "contact"`: the continuity of the basis across the knot on each contact edge
+    /// (default `"c0"`, a knot of multiplicity p; `"smooth"`: a simple knot, `C^{p−1}`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edge_continuity: Option<EdgeContinuity>,
 }
 
 impl Discretization {
@@ -224,6 +228,16 @@ pub enum Adapt {
     /// A knot on every contact edge of a pilot solve, the elements graded geometrically toward
     /// the edges, the edges and knots iterated to a fixed point.
     Contact,
+}
+
+/// The continuity of the basis across the knot on a contact edge (`adapt = "contact"`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum EdgeContinuity {
+    /// A knot of multiplicity p: displacement and multiplier are only C⁰ across the edge.
+    C0,
+    /// A simple knot: C^{p−1} across the edge, as everywhere else.
+    Smooth,
 }
 
 fn unit_grading() -> f64 {

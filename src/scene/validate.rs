@@ -258,6 +258,13 @@ fn validate_discretization(d: &Discretization, g: &Geometry) -> Check {
             );
         }
     }
+    if d.edge_continuity.is_some() && d.adapt != Some(super::Adapt::Contact) {
+        return err(
+            "discretization.edge_continuity",
+            "is the continuity at the knots of adapt = \"contact\"; set discretization.adapt = \"contact\" or remove it"
+                .into(),
+        );
+    }
     Ok(())
 }
 

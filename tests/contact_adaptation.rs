@@ -104,6 +104,42 @@ fn contact_edges_end_on_knots_of_a_periodic_graded_mesh() {
     );
 }
 
+/// `edge_continuity = "c0"` (the default) repeats the knot on each edge to multiplicity p: more
+/// unknowns than the simple edge knots of `"smooth"` on the same number of elements, the edges
+/// still on knots, and both states within the n = 16 discretization error of each other.
+#[test]
+fn c0_edges_repeat_the_edge_knots() {
+    let c0 = run_scene("adapt-c0", &scene(SCENE, &[]), 1);
+    let smooth = run_scene(
+        "adapt-smooth",
+        &scene(
+            SCENE,
+            &[("discretization.edge_continuity", Set::S("smooth"))],
+        ),
+        1,
+    );
+    let (a, b) = (adaptation(&c0), adaptation(&smooth));
+    assert_eq!(a["edge_continuity"], "c0", "{a:#}");
+    assert_eq!(b["edge_continuity"], "smooth", "{b:#}");
+    assert_eq!(a["converged"], Value::Bool(true), "{a:#}");
+    assert_eq!(b["converged"], Value::Bool(true), "{b:#}");
+    assert_eq!(floats(&a["edges"]).len(), 2);
+    let (na, nb) = (
+        num(&c0, "solver.dofs") as i64,
+        num(&smooth, "solver.dofs") as i64,
+    );
+    // Degree 2: one more function across x at each of the two edges, for every row along y.
+    assert!(na > nb, "c0 {na} DOFs, smooth {nb}");
+    assert_eq!((na - nb) % 2, 0, "c0 {na} DOFs, smooth {nb}");
+    let gap = (mu(&c0) / mu(&smooth) - 1.0).abs();
+    assert!(
+        gap < 0.01,
+        "c0 {} vs smooth {}: {gap:e}",
+        mu(&c0),
+        mu(&smooth)
+    );
+}
+
 /// The adapted run at n = 16 and the uniform one at n = 32 (eight surface positions) differ by
 /// less than the uniform n = 16 error against the benchmark's extrapolated μ (about 1 %).
 #[test]
@@ -165,7 +201,20 @@ fn full_contact_keeps_the_uniform_knots() {
 
 #[test]
 fn the_scene_checks_name_the_adaptation_keys() {
-    let cases: [(&[(&str, Set)], &str, &str); 4] = [
+    let cases: [(&[(&str, Set)], &str, &str); 6] = [
+        (
+            &[("discretization.edge_continuity", Set::S("c1"))],
+            "edge_continuity",
+            "c0",
+        ),
+        (
+            &[
+                ("discretization.adapt", Set::S("none")),
+                ("discretization.edge_continuity", Set::S("smooth")),
+            ],
+            "discretization.edge_continuity",
+            "adapt = \"contact\"",
+        ),
         (
             &[("loading.method", Set::S("transient"))],
             "discretization.adapt",

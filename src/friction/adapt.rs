@@ -248,3 +248,35 @@ pub(super) fn adapted(
         snapshots.restart(petsc.rank() == 0);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a linear edge map `e(t) = c − t` (the measured slope −1) the halfway step lands on
+    /// the fixed point `c/2`, and from two placements the secant does too, with periodic
+    /// differences across 0 ≡ 1.
+    #[test]
+    fn the_secant_step_finds_the_fixed_point_of_a_linear_map() {
+        // e(t) = f + s (t − f): fixed point f, slope s.
+        let edge = |t: f64, f: f64, s: f64| (f + s * (t - f)).rem_euclid(1.0);
+        let (f, s) = (0.98, -1.0);
+        let t0 = [0.9];
+        let e0 = [edge(t0[0], f, s)];
+        let t1 = secant_knots(&t0, &e0, None);
+        assert!((t1[0] - f).abs() < 1e-12, "{t1:?}");
+        // Slope −3: halfway overshoots, the secant from two points is exact (across the wrap).
+        let s = -3.0;
+        let t0 = [0.95];
+        let e0 = [edge(t0[0], f, s)];
+        let t1 = secant_knots(&t0, &e0, None);
+        let e1 = [edge(t1[0], f, s)];
+        assert!((t1[0] - f).abs() > 1e-3);
+        let t2 = secant_knots(&t1, &e1, Some((&t0, &e0)));
+        let d = (t2[0] - f).abs();
+        assert!(d.min(1.0 - d) < 1e-12, "{t2:?}");
+        // A positive secant slope of g is not used: the halfway step instead.
+        let t = secant_knots(&[0.5], &[0.52], Some((&[0.4], &[0.41])));
+        assert!((t[0] - 0.51).abs() < 1e-12, "{t:?}");
+    }
+}

@@ -391,6 +391,22 @@ mod tests {
     }
 
     #[test]
+    fn c0_repeats_the_edge_breakpoints_only() {
+        let b = breakpoints(&[0.0, 0.3], 8, 1.3).unwrap();
+        let m = edge_multiplicities(&b, &[0.0, 0.3], 3, EdgeContinuity::C0);
+        assert_eq!(m.len(), b.len());
+        for (x, k) in b.iter().zip(&m) {
+            let edge = x.abs() < 1e-12 || (x - 0.3).abs() < 1e-12 || (x - 1.0).abs() < 1e-12;
+            assert_eq!(*k, if edge { 3 } else { 1 }, "{b:?} {m:?}");
+        }
+        assert!(
+            edge_multiplicities(&b, &[0.0, 0.3], 3, EdgeContinuity::Smooth)
+                .iter()
+                .all(|&k| k == 1)
+        );
+    }
+
+    #[test]
     fn misfit_counts_in_the_smaller_neighbouring_element() {
         let b = vec![0.0, 0.1, 0.5, 1.0];
         // 0.01 from the knot at 0.1, whose smaller neighbour is 0.1 wide.

@@ -10,12 +10,14 @@
 //! solve takes one surface position. With [`EdgeContinuity::C0`] the knot on each edge is
 //! repeated to multiplicity p, so that displacement and multiplier may turn a corner there.
 //!
-//! The knots are moved by a secant step per edge on `g(t) = e(t) − t`, the distance of the
-//! discrete edge `e` from the knot `t` placed for it: the first placement puts the knots on the
-//! pilot's edges, the second goes halfway (the measured slope `de/dt` is about −1, so
-//! `g' ≈ −2`), the later ones take the secant of the last two placements of that edge,
-//! `t ← t − g (t − t_prev)/(g − g_prev)`, falling back to the halfway step when the secant slope
-//! is not clearly negative and limiting a step to twice the edge's distance.
+//! The knots are moved by a root search per edge on `g(t) = e(t) − t`, the distance of the
+//! discrete edge `e` from the knot `t` placed for it ([`EdgeSearch`]): the first placement puts
+//! the knots on the pilot's edges, the second goes halfway (the measured slope `de/dt` is about
+//! −1, so `g' ≈ −2`), the later ones take the secant of the last two placements of that edge
+//! until `g` changes sign, then regula falsi (Illinois) on the bracket. The discrete edge hops
+//! between the samples of the face, so `e(t)` has small jumps; the search stops when every edge
+//! is within [`EDGE_TOLERANCE`] of its knot, or its bracket is narrower than that (the knot then
+//! sits at the jump).
 
 use std::time::Instant;
 
@@ -34,28 +36,47 @@ pub const RELAXATION: f64 = 0.5;
 /// The most placements of the knots after the pilot solve.
 pub const MAX_PLACEMENTS: usize = 6;
 
-/// The next knot of each edge from the last two placements `(t, g)` of it (`g = e − t`, periodic
-/// differences, parametric): the secant root of `g`, or `t + RELAXATION · g` without a usable
-/// slope (`previous` absent or of another edge count, `dg/dt ≥ −0.2`, or the knots not moved).
-/// A step is at most `2 |g|`.
-pub fn secant_knots(
-    targeted: &[f64],
-    edges: &[f64],
-    previous: Option<(&[f64], &[f64])>,
-) -> Vec<f64> {
-    let wrap = |d: f64| d - d.round();
-    targeted
-        .iter()
-        .zip(edges)
-        .enumerate()
-        .map(|(j, (&t, &e))| {
-            let g = wrap(e - t);
+/// The search for one edge's knot: the root of `g(t) = e(t) − t` (periodic differences,
+/// parametric). Until `g` changes sign: the halfway step, then the secant of the last two
+/// placements (used when `dg/dt < −0.2`, a step at most `2 |g|`). Once two placements bracket
+/// the root: regula falsi with the Illinois modification (the end kept twice in a row has its
+/// `g` halved), so that the bracket shrinks onto the root, or onto the jump where the discrete
+/// edge hops from one side of its knot to the other.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EdgeSearch {
+    last: Option<(f64, f64)>,
+    bracket: Option<((f64, f64), (f64, f64))>,
+}
+
+fn wrap(d: f64) -> f64 {
+    d - d.round()
+}
+
+impl EdgeSearch {
+    /// The next knot after the knot `t` gave the edge `e`.
+    pub fn next(&mut self, t: f64, e: f64) -> f64 {
+        let g = wrap(e - t);
+        let falsi = |(ta, ga): (f64, f64), (tb, gb): (f64, f64)| {
+            let dt = wrap(tb - ta);
+            if (gb - ga).abs() > 0.0 {
+                tb - gb * dt / (gb - ga)
+            } else {
+                tb - 0.5 * dt
+            }
+        };
+        let next = if let Some((a, b)) = self.bracket {
+            // b was the latest point: a sign change keeps b as the new far end, else a stays
+            // with its g halved (Illinois).
+            let a = if g * b.1 < 0.0 { b } else { (a.0, 0.5 * a.1) };
+            self.bracket = Some((a, (t, g)));
+            falsi(a, (t, g))
+        } else if let Some(p) = self.last.filter(|p| p.1 * g < 0.0) {
+            self.bracket = Some((p, (t, g)));
+            falsi(p, (t, g))
+        } else {
             let mut step = RELAXATION * g;
-            if let Some((tp, ep)) =
-                previous.filter(|(tp, ep)| tp.len() == targeted.len() && ep.len() == edges.len())
-            {
-                let dt = wrap(t - tp[j]);
-                let gp = wrap(ep[j] - tp[j]);
+            if let Some((tp, gp)) = self.last {
+                let dt = wrap(t - tp);
                 if dt.abs() > 1e-12 {
                     let slope = (g - gp) / dt;
                     if slope.is_finite() && slope < -0.2 {
@@ -63,9 +84,16 @@ pub fn secant_knots(
                     }
                 }
             }
-            (t + step).rem_euclid(1.0)
-        })
-        .collect()
+            t + step
+        };
+        self.last = Some((t, g));
+        next.rem_euclid(1.0)
+    }
+
+    /// The width of the bracket (parametric), once the root is bracketed.
+    pub fn bracket_width(&self) -> Option<f64> {
+        self.bracket.map(|(a, b)| wrap(b.0 - a.0).abs())
+    }
 }
 
 /// How the knots were placed on the contact edges.
@@ -80,7 +108,11 @@ pub struct Adaptation {
     /// The largest distance of an edge from its knot, in widths of its smaller neighbouring
     /// element (0 without edges).
     pub misfit: f64,
-    /// Whether the edge/knot fixed point was reached ([`EDGE_TOLERANCE`]).
+    /// The widest bracket of an edge's root search, in widths of the smaller element beside
+    /// its knot (`None` while no edge is bracketed).
+    pub bracket: Option<f64>,
+    /// Whether the edge/knot fixed point was reached ([`EDGE_TOLERANCE`]: every edge within it
+    /// of its knot, or bracketed that narrowly).
     pub converged: bool,
     /// Elements along x of the final mesh, and its narrowest and widest element (reference
     /// widths).
@@ -128,8 +160,8 @@ pub(super) fn adapted(
     let mut current = spec.clone();
     current.load.steady_shifts = 1;
     let mut targeted: Option<Vec<f64>> = None;
-    // The knots and edges of the placement before the last (for the secant step).
-    let mut previous: Option<(Vec<f64>, Vec<f64>)> = None;
+    // The root search of each edge (restarted when the number of edges changes).
+    let mut searches: Vec<EdgeSearch> = Vec::new();
     let mut counts: Option<Vec<usize>> = None;
     let mut solves: Vec<AdaptationSolve> = Vec::new();
     let mut earlier = (0usize, 0usize, 0usize, 0usize);
@@ -169,10 +201,52 @@ pub(super) fn adapted(
             edges: edges.iter().map(|x| x * length).collect(),
             wall_s: began.elapsed().as_secs_f64(),
         });
-        let converged = edges.is_empty() || misfit.is_some_and(|m| m <= EDGE_TOLERANCE);
+        // The next knots: the root search per edge, or the edges themselves after the pilot or
+        // when the number of edges changed.
+        let next = match targeted.as_ref() {
+            Some(t) if t.len() == edges.len() => {
+                if searches.len() != t.len() {
+                    searches = vec![EdgeSearch::default(); t.len()];
+                }
+                t.iter()
+                    .zip(&edges)
+                    .zip(searches.iter_mut())
+                    .map(|((&t, &e), s)| s.next(t, e))
+                    .collect()
+            }
+            _ => {
+                searches.clear();
+                edges.clone()
+            }
+        };
+        // Every edge within the tolerance of its knot, or its bracket narrower than that.
+        let bracketed = targeted.as_ref().is_some_and(|t| {
+            !searches.is_empty()
+                && t.iter().zip(&edges).zip(&searches).all(|((&t, &e), s)| {
+                    let h = adapt::knot_cell(t, &knots);
+                    let d = (e - t) - (e - t).round();
+                    d.abs() <= EDGE_TOLERANCE * h
+                        || s.bracket_width().is_some_and(|w| w <= EDGE_TOLERANCE * h)
+                })
+        });
+        let bracket = searches
+            .iter()
+            .filter_map(EdgeSearch::bracket_width)
+            .zip(targeted.iter().flatten())
+            .map(|(w, &t)| w / adapt::knot_cell(t, &knots))
+            .fold(None, |m: Option<f64>, w| Some(m.map_or(w, |m| m.max(w))));
+        let converged =
+            edges.is_empty() || misfit.is_some_and(|m| m <= EDGE_TOLERANCE) || bracketed;
         let last = placement == MAX_PLACEMENTS;
         if converged || last {
-            if !converged {
+            if converged && misfit.is_some_and(|m| m > EDGE_TOLERANCE) {
+                progress(&format!(
+                    "  contact adaptation: the edges hop across their knots: bracketed to {:.1e} \
+                     of an element after {placement} placement(s), {:.3} from the knot",
+                    bracket.unwrap_or(0.0),
+                    misfit.unwrap_or(0.0)
+                ));
+            } else if !converged {
                 progress(&format!(
                     "  warning: contact adaptation: after {MAX_PLACEMENTS} placements an edge is still {:.3} \
                      of its smallest neighbouring element from its knot (tolerance {EDGE_TOLERANCE}); \
@@ -202,6 +276,7 @@ pub(super) fn adapted(
                     continuity: spec.edge_continuity,
                     edges: edges.iter().map(|x| x * length).collect(),
                     misfit: misfit.unwrap_or(0.0),
+                    bracket,
                     converged,
                     elements: widths.len(),
                     narrowest: widths.iter().cloned().fold(f64::INFINITY, f64::min),
@@ -216,21 +291,6 @@ pub(super) fn adapted(
         earlier.1 += summary.cutbacks;
         earlier.2 += summary.uzawa_updates;
         earlier.3 += summary.complementarity_retries;
-        // The edges of a solve move away from the knots placed for them about as much as those
-        // were off (the discrete edge stays clear of a node): a secant step per edge.
-        let next = match targeted.as_ref() {
-            Some(t) if t.len() == edges.len() => {
-                let before = previous
-                    .as_ref()
-                    .map(|(tp, ep)| (tp.as_slice(), ep.as_slice()));
-                secant_knots(t, &edges, before)
-            }
-            _ => edges.clone(),
-        };
-        previous = targeted
-            .take()
-            .filter(|t| t.len() == edges.len())
-            .map(|t| (t, edges.clone()));
         let (placed, used) = adapt::placement(&next, spec.elements[0], ratio, counts.as_deref())?;
         counts = Some(used);
         current.elements[0] = placed.len() - 1;
@@ -253,30 +313,50 @@ pub(super) fn adapted(
 mod tests {
     use super::*;
 
-    /// On a linear edge map `e(t) = c − t` (the measured slope −1) the halfway step lands on
-    /// the fixed point `c/2`, and from two placements the secant does too, with periodic
-    /// differences across 0 ≡ 1.
+    /// Iterates the search on the edge map `edge` from the knot `t0` (the first placement),
+    /// returning the knots placed.
+    fn iterate(edge: impl Fn(f64) -> f64, t0: f64, placements: usize) -> (Vec<f64>, EdgeSearch) {
+        let mut s = EdgeSearch::default();
+        let mut t = vec![t0];
+        for _ in 1..placements {
+            let last = *t.last().unwrap();
+            t.push(s.next(last, edge(last)));
+        }
+        (t, s)
+    }
+
+    /// On a linear edge map of slope −1 the halfway step lands on the fixed point; on slope −3
+    /// (halfway overshoots, g changes sign) regula falsi is exact on the next placement, across
+    /// the period boundary 0 ≡ 1.
     #[test]
-    fn the_secant_step_finds_the_fixed_point_of_a_linear_map() {
-        // e(t) = f + s (t − f): fixed point f, slope s.
-        let edge = |t: f64, f: f64, s: f64| (f + s * (t - f)).rem_euclid(1.0);
-        let (f, s) = (0.98, -1.0);
-        let t0 = [0.9];
-        let e0 = [edge(t0[0], f, s)];
-        let t1 = secant_knots(&t0, &e0, None);
-        assert!((t1[0] - f).abs() < 1e-12, "{t1:?}");
-        // Slope −3: halfway overshoots, the secant from two points is exact (across the wrap).
-        let s = -3.0;
-        let t0 = [0.95];
-        let e0 = [edge(t0[0], f, s)];
-        let t1 = secant_knots(&t0, &e0, None);
-        let e1 = [edge(t1[0], f, s)];
-        assert!((t1[0] - f).abs() > 1e-3);
-        let t2 = secant_knots(&t1, &e1, Some((&t0, &e0)));
-        let d = (t2[0] - f).abs();
-        assert!(d.min(1.0 - d) < 1e-12, "{t2:?}");
-        // A positive secant slope of g is not used: the halfway step instead.
-        let t = secant_knots(&[0.5], &[0.52], Some((&[0.4], &[0.41])));
-        assert!((t[0] - 0.51).abs() < 1e-12, "{t:?}");
+    fn the_search_finds_the_fixed_point_of_a_linear_map() {
+        let f = 0.98;
+        let (t, _) = iterate(|t| (f - (t - f)).rem_euclid(1.0), 0.9, 2);
+        assert!((t[1] - f).abs() < 1e-12, "{t:?}");
+        let (t, s) = iterate(|t| (f - 3.0 * wrap(t - f)).rem_euclid(1.0), 0.95, 3);
+        assert!(wrap(t[1] - f).abs() > 1e-3, "{t:?}");
+        assert!(wrap(t[2] - f).abs() < 1e-12, "{t:?}");
+        assert!(s.bracket_width().is_some());
+        // Without a sign change and with a positive slope of g: the halfway step.
+        let mut s = EdgeSearch::default();
+        s.next(0.4, 0.41);
+        assert!((s.next(0.5, 0.52) - 0.51).abs() < 1e-12);
+    }
+
+    /// An edge map that jumps across the knot (the discrete edge hops from one sample to the
+    /// next at t = 0.5): the bracket closes onto the jump, one end at a time (Illinois).
+    #[test]
+    fn the_bracket_closes_onto_a_jump_of_the_edge_map() {
+        let edge = |t: f64| {
+            if t < 0.5 {
+                0.53 - 0.2 * (t - 0.5)
+            } else {
+                0.47 - 0.2 * (t - 0.5)
+            }
+        };
+        let (t, s) = iterate(edge, 0.3, 14);
+        let w = s.bracket_width().unwrap();
+        assert!(w < 1e-3, "bracket {w}: {t:?}");
+        assert!((t.last().unwrap() - 0.5).abs() < 1e-3, "{t:?}");
     }
 }

@@ -246,6 +246,10 @@ pub struct AdaptationRecord {
     /// element.
     pub misfit: f64,
     pub misfit_tolerance: f64,
+    /// The widest bracket of an edge's knot search, in widths of the smaller element beside
+    /// its knot (null while no edge is bracketed; within `misfit_tolerance` the fixed point
+    /// counts as reached at the jump where the discrete edge hops across its knot).
+    pub bracket: Option<f64>,
     /// The contact edges of the final state (reference x, length unit).
     pub edges: Vec<f64>,
     /// Elements along x, the narrowest and the widest (length unit).
@@ -348,6 +352,7 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
                 converged: a.converged,
                 misfit: a.misfit,
                 misfit_tolerance: crate::rve::adapt::EDGE_TOLERANCE,
+                bracket: a.bracket,
                 edges: a.edges.clone(),
                 elements: a.elements,
                 narrowest_element: a.narrowest,

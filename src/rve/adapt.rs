@@ -284,6 +284,24 @@ pub fn reference_edges(samples: &FaceSamples) -> Result<Option<Vec<f64>>, String
     Ok(Some(edges))
 }
 
+/// The smaller of the two elements beside the breakpoint nearest `t` (parametric, periodic).
+pub fn knot_cell(t: f64, breakpoints: &[f64]) -> f64 {
+    let n = breakpoints.len() - 1;
+    let distance = |b: f64| {
+        let d = (t - b).rem_euclid(1.0);
+        d.min(1.0 - d)
+    };
+    let i = (0..n)
+        .min_by(|&a, &b| distance(breakpoints[a]).total_cmp(&distance(breakpoints[b])))
+        .unwrap_or(0);
+    let left = if i == 0 {
+        breakpoints[n] - breakpoints[n - 1]
+    } else {
+        breakpoints[i] - breakpoints[i - 1]
+    };
+    left.min(breakpoints[i + 1] - breakpoints[i])
+}
+
 /// How far each edge (`edges`, parametric, sorted) lies from the nearest breakpoint, in units of
 /// the smaller of that breakpoint's two neighbouring elements; the largest over the edges (0
 /// without edges). A different number of edges than of targeted knots counts as not converged

@@ -75,10 +75,12 @@ fn contact_edges_end_on_knots_of_a_periodic_graded_mesh() {
     );
     assert!(wide / narrow > 1.3f64.powi(3), "{narrow} .. {wide}");
     let widths: Vec<f64> = knots.windows(2).map(|w| w[1] - w[0]).collect();
+    // An edge lies within the tolerance (a twentieth of the element) of one end of it.
     let at_edge = |i: usize| {
+        let near = 0.05 * widths[i] + 1e-12;
         edges
             .iter()
-            .any(|e| (knots[i] - e).abs() < 1e-3 || (knots[i + 1] - e).abs() < 1e-3)
+            .any(|e| (knots[i] - e).abs() <= near || (knots[i + 1] - e).abs() <= near)
     };
     let narrowest = (0..n)
         .min_by(|&i, &j| widths[i].total_cmp(&widths[j]))

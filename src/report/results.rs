@@ -238,12 +238,18 @@ pub struct SteadySolve {
 pub struct AdaptationRecord {
     /// Growth ratio of the element widths away from each edge.
     pub ratio: f64,
+    /// The continuity across the knot on each edge (`"c0"`: multiplicity p; `"smooth"`).
+    pub edge_continuity: &'static str,
     /// Whether every edge ended within `misfit_tolerance` of its knot.
     pub converged: bool,
     /// The largest distance of an edge from its knot, in widths of its smaller neighbouring
     /// element.
     pub misfit: f64,
     pub misfit_tolerance: f64,
+    /// The widest bracket of an edge's knot search, in widths of the smaller element beside
+    /// its knot (null while no edge is bracketed; within `misfit_tolerance` the fixed point
+    /// counts as reached at the jump where the discrete edge hops across its knot).
+    pub bracket: Option<f64>,
     /// The contact edges of the final state (reference x, length unit).
     pub edges: Vec<f64>,
     /// Elements along x, the narrowest and the widest (length unit).
@@ -342,9 +348,11 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
             linear_iterations: r.linear_iterations as u64,
             adaptation: r.adaptation.as_ref().map(|a| AdaptationRecord {
                 ratio: a.ratio,
+                edge_continuity: a.continuity.name(),
                 converged: a.converged,
                 misfit: a.misfit,
                 misfit_tolerance: crate::rve::adapt::EDGE_TOLERANCE,
+                bracket: a.bracket,
                 edges: a.edges.clone(),
                 elements: a.elements,
                 narrowest_element: a.narrowest,

@@ -25,6 +25,51 @@
 
 use crate::contact::FaceSamples;
 
+/// The continuity of the basis across the knot on a contact edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EdgeContinuity {
+    /// The edge knot repeated to multiplicity p: C⁰ across the edge.
+    C0,
+    /// A simple edge knot: `C^{p−1}` across the edge.
+    Smooth,
+}
+
+impl EdgeContinuity {
+    /// The scene's name of it.
+    pub fn name(self) -> &'static str {
+        match self {
+            EdgeContinuity::C0 => "c0",
+            EdgeContinuity::Smooth => "smooth",
+        }
+    }
+}
+
+/// The multiplicity of each breakpoint (`breakpoints` from 0 to 1, periodic): `degree` on the
+/// breakpoints within `1e-12` of an edge (on both ends for an edge at 0), 1 elsewhere; all 1
+/// for [`EdgeContinuity::Smooth`].
+pub fn edge_multiplicities(
+    breakpoints: &[f64],
+    edges: &[f64],
+    degree: usize,
+    continuity: EdgeContinuity,
+) -> Vec<usize> {
+    let n = breakpoints.len() - 1;
+    let mut m = vec![1; n + 1];
+    if continuity == EdgeContinuity::Smooth {
+        return m;
+    }
+    for (j, &b) in breakpoints.iter().enumerate().take(n) {
+        if edges.iter().any(|&e| {
+            let d = (e - b).rem_euclid(1.0);
+            d.min(1.0 - d) < 1e-12
+        }) {
+            m[j] = degree;
+        }
+    }
+    m[n] = m[0];
+    m
+}
+
 /// The smallest-to-far-field width ratio the grading reaches at an edge.
 pub const EDGE_REFINEMENT: f64 = 8.0;
 
@@ -182,20 +227,6 @@ pub fn placement(
     Ok((wrapped, counts))
 }
 
-/// `t + ω (e − t)` for each pair of sorted periodic edges (parametric), the difference taken
-/// between nearest periodic images.
-pub fn relaxed_edges(targeted: &[f64], edges: &[f64], omega: f64) -> Vec<f64> {
-    targeted
-        .iter()
-        .zip(edges)
-        .map(|(&t, &e)| {
-            let d = e - t;
-            let d = d - d.round();
-            (t + omega * d).rem_euclid(1.0)
-        })
-        .collect()
-}
-
 fn is_edge(x: f64, edges: &[f64]) -> bool {
     edges.iter().any(|e| (e - x).abs() < 1e-12)
 }
@@ -251,6 +282,24 @@ pub fn reference_edges(samples: &FaceSamples) -> Result<Option<Vec<f64>>, String
     }
     edges.sort_by(f64::total_cmp);
     Ok(Some(edges))
+}
+
+/// The smaller of the two elements beside the breakpoint nearest `t` (parametric, periodic).
+pub fn knot_cell(t: f64, breakpoints: &[f64]) -> f64 {
+    let n = breakpoints.len() - 1;
+    let distance = |b: f64| {
+        let d = (t - b).rem_euclid(1.0);
+        d.min(1.0 - d)
+    };
+    let i = (0..n)
+        .min_by(|&a, &b| distance(breakpoints[a]).total_cmp(&distance(breakpoints[b])))
+        .unwrap_or(0);
+    let left = if i == 0 {
+        breakpoints[n] - breakpoints[n - 1]
+    } else {
+        breakpoints[i] - breakpoints[i - 1]
+    };
+    left.min(breakpoints[i + 1] - breakpoints[i])
 }
 
 /// How far each edge (`edges`, parametric, sorted) lies from the nearest breakpoint, in units of
@@ -357,6 +406,22 @@ mod tests {
             .contains("at least 6 elements"));
         assert!(breakpoints(&[0.1], 8, 0.5).unwrap_err().contains("ratio"));
         assert!(breakpoints(&[0.1], 8, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn c0_repeats_the_edge_breakpoints_only() {
+        let b = breakpoints(&[0.0, 0.3], 8, 1.3).unwrap();
+        let m = edge_multiplicities(&b, &[0.0, 0.3], 3, EdgeContinuity::C0);
+        assert_eq!(m.len(), b.len());
+        for (x, k) in b.iter().zip(&m) {
+            let edge = x.abs() < 1e-12 || (x - 0.3).abs() < 1e-12 || (x - 1.0).abs() < 1e-12;
+            assert_eq!(*k, if edge { 3 } else { 1 }, "{b:?} {m:?}");
+        }
+        assert!(
+            edge_multiplicities(&b, &[0.0, 0.3], 3, EdgeContinuity::Smooth)
+                .iter()
+                .all(|&k| k == 1)
+        );
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //! - the sliding frequency `ω = 2πv/λ` more than two decades outside the relaxation spectrum
 //!   `1/τ_max … 1/τ_min` (at the rubber's temperature): every branch is relaxed or glassy and
 //!   the hysteresis nearly vanishes;
-//! - stresses that look like pascals in a scene labelled MPa (or like MPa in one labelled Pa).
+//! - stresses that look like pascals in a scene labelled MPa (or like MPa in one labelled Pa);
+//! - steady sliding with augmented-Lagrangian contact ([`steady_augmented_lagrangian_advice`]).
 
 use super::{Material, Scene};
 
@@ -92,8 +93,35 @@ impl Scene {
         if let Some(hint) = unit_hint(self) {
             warnings.push(hint);
         }
+        if let Some(advice) = steady_augmented_lagrangian_advice(self) {
+            warnings.push(advice);
+        }
         warnings
     }
+}
+
+/// Advice for steady sliding with augmented-Lagrangian contact: every solve of the continuation
+/// is repeated for each Uzawa update, and the penetration its tolerance leaves lowers μ. On the
+/// finite-strain benchmark (scripts/reference/scenes/finite_strain_partial_contact.toml, p = 2,
+/// 16 elements per λ, `contact.tolerance = 1e-3`) switched to `loading.method = "steady"`: 482
+/// Newton iterations, 19.5 s and μ = 0.062412 (−2.9 % against the benchmark's extrapolated
+/// 0.064303) against 43, 1.6 s and 0.063424 (−1.4 %) with Lagrange multipliers, measured one
+/// after the other at a load average of 3.5 on 2 cores.
+pub fn steady_augmented_lagrangian_advice(scene: &Scene) -> Option<String> {
+    if scene.loading.method != super::LoadMethod::Steady
+        || scene.contact.enforcement != super::Enforcement::AugmentedLagrangian
+    {
+        return None;
+    }
+    Some(
+        "contact.enforcement = \"augmented_lagrangian\" with loading.method = \"steady\": every \
+         solve of the steady continuation is repeated for each Uzawa update, and the penetration \
+         the contact.tolerance leaves lowers μ (on the finite-strain benchmark 482 Newton \
+         iterations and μ −2.9 % off, against 43 and −1.4 % with \"lagrange_multiplier\"); \
+         contact.enforcement = \"lagrange_multiplier\" enforces the same contact exactly, with no \
+         Uzawa loop"
+            .to_string(),
+    )
 }
 
 /// `K/G∞` from which displacement-based elements (`locking = "none"`, `"fbar"`) need markedly
@@ -180,6 +208,31 @@ mod tests {
     #[test]
     fn the_default_scene_is_plausible() {
         assert_eq!(with(|_| {}), Vec::<String>::new());
+    }
+
+    #[test]
+    fn steady_sliding_with_the_augmented_lagrangian_gets_the_multiplier_advice() {
+        use super::super::{Enforcement, LoadMethod};
+        let advised = |w: &[String]| {
+            w.iter()
+                .any(|w| w.contains("\"lagrange_multiplier\" enforces"))
+        };
+        for (method, enforcement, expected) in [
+            (LoadMethod::Steady, Enforcement::AugmentedLagrangian, true),
+            (LoadMethod::Steady, Enforcement::LagrangeMultiplier, false),
+            (LoadMethod::Steady, Enforcement::Penalty, false),
+            (
+                LoadMethod::Transient,
+                Enforcement::AugmentedLagrangian,
+                false,
+            ),
+        ] {
+            let w = with(|s| {
+                s.loading.method = method;
+                s.contact.enforcement = enforcement;
+            });
+            assert_eq!(advised(&w), expected, "{method:?}, {enforcement:?}: {w:?}");
+        }
     }
 
     #[test]

@@ -781,10 +781,16 @@ pub fn run_multiscale_on(
                 .iter()
                 .any(|i| matches!(i, super::refine::Interval::Pending(None)));
             if !met {
+                let n = axis.rows.len();
+                let cap = s.max_table_pressures as usize;
                 warnings.push(format!(
-                    "scale {}: its table stopped at multiscale.max_table_pressures = {} pressures {}",
+                    "scale {}: its table stopped refining at {n} pressures (multiscale.max_table_pressures = {cap}{}) {}",
                     k + 1,
-                    axis.rows.len(),
+                    if n > cap {
+                        ", and the pressures its widening added"
+                    } else {
+                        ""
+                    },
                     if untested {
                         "with intervals not tested at their midpoints (no interpolation error)"
                             .to_string()

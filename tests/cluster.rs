@@ -377,6 +377,15 @@ fn schedule_refuses_a_folder_without_a_sweep() {
     assert!(text(&o).contains("--groups: expected"), "{}", text(&o));
 }
 
+/// A duration as `schedule` prints it.
+fn shown(x: f64) -> String {
+    if x < 120.0 {
+        format!("{x:.1} s")
+    } else {
+        format!("{:.1} min", x / 60.0)
+    }
+}
+
 /// The committed pressure sweep of docs/ (a sweep.csv of an earlier version, 7 points): on one
 /// group the prediction is the sum of its measured times, on 7 groups its slowest point.
 #[test]
@@ -394,13 +403,6 @@ fn schedule_of_a_committed_sweep() {
     assert_success(&o, "schedule");
     let total: f64 = times.iter().sum();
     let longest = times.iter().cloned().fold(0.0, f64::max);
-    let shown = |x: f64| {
-        if x < 120.0 {
-            format!("{x:.1} s")
-        } else {
-            format!("{:.1} min", x / 60.0)
-        }
-    };
     assert!(
         log.contains(&format!("1 group(s): {} predicted wall time", shown(total))),
         "{log}"
@@ -732,13 +734,6 @@ fn schedule_of_a_multiscale_folder_takes_its_passes_as_stages() {
         .iter()
         .map(|t| t.iter().cloned().fold(0.0, f64::max))
         .sum();
-    let shown = |x: f64| {
-        if x < 120.0 {
-            format!("{x:.1} s")
-        } else {
-            format!("{:.1} min", x / 60.0)
-        }
-    };
     let groups = format!("1,{widest}");
     let o = run(&["schedule", s(serial), "--groups", &groups]);
     let log = text(&o);

@@ -130,12 +130,7 @@ pub fn memory_needed(scene: &Scene) -> (u64, String) {
         unknowns: size.dofs as usize,
         multipliers: scene.contact.enforcement == crate::scene::Enforcement::LagrangeMultiplier,
         mixed: scene.discretization.locking == crate::scene::Locking::Mixed,
-        steady: (scene.loading.method == crate::scene::LoadMethod::Steady).then(|| {
-            scene
-                .solver
-                .steady_tangent
-                .unwrap_or(crate::scene::SteadyTangent::default_for(scene.geometry.dim))
-        }),
+        steady: scene.steady_tangent(),
     };
     let factored = policy::factors_by_default(kind);
     let factors = if factored { size.factor_bytes } else { 0 };

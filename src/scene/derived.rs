@@ -93,6 +93,16 @@ impl Surface {
 }
 
 impl Scene {
+    /// The Jacobian of a steady run (`solver.steady_tangent`, else the default of the dimension);
+    /// `None` for time stepping.
+    pub fn steady_tangent(&self) -> Option<super::SteadyTangent> {
+        (self.loading.method == super::LoadMethod::Steady).then(|| {
+            self.solver
+                .steady_tangent
+                .unwrap_or(super::SteadyTangent::default_for(self.geometry.dim))
+        })
+    }
+
     /// An estimate of the size of the discrete problem: DOFs, non-zeros of the Jacobian and the
     /// bytes of the assembled system and the history (a direct solver's factors come on top).
     pub fn size_estimate(&self) -> SizeEstimate {
@@ -111,13 +121,7 @@ impl Scene {
         // Periodic in x (and z): one control point per element; open in y: n + p.
         let points = nx.saturating_mul(ny + p).saturating_mul(nz);
         let dofs = points.saturating_mul(dim);
-        let line_tangent = g.dim == 2
-            && self.loading.method == super::LoadMethod::Steady
-            && self
-                .solver
-                .steady_tangent
-                .unwrap_or(super::SteadyTangent::default_for(g.dim))
-                == super::SteadyTangent::Line;
+        let line_tangent = g.dim == 2 && self.steady_tangent() == Some(super::SteadyTangent::Line);
         // The 2D line tangent couples a control point with every one of the 2p + 1 rows of
         // control points its elements touch, along the whole line.
         let coupled = if line_tangent {

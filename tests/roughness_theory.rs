@@ -142,18 +142,23 @@ fn scene_with_roughness(dir: &Path, roughness: &str) -> PathBuf {
     path
 }
 
-fn theory_fails(dir: &Path, roughness: &str, expected: &[&str]) {
-    let scene = scene_with_roughness(dir, roughness);
-    let o = support::run(&[
+/// `rubberfric theory SCENE` at p = 0.2 and the given velocities, into `out`.
+fn theory_at(scene: &Path, velocities: &str, out: &Path) -> std::process::Output {
+    support::run(&[
         "theory",
         scene.to_str().unwrap(),
         "--pressure",
         "0.2",
         "--velocity",
-        "1",
+        velocities,
         "--out",
-        dir.join("out").to_str().unwrap(),
-    ]);
+        out.to_str().unwrap(),
+    ])
+}
+
+fn theory_fails(dir: &Path, roughness: &str, expected: &[&str]) {
+    let scene = scene_with_roughness(dir, roughness);
+    let o = theory_at(&scene, "1", &dir.join("out"));
     let text = support::text(&o);
     assert!(!o.status.success(), "{roughness}: succeeded:\n{text}");
     assert!(!text.contains("panicked"), "{text}");
@@ -245,16 +250,7 @@ fn bad_spectra_and_profiles_stop_theory_with_named_errors() {
             &dir,
             &format!("[roughness]\ntype = \"profile\"\nfile = \"good.csv\"\n{keys}"),
         );
-        let o = support::run(&[
-            "theory",
-            scene.to_str().unwrap(),
-            "--pressure",
-            "0.2",
-            "--velocity",
-            "1,10",
-            "--out",
-            dir.join(out).to_str().unwrap(),
-        ]);
+        let o = theory_at(&scene, "1,10", &dir.join(out));
         support::assert_success(&o, &format!("theory on a profile ({keys})"));
     }
 }

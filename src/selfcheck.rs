@@ -114,7 +114,12 @@ impl NonlinearProblem for Bratu {
 
 /// Solves Bratu on an `n × n` grid with parameter `lambda` (< 6.808 for a solution to exist),
 /// starting from `u = 0`.
-pub fn solve_bratu(petsc: &Petsc, n: usize, lambda: f64) -> petsc::Result<BratuReport> {
+pub fn solve_bratu(
+    petsc: &Petsc,
+    n: usize,
+    lambda: f64,
+    stall: Option<crate::assembly::StallRule>,
+) -> petsc::Result<BratuReport> {
     let world = petsc.world();
     let total = n * n;
     let mut x = Vector::mpi(world, None, Some(total))?;
@@ -163,6 +168,7 @@ pub fn solve_bratu(petsc: &Petsc, n: usize, lambda: f64) -> petsc::Result<BratuR
     x.set_all(0.0)?;
     let mut snes = Snes::new(world, &x, jac, None)?;
     snes.set_tolerances(1e-12, 1e-10, 50)?;
+    snes.set_stall_rule(stall.map(|r| (r.step, r.iterations)));
     let info = snes.solve(&mut problem, &mut x)?;
 
     let all: Vec<Int> = if petsc.rank() == 0 {

@@ -135,3 +135,48 @@ fn unknown_petsc_error_is_reported_not_panicked() {
     assert!(t.contains("no_such_solver"), "{t}");
     assert!(!t.contains("panicked"), "{t}");
 }
+
+/// Bratu beyond its turning point (λ = 8 > 6.808) has no solution: the backtracking line search
+/// creeps along ever shorter steps until PETSc gives up. The stall rule of the steady solves ends
+/// it sooner, named; on a solvable λ it changes nothing.
+#[test]
+fn the_stall_rule_ends_a_creeping_solve_and_leaves_a_converging_one_alone() {
+    let dir = scratch("bratu-stall");
+    let bt = ["-snes_linesearch_type", "bt"];
+    let run_with = |lambda: &str, stall: &str, name: &str| {
+        let out = dir.join(name);
+        let out_s = out.to_str().unwrap().to_string();
+        let mut args = vec![
+            "bratu",
+            "--n",
+            "24",
+            "--lambda",
+            lambda,
+            "--stall-after",
+            stall,
+            "--out",
+            &out_s,
+        ];
+        args.extend_from_slice(&LU);
+        args.extend_from_slice(&bt);
+        let o = run_on(1, &args);
+        (o, read_json(&out))
+    };
+    let (o, plain) = run_with("8", "0", "plain.json");
+    assert!(!o.status.success(), "λ = 8 has no solution");
+    let (o, ruled) = run_with("8", "2", "ruled.json");
+    assert!(!o.status.success(), "λ = 8 has no solution");
+    assert!(text(&o).contains("DIVERGED_STALLED"), "{}", text(&o));
+    assert_eq!(ruled["reason_name"], "DIVERGED_STALLED");
+    assert_eq!(plain["reason_name"], "DIVERGED_LINE_SEARCH");
+    let (p, r) = (
+        plain["iterations"].as_u64().unwrap(),
+        ruled["iterations"].as_u64().unwrap(),
+    );
+    assert!(r < p, "stalled after {r} iterations, PETSc alone after {p}");
+    let (_, solvable) = run_with("6", "2", "solvable-ruled.json");
+    let (_, reference) = run_with("6", "0", "solvable-plain.json");
+    assert_eq!(solvable["converged"], true);
+    assert_eq!(solvable["iterations"], reference["iterations"]);
+    assert_eq!(solution(&solvable), solution(&reference));
+}

@@ -31,7 +31,9 @@ pub mod solver;
 pub mod system;
 
 pub use sinks::{OwnedRows, ReactionSink, VectorEntries};
-pub use system::{EvalError, Field, LineSearch, NewtonSolver, NonlinearSystem, SolveReport};
+pub use system::{
+    EvalError, Field, LineSearch, NewtonSolver, NonlinearSystem, SolveReport, StallRule,
+};
 
 use crate::iga::{Dof, ElementEvaluator, ElementValues, QuadPoint, Space};
 use std::fmt;

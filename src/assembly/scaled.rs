@@ -156,6 +156,9 @@ impl NewtonSolver for ScaledNewton<'_> {
     fn set_line_search(&mut self, kind: super::LineSearch) -> Result<(), String> {
         self.inner.set_line_search(kind)
     }
+    fn set_stall_rule(&mut self, rule: Option<super::StallRule>) -> Result<(), String> {
+        self.inner.set_stall_rule(rule)
+    }
     fn read_values(&mut self, system: &dyn NonlinearSystem) -> Result<Vec<f64>, String> {
         self.inner.read_values(system)
     }

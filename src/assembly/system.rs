@@ -134,9 +134,25 @@ pub enum LineSearch {
     Secant,
 }
 
+/// When a Newton solve is given up before its iteration limit: after `iterations` consecutive
+/// iterations whose line search took less than `step` of the Newton step. Such a solve is
+/// caught at a kink of its residual (an active-set change of the semismooth contact rows) and
+/// does not recover within the limit; ending it early hands it sooner to the caller's
+/// retries and cutbacks, which start again from the state before the solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StallRule {
+    pub step: f64,
+    pub iterations: usize,
+}
+
 pub trait NewtonSolver {
     /// Solves `R(u) = 0` from the current solution, which it updates.
     fn solve(&mut self, system: &mut dyn NonlinearSystem) -> Result<SolveReport, String>;
+    /// Ends the next solves early by `rule` (`None`: only the iteration limit and the solver's
+    /// own tests); a solver without that choice ignores it.
+    fn set_stall_rule(&mut self, _rule: Option<StallRule>) -> Result<(), String> {
+        Ok(())
+    }
     /// The line search the next solves use, as a hint: a solver without that choice ignores
     /// it, and a line search the user chose (`-snes_linesearch_type`) wins.
     fn set_line_search(&mut self, _kind: LineSearch) -> Result<(), String> {

@@ -444,13 +444,19 @@ pub fn bratu(
     n: usize,
     lambda: f64,
     out: Option<PathBuf>,
+    stall_after: usize,
     petsc_options: &[String],
 ) -> Result<u8, String> {
     if n == 0 {
         return Err("--n: expected at least 1 grid point".into());
     }
+    let stall = (stall_after > 0).then_some(crate::assembly::StallRule {
+        iterations: stall_after,
+        ..crate::friction::steady::STEADY_STALL
+    });
     session::with_petsc(petsc_options, None, None, |petsc| {
-        let report = crate::selfcheck::solve_bratu(petsc, n, lambda).map_err(|e| e.to_string())?;
+        let report =
+            crate::selfcheck::solve_bratu(petsc, n, lambda, stall).map_err(|e| e.to_string())?;
         if petsc.rank() == 0 {
             let info = &report.info;
             println!(
@@ -466,6 +472,7 @@ pub fn bratu(
                     "lambda": lambda,
                     "ranks": report.ranks,
                     "reason": info.reason,
+                    "reason_name": info.reason_name(),
                     "converged": info.converged(),
                     "iterations": info.iterations,
                     "linear_iterations": info.linear_iterations,

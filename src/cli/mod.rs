@@ -235,6 +235,10 @@ pub enum Command {
         /// Write the report (residual history, solution) as JSON here.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// End the solve as stalled after this many consecutive line-search steps shorter than
+        /// the steady solves' limit (the rule of steady sliding; 0: off).
+        #[arg(long, default_value_t = 0)]
+        stall_after: usize,
     },
 }
 
@@ -381,7 +385,12 @@ pub fn dispatch(cli: Cli, petsc_options: Vec<String>) -> Result<u8, String> {
             ratio,
             out,
         } => commands::theory(&scene, pressure, velocity, ratio, &out),
-        Command::Bratu { n, lambda, out } => commands::bratu(n, lambda, out, &petsc_options),
+        Command::Bratu {
+            n,
+            lambda,
+            out,
+            stall_after,
+        } => commands::bratu(n, lambda, out, stall_after, &petsc_options),
     }
 }
 

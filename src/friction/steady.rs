@@ -22,7 +22,7 @@
 
 use std::time::Instant;
 
-use crate::assembly::{LineSearch, NewtonSolver, SolveReport};
+use crate::assembly::{LineSearch, NewtonSolver, SolveReport, StallRule};
 use crate::contact::Ncp;
 use crate::rve::{RveProblem, RveSpec, StepState};
 use crate::scene::SteadyTangent;
@@ -58,6 +58,27 @@ impl Parameter {
         }
     }
 
+    /// Where `s` of this parameter lies on its path: the fraction of the pressure or of the
+    /// coupling, or the surface position itself (so successive positions form one path).
+    fn position(self, s: f64) -> f64 {
+        match self {
+            Parameter::Pressure | Parameter::Coupling => s,
+            Parameter::Shift { from, to } => from + s * (to - from),
+        }
+    }
+
+    /// Whether a step of this parameter starts from the secant predictor
+    /// ([`Continuation::predict`]). The surface positions do: there the state travels with the
+    /// surface, and the predicted state solves in 3–12 Newton iterations without a cutback where
+    /// the last converged one needed up to 48 and cutbacks (the slowest point of the tread case:
+    /// 1 032 against 1 452 Newton iterations for the whole run, 14 against 22 cutbacks).
+    /// Pressing and raising the coupling do not: the contact
+    /// zone grows unevenly there, the extrapolated contact state is wrong more often than right,
+    /// and the same point took 27 pressure steps with it against 12 without.
+    fn predicted(self) -> bool {
+        matches!(self, Parameter::Shift { .. })
+    }
+
     fn name(self) -> &'static str {
         match self {
             Parameter::Pressure => "pressure",
@@ -86,6 +107,9 @@ struct Continuation<'a, 's, 'o> {
     /// Set once a signal stopped the continuation: every later [`Continuation::run`] returns at
     /// once.
     interrupted: bool,
+    /// The last two converged states (the parameter, its path position, the owned unknowns),
+    /// oldest first: the secant predictor of the next step ([`Continuation::predict`]).
+    path: Vec<(Parameter, f64, Vec<f64>)>,
 }
 
 impl Continuation<'_, '_, '_> {
@@ -110,6 +134,32 @@ impl Continuation<'_, '_, '_> {
             Parameter::Coupling => self.problem.set_steady_coupling(s),
             Parameter::Shift { from, to } => self.problem.state.shift = from + s * (to - from),
         }
+    }
+
+    /// The first iterate of a step to `s`: the line through the last two converged states of the
+    /// same parameter, extended to `s` (`None` before two such states exist). The unknowns
+    /// change smoothly along the path between active-set changes, so the extrapolated state
+    /// starts the solve closer than the last converged one.
+    fn predict(&self, parameter: Parameter, s: f64) -> Option<Vec<f64>> {
+        let [(p0, x0, u0), (p1, x1, u1)] = self.path.as_slice() else {
+            return None;
+        };
+        let x = parameter.position(s);
+        let same = |p: &Parameter| std::mem::discriminant(p) == std::mem::discriminant(&parameter);
+        if !(parameter.predicted() && same(p0) && same(p1) && x0 < x1 && x1 < &x) {
+            return None;
+        }
+        Some(secant((*x0, u0), (*x1, u1), x))
+    }
+
+    /// Remembers the converged state at `s` of `parameter` for [`Continuation::predict`].
+    fn remember(&mut self, parameter: Parameter, s: f64) -> Result<(), String> {
+        let u = self.solver.owned_values()?;
+        if self.path.len() == 2 {
+            self.path.remove(0);
+        }
+        self.path.push((parameter, parameter.position(s), u));
+        Ok(())
     }
 
     /// One solve from the current iterate; a failed semismooth solve is retried once with the
@@ -184,11 +234,15 @@ impl Continuation<'_, '_, '_> {
             let s = (done + frac).min(1.0);
             self.set(parameter, s);
             self.solver.save()?;
+            if let Some(first) = self.predict(parameter, s) {
+                self.solver.set_owned(&first)?;
+            }
             let mut newton = 0;
             let linear_before = self.linear;
             let outcome = self.solve(&mut newton)?;
             self.totals.newton += newton;
             if outcome.converged {
+                self.remember(parameter, s)?;
                 done = s;
                 frac = (2.0 * frac).min(step);
                 let record = self.record(parameter, s, newton)?;
@@ -277,6 +331,12 @@ impl Continuation<'_, '_, '_> {
     }
 }
 
+/// The line through `(x0, u0)` and `(x1, u1)` at `x` (`x0 ≠ x1`).
+fn secant((x0, u0): (f64, &[f64]), (x1, u1): (f64, &[f64]), x: f64) -> Vec<f64> {
+    let w = (x - x1) / (x1 - x0);
+    u1.iter().zip(u0).map(|(b, a)| b + w * (b - a)).collect()
+}
+
 /// How the steady state was reached.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SteadyReport {
@@ -304,6 +364,16 @@ pub struct SteadyReport {
 /// and their μ agree to this relative tolerance, the others are not solved.
 pub const FULL_CONTACT_RIPPLE: f64 = 1e-6;
 
+/// The steady solves end once two consecutive line searches took less than 1 % of the Newton
+/// step. On the slowest point of the tread case (finest scale at 14.4 MPa, 100 mm/s) 86 of its
+/// 112 solves failed, 44 of them by running to the iteration limit; the rule ends 52 of the
+/// failed solves sooner, saving 565 of its 1 917 Newton iterations, and no solve that went on to
+/// converge.
+pub const STEADY_STALL: StallRule = StallRule {
+    step: 1e-2,
+    iterations: 2,
+};
+
 /// The steady load path: first iterate, continuation, the final state as the summary (one
 /// "period" whose mean is the steady μ).
 #[allow(clippy::too_many_arguments)]
@@ -323,6 +393,7 @@ pub(super) fn load_path(
         .map_err(|e| format!("initial contact: {e:?}"))?;
     let first = problem.initial_guess(depth);
     solver.set_owned(&first)?;
+    solver.set_stall_rule(Some(STEADY_STALL))?;
     let history_values = problem.history_values();
     let multipliers = problem.n_multipliers();
     let steps = spec.load.pressure_steps;
@@ -338,6 +409,7 @@ pub(super) fn load_path(
         interruptible,
         rank,
         interrupted: false,
+        path: Vec::new(),
     };
     let report = match c.run(Parameter::Pressure, steps) {
         Ok(()) => SteadyReport {
@@ -353,6 +425,7 @@ pub(super) fn load_path(
                 "  pressing at the sliding velocity failed ({e}); pressing relaxed, then raising the history coupling"
             ));
             c.solver.set_owned(&first)?;
+            c.path.clear();
             c.problem.set_steady_coupling(0.0);
             c.run(Parameter::Pressure, steps)?;
             c.run(Parameter::Coupling, 4)?;
@@ -520,4 +593,30 @@ fn interrupted(
         contact_profiles: Vec::new(),
     };
     Ok((summary, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_secant_predictor_is_exact_on_a_straight_path() {
+        let path = |x: f64| vec![1.0 + 2.0 * x, -0.5 * x, 3.0];
+        let (x0, x1, x) = (0.125, 0.25, 0.4);
+        let u = secant((x0, &path(x0)), (x1, &path(x1)), x);
+        for (a, b) in u.iter().zip(path(x)) {
+            assert!((a - b).abs() <= 1e-15, "{a} against {b}");
+        }
+        assert_eq!(secant((x0, &path(x0)), (x1, &path(x1)), x1), path(x1));
+    }
+
+    #[test]
+    fn only_the_surface_positions_are_predicted() {
+        assert!(Parameter::Shift { from: 0.0, to: 1.0 }.predicted());
+        assert!(!Parameter::Pressure.predicted());
+        assert!(!Parameter::Coupling.predicted());
+        let shift = Parameter::Shift { from: 0.5, to: 1.0 };
+        assert_eq!(shift.position(0.5), 0.75);
+        assert_eq!(Parameter::Pressure.position(0.5), 0.5);
+    }
 }

@@ -49,6 +49,8 @@ pub struct SolveInfo {
     pub residual_norms: Vec<f64>,
     /// The last domain-error message of a callback, if any.
     pub domain_error: Option<String>,
+    /// Whether the solve was ended by the stall rule ([`Snes::set_stall_rule`]).
+    pub stalled: bool,
 }
 
 impl SolveInfo {
@@ -58,6 +60,9 @@ impl SolveInfo {
 
     /// The name of PETSc's converged reason.
     pub fn reason_name(&self) -> &'static str {
+        if self.stalled {
+            return "DIVERGED_STALLED";
+        }
         match self.reason {
             2 => "CONVERGED_FNORM_ABS",
             3 => "CONVERGED_FNORM_RELATIVE",
@@ -90,6 +95,12 @@ struct Slot {
     problem: Option<*mut (dyn NonlinearProblem + 'static)>,
     comm: Comm,
     domain_error: Option<String>,
+    /// The stall rule: a solve ends once `.1` consecutive line-search steps were below `.0`.
+    stall: Option<(f64, usize)>,
+    /// Consecutive line-search steps below the rule's step so far in this solve.
+    short_steps: usize,
+    /// Set when the stall rule ended the solve.
+    stalled: bool,
 }
 
 /// An owned SNES with its residual vector and Jacobian matrix.
@@ -119,6 +130,9 @@ impl Snes {
                 problem: None,
                 comm,
                 domain_error: None,
+                stall: None,
+                short_steps: 0,
+                stalled: false,
             }),
             residual: template.duplicate()?,
             jacobian,
@@ -151,6 +165,12 @@ impl Snes {
                 HISTORY_LEN as Int,
                 sys::PetscBool_PETSC_TRUE,
             ))?;
+            check(sys::SNESSetConvergenceTest(
+                snes.raw,
+                Some(convergence_callback),
+                ctx,
+                None,
+            ))?;
             check(sys::SNESSetFromOptions(snes.raw))?;
         }
         Ok(snes)
@@ -170,6 +190,15 @@ impl Snes {
             ))?;
             check(sys::SNESSetFromOptions(self.raw))
         }
+    }
+
+    /// Ends a solve as diverged (`DIVERGED_STALLED`) once `iterations` consecutive Newton
+    /// iterations took line-search steps shorter than `step` (of the full Newton step); `None`
+    /// turns the rule off (the default: PETSc's own tests only). A semismooth Newton iteration
+    /// caught at an active-set kink backtracks to ever shorter steps without reducing the
+    /// residual, and would otherwise run on to the iteration limit.
+    pub fn set_stall_rule(&mut self, rule: Option<(f64, usize)>) {
+        self.slot.stall = rule;
     }
 
     /// Sets the type of the line search (`"bt"`, `"l2"`, `"basic"`, …).
@@ -194,6 +223,8 @@ impl Snes {
         let erased: *mut (dyn NonlinearProblem + 'static) = unsafe { std::mem::transmute(erased) };
         self.slot.problem = Some(erased);
         self.slot.domain_error = None;
+        self.slot.short_steps = 0;
+        self.slot.stalled = false;
         let result = self.solve_inner(problem_ptr(erased), x);
         self.slot.problem = None;
         result
@@ -232,6 +263,7 @@ impl Snes {
             linear_iterations: lits as usize,
             residual_norms: self.history[..n].to_vec(),
             domain_error: self.slot.domain_error.take(),
+            stalled: self.slot.stalled,
         })
     }
 
@@ -342,6 +374,49 @@ unsafe extern "C" fn residual_callback(
         }
         _ => sys::PETSC_ERR_USER as sys::PetscErrorCode,
     }
+}
+
+/// PETSc's default convergence test, then the stall rule of the slot ([`Snes::set_stall_rule`]).
+/// Every rank sees the same line-search step, so every rank reaches the same verdict.
+unsafe extern "C" fn convergence_callback(
+    snes: sys::SNES,
+    it: Int,
+    xnorm: f64,
+    snorm: f64,
+    fnorm: f64,
+    reason: *mut sys::SNESConvergedReason,
+    ctx: *mut c_void,
+) -> sys::PetscErrorCode {
+    let code =
+        sys::SNESConvergedDefault(snes, it, xnorm, snorm, fnorm, reason, std::ptr::null_mut());
+    if code != 0 || *reason != sys::SNESConvergedReason_SNES_CONVERGED_ITERATING {
+        return code;
+    }
+    let slot = &mut *(ctx as *mut Slot);
+    let Some((step, iterations)) = slot.stall else {
+        return 0;
+    };
+    if it == 0 {
+        slot.short_steps = 0;
+        return 0;
+    }
+    let mut ls: sys::SNESLineSearch = std::ptr::null_mut();
+    let mut lambda = 1.0;
+    if sys::SNESGetLineSearch(snes, &mut ls) != 0
+        || sys::SNESLineSearchGetLambda(ls, &mut lambda) != 0
+    {
+        return 0;
+    }
+    if lambda < step {
+        slot.short_steps += 1;
+    } else {
+        slot.short_steps = 0;
+    }
+    if slot.short_steps >= iterations {
+        slot.stalled = true;
+        *reason = sys::SNESConvergedReason_SNES_DIVERGED_LINE_SEARCH;
+    }
+    0
 }
 
 unsafe extern "C" fn jacobian_callback(

@@ -492,6 +492,15 @@ impl NewtonSolver for SnesNewton {
         })
     }
 
+    fn set_stall_rule(
+        &mut self,
+        rule: Option<crate::assembly::StallRule>,
+    ) -> std::result::Result<(), String> {
+        self.snes
+            .set_stall_rule(rule.map(|r| (r.step, r.iterations)));
+        Ok(())
+    }
+
     fn set_line_search(
         &mut self,
         kind: crate::assembly::LineSearch,

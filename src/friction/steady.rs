@@ -367,8 +367,8 @@ pub const FULL_CONTACT_RIPPLE: f64 = 1e-6;
 /// The steady solves end once two consecutive line searches took less than 1 % of the Newton
 /// step. On the slowest point of the tread case (finest scale at 14.4 MPa, 100 mm/s) 86 of its
 /// 112 solves failed, 44 of them by running to the iteration limit; the rule ends 52 of the
-/// failed solves sooner, saving 565 of its 1 917 Newton iterations, and no solve that went on to
-/// converge.
+/// failed solves sooner and no solve that went on to converge: 1 452 Newton iterations instead
+/// of 1 917, with the same states.
 pub const STEADY_STALL: StallRule = StallRule {
     step: 1e-2,
     iterations: 2,

@@ -246,3 +246,37 @@ fn steady_3d_with_the_band_on_two_ranks_gives_the_serial_state() {
         "band μ = {a:e}, local μ = {c:e}"
     );
 }
+
+/// Where the steady state jumps between neighbouring surface positions (a contact zone about one
+/// element wide, whose μ ramps over the positions and then snaps back), the continuation from the
+/// previous position cannot follow; that position is pressed afresh, the run completes, and
+/// `result.json` names the position.
+#[test]
+fn a_position_the_continuation_cannot_reach_is_pressed_afresh() {
+    let text =
+        std::fs::read_to_string(scene_path("verification/steady_jumping_state.toml")).unwrap();
+    let (r, log) = run_scene_with("steady-jumping", &text, 1, &[]);
+    let afresh: Vec<u64> = r["steady_solve"]["pressed_afresh"]
+        .as_array()
+        .expect("steady_solve.pressed_afresh")
+        .iter()
+        .map(|j| j.as_u64().unwrap())
+        .collect();
+    assert!(!afresh.is_empty(), "no position was pressed afresh:\n{log}");
+    assert!(log.contains("pressing afresh there"), "{log}");
+    assert_eq!(r["status"], "complete");
+    assert_eq!(r["steady_solve"]["surface_positions"], 8);
+    let (m, lo, hi) = (mu(&r), num(&r, "mu.min"), num(&r, "mu.max"));
+    assert!(
+        lo < m && m < hi,
+        "mean μ {m} outside the positions' range {lo} … {hi}"
+    );
+    // The sawtooth: the positions' μ spread over more than the mean itself.
+    assert!(
+        hi - lo > m,
+        "μ from {lo} to {hi} around {m}: no jump between positions"
+    );
+    for j in afresh {
+        assert!((1..8).contains(&j), "position {j} of 8");
+    }
+}

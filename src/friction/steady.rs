@@ -127,7 +127,7 @@ impl Continuation<'_, '_, '_> {
             Parameter::Pressure => {
                 self.problem.state = StepState {
                     pressure: s * self.spec.load.pressure,
-                    shift: 0.0,
+                    shift: self.problem.state.shift,
                     dt: 0.0,
                 }
             }
@@ -160,6 +160,19 @@ impl Continuation<'_, '_, '_> {
         }
         self.path.push((parameter, parameter.position(s), u));
         Ok(())
+    }
+
+    /// Presses the rubber from the current iterate to the full pressure at the current surface
+    /// position, by the path `start` of [`SteadyReport::start`]: at the sliding velocity
+    /// (`"direct"`), or relaxed with the history coupling raised after (`"coupling"`).
+    fn press(&mut self, start: &str, steps: usize) -> Result<(), String> {
+        if start == "coupling" {
+            self.problem.set_steady_coupling(0.0);
+            self.run(Parameter::Pressure, steps)?;
+            self.run(Parameter::Coupling, 4)
+        } else {
+            self.run(Parameter::Pressure, steps)
+        }
     }
 
     /// One solve from the current iterate; a failed semismooth solve is retried once with the
@@ -348,6 +361,9 @@ pub struct SteadyReport {
     /// The surface positions solved (fewer than `loading.steady_shifts` in full contact, where
     /// the position does not change μ; see [`FULL_CONTACT_RIPPLE`]).
     pub surface_positions: usize,
+    /// The positions (1 … `steady_shifts − 1`) the continuation from the previous one could not
+    /// reach, pressed afresh instead.
+    pub pressed_afresh: Vec<usize>,
     /// The Jacobian of the Newton solves (`solver.steady_tangent`).
     pub tangent: SteadyTangent,
     /// Linear-solver iterations over all solves (GMRES iterations of the Jacobian-free solve;
@@ -416,6 +432,7 @@ pub(super) fn load_path(
             start: "direct",
             direct_failure: None,
             surface_positions: 1,
+            pressed_afresh: Vec::new(),
             tangent: spec.steady_tangent,
             linear_iterations: 0,
             adaptation: None,
@@ -426,13 +443,12 @@ pub(super) fn load_path(
             ));
             c.solver.set_owned(&first)?;
             c.path.clear();
-            c.problem.set_steady_coupling(0.0);
-            c.run(Parameter::Pressure, steps)?;
-            c.run(Parameter::Coupling, 4)?;
+            c.press("coupling", steps)?;
             SteadyReport {
                 start: "coupling",
                 direct_failure: Some(e),
                 surface_positions: 1,
+                pressed_afresh: Vec::new(),
                 tangent: spec.steady_tangent,
                 linear_iterations: 0,
                 adaptation: None,
@@ -456,12 +472,29 @@ pub(super) fn load_path(
         &mut c.problem,
         0,
     )?];
+    let mut pressed_afresh = Vec::new();
     for j in 1..shifts {
         let (from, to) = (
             (j - 1) as f64 * element / shifts as f64,
             j as f64 * element / shifts as f64,
         );
-        c.run(Parameter::Shift { from, to }, 1)?;
+        match c.run(Parameter::Shift { from, to }, 1) {
+            Ok(()) => {}
+            // Where the state jumps between neighbouring positions (a contact zone a few
+            // elements wide, whose edge snaps from one element to the next), the continuation
+            // cannot follow it: press afresh with the surface at the new position.
+            Err(e) if !c.interrupted => {
+                (c.progress)(&format!(
+                    "  the state did not follow the surface to position {j} by continuation ({e}); pressing afresh there"
+                ));
+                c.solver.set_owned(&first)?;
+                c.path.clear();
+                c.problem.state.shift = to;
+                c.press(report.start, steps)?;
+                pressed_afresh.push(j);
+            }
+            Err(e) => return Err(e),
+        }
         if c.interrupted {
             return interrupted(c, rve, report, multipliers, history_values, ranks, start);
         }
@@ -488,6 +521,7 @@ pub(super) fn load_path(
     }
     let mut report = report;
     report.surface_positions = states.len();
+    report.pressed_afresh = pressed_afresh;
     report.linear_iterations = c.linear;
     let last = *states.last().expect("a state");
     let n = states.len() as f64;

@@ -221,6 +221,9 @@ pub struct SteadySolve {
     pub direct_failure: Option<String>,
     /// Surface positions across one element that μ averages.
     pub surface_positions: u32,
+    /// The positions that could not be reached by continuation from the previous one and were
+    /// pressed afresh (a state that jumps between neighbouring positions).
+    pub pressed_afresh: Vec<usize>,
     /// The Jacobian of the Newton solves: `"line"` (exact, with the history coupling along the
     /// material lines) or `"local"` (preconditioner of the Jacobian-free solve).
     pub tangent: &'static str,
@@ -344,6 +347,7 @@ pub fn run_result(spec: &RveSpec, s: &RunSummary, files: Vec<String>) -> RunResu
             start: r.start,
             direct_failure: r.direct_failure.clone(),
             surface_positions: r.surface_positions as u32,
+            pressed_afresh: r.pressed_afresh.clone(),
             tangent: r.tangent.name(),
             linear_iterations: r.linear_iterations as u64,
             adaptation: r.adaptation.as_ref().map(|a| AdaptationRecord {

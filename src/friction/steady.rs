@@ -72,9 +72,9 @@ impl Parameter {
     /// surface, and the predicted state solves in 3–12 Newton iterations without a cutback where
     /// the last converged one needed up to 48 and cutbacks (the slowest point of the tread case:
     /// 1 032 against 1 452 Newton iterations for the whole run, 14 against 22 cutbacks).
-    /// Pressing and raising the coupling do not: the contact
-    /// zone grows unevenly there, the extrapolated contact state is wrong more often than right,
-    /// and the same point took 27 pressure steps with it against 12 without.
+    /// Pressing and raising the coupling do not: the contact zone grows unevenly there, the
+    /// extrapolated contact state is wrong more often than right, and the same point took 27
+    /// pressure steps with it against 12 without.
     fn predicted(self) -> bool {
         matches!(self, Parameter::Shift { .. })
     }

@@ -280,3 +280,51 @@ fn a_position_the_continuation_cannot_reach_is_pressed_afresh() {
         assert!((1..8).contains(&j), "position {j} of 8");
     }
 }
+
+/// Pressing far beyond the modulus the sliding excites (5 MPa on a rubber of |G*| ≈ 1 MPa at
+/// 1e-4 mm/s), the first pressure step is `0.1·|G*(2πv/λ)|/p0` of the pressure, not
+/// `1/pressure_steps`, and the steps grow from there.
+#[test]
+fn the_first_pressure_step_strains_the_rubber_by_a_tenth() {
+    let text =
+        std::fs::read_to_string(scene_path("verification/steady_jumping_state.toml")).unwrap();
+    let scene = with_sets(
+        &text,
+        &[
+            ("loading.velocity", Set::F(1e-4)),
+            ("loading.pressure", Set::F(5.0)),
+            ("loading.steady_shifts", Set::I(2)),
+        ],
+        "steady_jumping_state.toml",
+    );
+    let (_, dir) = try_run_scene("steady-first-step", &scene, 1, &[]);
+    let r = read_json(&dir.join("result.json"));
+    assert_eq!(r["status"], "complete");
+    // |G*(ω)| of the scene's rubber at ω = 2πv/λ.
+    let branches = [
+        (120.0, 1.0e-7),
+        (80.0, 1.0e-6),
+        (50.0, 1.0e-5),
+        (25.0, 1.0e-4),
+        (12.0, 1.0e-3),
+        (6.0, 1.0e-2),
+        (3.0, 1.0e-1),
+        (1.5, 1.0),
+    ];
+    let omega = 2.0 * std::f64::consts::PI * 1e-4 / 0.18965379494164888;
+    let (mut re, mut im) = (1.0f64, 0.0f64);
+    for (g, tau) in branches {
+        let wt: f64 = omega * tau;
+        re += g * wt * wt / (1.0 + wt * wt);
+        im += g * wt / (1.0 + wt * wt);
+    }
+    let expected = 0.1 * re.hypot(im) / 5.0;
+    let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let first: Vec<&str> = series.lines().nth(1).unwrap().split(',').collect();
+    let (t, phase): (f64, &str) = (first[0].parse().unwrap(), first[6]);
+    assert_eq!(phase, "pressure");
+    assert!(
+        (t - expected).abs() <= 1e-9 * expected,
+        "first pressure step at {t} of the pressure, expected {expected}"
+    );
+}

@@ -24,6 +24,7 @@ use std::time::Instant;
 
 use crate::assembly::{LineSearch, NewtonSolver, SolveReport, StallRule};
 use crate::contact::Ncp;
+use crate::material::MaterialLaw;
 use crate::rve::{RveProblem, RveSpec, StepState};
 use crate::scene::SteadyTangent;
 
@@ -166,12 +167,14 @@ impl Continuation<'_, '_, '_> {
     /// position, by the path `start` of [`SteadyReport::start`]: at the sliding velocity
     /// (`"direct"`), or relaxed with the history coupling raised after (`"coupling"`).
     fn press(&mut self, start: &str, steps: usize) -> Result<(), String> {
-        if start == "coupling" {
+        let relaxed = start == "coupling";
+        let first = first_pressure_step(self.spec, relaxed);
+        if relaxed {
             self.problem.set_steady_coupling(0.0);
-            self.run(Parameter::Pressure, steps)?;
+            self.run_from(Parameter::Pressure, steps, first)?;
             self.run(Parameter::Coupling, 4)
         } else {
-            self.run(Parameter::Pressure, steps)
+            self.run_from(Parameter::Pressure, steps, first)
         }
     }
 
@@ -234,9 +237,14 @@ impl Continuation<'_, '_, '_> {
     /// (`loading.max_cutbacks`), so that a continuation stuck at a kink of the path fails fast
     /// instead of creeping on with ever smaller steps.
     fn run(&mut self, parameter: Parameter, steps: usize) -> Result<(), String> {
+        self.run_from(parameter, steps, 1.0)
+    }
+
+    /// [`Continuation::run`] with the first increment at most `first` of the way.
+    fn run_from(&mut self, parameter: Parameter, steps: usize, first: f64) -> Result<(), String> {
         let max_cutbacks = self.spec.load.max_cutbacks;
         let step = 1.0 / steps.max(1) as f64;
-        let (mut done, mut frac) = (0.0f64, step);
+        let (mut done, mut frac) = (0.0f64, step.min(first));
         let smallest = step * 0.5f64.powi(max_cutbacks as i32);
         self.line_search = parameter.line_search();
         self.solver.set_line_search(self.line_search)?;
@@ -344,6 +352,34 @@ impl Continuation<'_, '_, '_> {
     }
 }
 
+/// The first pressure step strains the rubber by at most about this share: its pressure is at
+/// most this fraction of the shear modulus the sliding excites. Pressing the tread case's finest
+/// scale at low speed (G∞ = 1 MPa, the rubber nearly relaxed), the first increment that
+/// converged was 0.09–0.23 MPa, after two to five halvings of `p0/4` that failed (up to 50
+/// Newton iterations each); at 100 mm/s (|G*| ≈ 30 MPa) the first 25 % of 14.4 MPa converged.
+pub const FIRST_PRESSURE_STRAIN: f64 = 0.1;
+
+/// The fraction of the pressure of the first pressure step ([`FIRST_PRESSURE_STRAIN`]): `1` where
+/// the modulus allows the whole pressure at once. The modulus is `|G*(2πv/λ)|` of the rubber at
+/// the sliding frequency, `G∞` for a `relaxed` press (history coupling 0), `G` for an elastic
+/// rubber.
+fn first_pressure_step(spec: &RveSpec, relaxed: bool) -> f64 {
+    let modulus = match &spec.material {
+        MaterialLaw::NeoHookean(m) => m.params().shear_modulus,
+        MaterialLaw::Viscoelastic(m) if relaxed => m.params().long_term_shear_modulus,
+        MaterialLaw::Viscoelastic(m) => {
+            let omega = 2.0 * std::f64::consts::PI * spec.load.velocity.abs() / spec.wavelength;
+            m.params().prony().complex_modulus(omega).norm()
+        }
+    };
+    let p = spec.load.pressure.abs();
+    if p > 0.0 && modulus > 0.0 {
+        (FIRST_PRESSURE_STRAIN * modulus / p).min(1.0)
+    } else {
+        1.0
+    }
+}
+
 /// The line through `(x0, u0)` and `(x1, u1)` at `x` (`x0 ≠ x1`).
 fn secant((x0, u0): (f64, &[f64]), (x1, u1): (f64, &[f64]), x: f64) -> Vec<f64> {
     let w = (x - x1) / (x1 - x0);
@@ -427,7 +463,7 @@ pub(super) fn load_path(
         interrupted: false,
         path: Vec::new(),
     };
-    let report = match c.run(Parameter::Pressure, steps) {
+    let report = match c.press("direct", steps) {
         Ok(()) => SteadyReport {
             start: "direct",
             direct_failure: None,

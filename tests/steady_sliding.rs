@@ -282,8 +282,9 @@ fn a_position_the_continuation_cannot_reach_is_pressed_afresh() {
 }
 
 /// Pressing far beyond the modulus the sliding excites (5 MPa on a rubber of |G*| ≈ 1 MPa at
-/// 1e-4 mm/s), the first pressure step is `0.1·|G*(2πv/λ)|/p0` of the pressure, not
-/// `1/pressure_steps`, and the steps grow from there.
+/// 1e-4 mm/s), the first pressure step is the nominal `1/pressure_steps` halved until it is at
+/// most `0.15·|G*(2πv/λ)|/p0` of the pressure (0.25 → 1/64 here), and the steps grow from
+/// there.
 #[test]
 fn the_first_pressure_step_strains_the_rubber_by_a_tenth() {
     let text =
@@ -318,7 +319,12 @@ fn the_first_pressure_step_strains_the_rubber_by_a_tenth() {
         re += g * wt * wt / (1.0 + wt * wt);
         im += g * wt / (1.0 + wt * wt);
     }
-    let expected = 0.1 * re.hypot(im) / 5.0;
+    let cap = 0.15 * re.hypot(im) / 5.0;
+    let mut expected = 0.25;
+    while expected > cap {
+        expected *= 0.5;
+    }
+    assert_eq!(expected, 1.0 / 64.0);
     let series = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let first: Vec<&str> = series.lines().nth(1).unwrap().split(',').collect();
     let (t, phase): (f64, &str) = (first[0].parse().unwrap(), first[6]);

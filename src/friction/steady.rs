@@ -240,12 +240,16 @@ impl Continuation<'_, '_, '_> {
         self.run_from(parameter, steps, 1.0)
     }
 
-    /// [`Continuation::run`] with the first increment at most `first` of the way.
+    /// [`Continuation::run`] with the first increment halved from the nominal one until it is at
+    /// most `first` of the way: the increment a run of failed first attempts would have reached.
     fn run_from(&mut self, parameter: Parameter, steps: usize, first: f64) -> Result<(), String> {
         let max_cutbacks = self.spec.load.max_cutbacks;
         let step = 1.0 / steps.max(1) as f64;
-        let (mut done, mut frac) = (0.0f64, step.min(first));
+        let (mut done, mut frac) = (0.0f64, step);
         let smallest = step * 0.5f64.powi(max_cutbacks as i32);
+        while frac > first && 0.5 * frac >= smallest * (1.0 - 1e-12) {
+            frac *= 0.5;
+        }
         self.line_search = parameter.line_search();
         self.solver.set_line_search(self.line_search)?;
         while done < 1.0 - 1e-12 {
@@ -353,14 +357,17 @@ impl Continuation<'_, '_, '_> {
 }
 
 /// The first pressure step strains the rubber by at most about this share: its pressure is at
-/// most this fraction of the shear modulus the sliding excites. Pressing the tread case's finest
-/// scale at low speed (G∞ = 1 MPa, the rubber nearly relaxed), the first increment that
-/// converged was 0.09–0.23 MPa, after two to five halvings of `p0/4` that failed (up to 50
-/// Newton iterations each); at 100 mm/s (|G*| ≈ 30 MPa) the first 25 % of 14.4 MPa converged.
-pub const FIRST_PRESSURE_STRAIN: f64 = 0.1;
+/// most this fraction of the shear modulus the sliding excites. Pressing the tread case's
+/// scales 1 and 2 far above the modulus at low speed (G∞ = 1 MPa, the rubber nearly relaxed),
+/// the first increment that converged, after two to five failed halvings of `p0/4` (up to 50
+/// Newton iterations each), was 0.9–2.3 times `0.1 |G*|`, and the largest that failed 1.8–4.5
+/// times. The nominal increment halved until it is below `0.15 |G*|` lands on the converged one
+/// of three such points and one halving below it on two; at 14.4 MPa and 100 mm/s (`|G*|` =
+/// 28 MPa) it keeps the nominal 25 %, which converged.
+pub const FIRST_PRESSURE_STRAIN: f64 = 0.15;
 
-/// The fraction of the pressure of the first pressure step ([`FIRST_PRESSURE_STRAIN`]): `1` where
-/// the modulus allows the whole pressure at once. The modulus is `|G*(2πv/λ)|` of the rubber at
+/// The largest fraction of the pressure the first pressure step may take
+/// ([`FIRST_PRESSURE_STRAIN`]; `1` where the modulus allows the whole pressure at once). The modulus is `|G*(2πv/λ)|` of the rubber at
 /// the sliding frequency, `G∞` for a `relaxed` press (history coupling 0), `G` for an elastic
 /// rubber.
 fn first_pressure_step(spec: &RveSpec, relaxed: bool) -> f64 {

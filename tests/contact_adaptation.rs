@@ -252,13 +252,19 @@ fn the_scene_checks_name_the_adaptation_keys() {
     }
 }
 
+/// The benchmark's converged μ (docs/steady-adapted.md: the Richardson limit of its adapted
+/// ladders, ± 0.03 %).
+const MU_INF: f64 = 0.064303;
+
 /// A uniform mesh of 16 elements per wavelength leaves about 3.3 elements across the contact
-/// patch: the run warns and result.json says so; the same scene on 32 elements does not.
+/// patch: the run warns, and result.json says so with a spatial bound, the spread of μ over
+/// the 8 surface positions, which covers the known error of the mean (−1.4 %) and is within ten
+/// times of it. The same scene on 48 elements (about 9.6 across) does not warn and has no bound.
 #[test]
 fn an_under_resolved_contact_zone_is_reported() {
     let coarse = [
         ("discretization.adapt", Set::S("none")),
-        ("loading.steady_shifts", Set::I(2)),
+        ("loading.steady_shifts", Set::I(8)),
     ];
     let (r, log) = run_scene_with("adapt-under-resolved", &scene(SCENE, &coarse), 1, &[]);
     let spatial = &r["error_budget"]["spatial"];
@@ -269,16 +275,49 @@ fn an_under_resolved_contact_zone_is_reported() {
         log.contains("under-resolved") && log.contains("adapt = \"contact\""),
         "{log}"
     );
+    let error = (mu(&r) / MU_INF - 1.0).abs();
+    let bound = spatial["bound"].as_f64().unwrap();
+    let spread = (num(&r, "mu.max") - num(&r, "mu.min")) / mu(&r);
+    assert!((bound - spread).abs() <= 1e-12, "{spatial}");
+    assert!(
+        error > 0.005 && bound >= error && bound <= 10.0 * error,
+        "error {error}: {spatial}"
+    );
+    assert_eq!(r["error_budget"]["dominant"], "spatial");
     let fine = [
         ("discretization.adapt", Set::S("none")),
-        ("discretization.elements_per_wavelength", Set::I(32)),
+        ("discretization.elements_per_wavelength", Set::I(48)),
         ("discretization.elements_height", Set::I(24)),
         ("loading.steady_shifts", Set::I(2)),
     ];
     let (r, log) = run_scene_with("adapt-resolved", &scene(SCENE, &fine), 1, &[]);
-    assert_eq!(
-        r["error_budget"]["spatial"]["under_resolved"],
-        Value::Bool(false)
-    );
+    let spatial = &r["error_budget"]["spatial"];
+    assert_eq!(spatial["under_resolved"], Value::Bool(false), "{spatial}");
+    assert!(spatial["bound"].is_null(), "{spatial}");
     assert!(!log.contains("under-resolved"), "{log}");
+}
+
+/// One surface position on adapted knots at 16 elements per wavelength (about 5 elements across
+/// the contact): no spread to measure, so the bound is the fitted envelope C/e³, which covers the
+/// known error (−0.7 %) and is within ten times of it.
+#[test]
+fn a_single_position_gets_the_envelope_bound() {
+    let (r, log) = run_scene_with("adapt-envelope", &scene(SCENE, &[]), 1, &[]);
+    let spatial = &r["error_budget"]["spatial"];
+    let across = spatial["elements_across_contact"].as_f64().unwrap();
+    assert!((4.0..8.0).contains(&across), "{spatial}");
+    let error = (mu(&r) / MU_INF - 1.0).abs();
+    let bound = spatial["bound"].as_f64().unwrap();
+    let envelope = spatial["envelope"].as_f64().unwrap();
+    assert!(spatial["ripple"].is_null(), "{spatial}");
+    assert!((bound - envelope).abs() <= 1e-15, "{spatial}");
+    assert!(
+        (envelope - 6.0 / across.powi(3)).abs() <= 1e-12,
+        "{spatial}"
+    );
+    assert!(
+        error > 0.002 && bound >= error && bound <= 10.0 * error,
+        "error {error}: {spatial}"
+    );
+    assert!(log.contains("under-resolved"), "{log}");
 }

@@ -21,7 +21,11 @@
 //!   last state continued at a tenth of the tolerance, the difference extrapolated linearly in
 //!   the penetration); the penalty likewise, continued at ten times the penalty.
 //!
-//! The spatial error needs a companion run one level coarser and is not part of a single run.
+//! - **Spatial** (`spatial`): the estimate needs a companion run one level coarser
+//!   (`--error-estimate`, [`super::error_estimate`]) and is not part of a single run. Where the
+//!   contact zone is under-resolved (fewer than [`UNDER_RESOLVED_ELEMENTS`] elements across its
+//!   narrowest patch, [`contact_resolution`]) a single run gives a bound of it by default
+//!   ([`under_resolved_bound`]).
 
 use serde_json::{json, Value};
 
@@ -64,13 +68,17 @@ pub struct ErrorBudget {
     /// How many elements span the narrowest contact patch of the final state (2D partial
     /// contact; `None` otherwise), [`contact_resolution`].
     pub resolution: Option<Resolution>,
+    /// Where the contact zone is under-resolved: a bound of the spatial error of μ
+    /// ([`under_resolved_bound`]); `None` otherwise.
+    pub spatial_bound: Option<SpatialBound>,
 }
 
 /// The resolution of the contact zone by the mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Resolution {
     /// Elements across the narrowest contact patch (the patch's overlap with each element, in
-    /// that element's width, summed).
+    /// that element's width, summed), over every recorded contact profile (each surface
+    /// position of a steady run).
     pub elements_across: f64,
     /// Contact patches over the RVE.
     pub patches: usize,
@@ -83,25 +91,91 @@ impl Resolution {
     }
 }
 
-/// A contact patch spanned by fewer elements counts as under-resolved: on the finite-strain
-/// benchmark at p = 2 a patch of 3.2 elements (n = 16 per wavelength) leaves μ −1.1 % off with a
-/// 5.8 % ripple over surface positions, one of 6.4 elements −0.1 % (docs/steady-sliding.md), and
-/// patches of 2–3 elements of a broad Prony series have been seen to leave μ tens of per cent low.
-pub const UNDER_RESOLVED_ELEMENTS: f64 = 4.0;
+/// A contact patch spanned by fewer elements counts as under-resolved. Measured (the error of
+/// μ against the converged value over the elements across the narrowest patch, 45 levels:
+/// docs/steady-adapted/under-resolved.md, `scripts/under-resolved`): the finite-strain benchmark
+/// on uniform knots (steady, 8 surface positions; time-stepped), on contact-adapted knots, and
+/// the eight-branch SI scene (tests/scenes/verification/si_eight_branches.toml) at three
+/// velocities on 24, 48 and 96 elements per λ. Every level with 8 or more elements across is
+/// within 0.4 % of its converged value; below 8 the errors reach 1.1–1.4 % at 5.4–6.4 elements,
+/// 1–12 % at about 3 and 18–57 % at 1.6–1.7.
+pub const UNDER_RESOLVED_ELEMENTS: f64 = 8.0;
 
-/// [`Resolution`] of the final state of a 2D run in partial contact, from its contact profile:
-/// the contact edges on the reference face ([`crate::rve::adapt::reference_edges`]), the
-/// intervals between them alternately in and out of contact (the parity whose length is nearer
-/// the contact fraction), each contact interval measured in the widths of the elements it
-/// overlaps (the breakpoints of a contact-adapted mesh, uniform ones otherwise).
+/// The fitted envelope `|error| ≤ C / e³` of the relative error of μ at one surface position on
+/// `e` elements across the contact, for runs without a ripple to measure it by
+/// ([`under_resolved_bound`]): the smallest round `C` that bounds every under-resolved level of
+/// the ladders of docs/steady-adapted/under-resolved.md taken one surface position at a time
+/// (the adapted levels, and each position of the uniform steady levels); the binding one is a
+/// single position of the eight-branch SI scene at 1 m/s on 24 elements (1.7 elements across,
+/// −118 %).
+pub const ENVELOPE_COEFFICIENT: f64 = 6.0;
+
+/// How the bound of [`SpatialBound`] was obtained.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BoundSource {
+    /// The spread `(max − min)/|mean|` of μ over the run's own samples: the surface positions
+    /// of a steady run, the steps of the last period of a time-stepped one. On the
+    /// under-resolved levels of the ladders the |error| of the mean is at most 0.6 of it
+    /// (docs/steady-adapted/under-resolved.md).
+    Ripple,
+    /// [`ENVELOPE_COEFFICIENT`]` / e³` (one surface position: no spread to measure).
+    Envelope,
+}
+
+/// A bound of the relative spatial error of μ, `|μ/μ_exact − 1| ≤ relative_bound`, where the
+/// contact zone is under-resolved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpatialBound {
+    pub relative_bound: f64,
+    pub source: BoundSource,
+    /// The spread of μ over the samples (`None` with one sample).
+    pub ripple: Option<f64>,
+    /// [`ENVELOPE_COEFFICIENT`]` / e³` at the run's elements across.
+    pub envelope: f64,
+}
+
+/// The spatial bound of an under-resolved run ([`Resolution::under_resolved`]), `None` for a
+/// resolved one: the spread of μ over its samples when it has more than one (steady surface
+/// positions, the steps of a period), else the fitted envelope.
+pub fn under_resolved_bound(
+    s: &RunSummary,
+    resolution: Option<Resolution>,
+) -> Option<SpatialBound> {
+    let r = resolution.filter(Resolution::under_resolved)?;
+    let envelope = ENVELOPE_COEFFICIENT / r.elements_across.max(1e-3).powi(3);
+    let samples = match s.steady_report.as_ref() {
+        Some(report) => report.surface_positions,
+        None => s.steps.len(),
+    };
+    let ripple = s
+        .periods
+        .last()
+        .filter(|p| samples >= 2 && p.mean != 0.0 && p.max.is_finite() && p.min.is_finite())
+        .map(|p| (p.max - p.min) / p.mean.abs());
+    Some(match ripple {
+        Some(spread) => SpatialBound {
+            relative_bound: spread,
+            source: BoundSource::Ripple,
+            ripple,
+            envelope,
+        },
+        None => SpatialBound {
+            relative_bound: envelope,
+            source: BoundSource::Envelope,
+            ripple: None,
+            envelope,
+        },
+    })
+}
+
+/// [`Resolution`] of the final state of a 2D run in partial contact, from its contact profiles
+/// (the narrowest over them: each surface position of a steady run): the contact edges on the
+/// reference face ([`crate::rve::adapt::reference_edges`]), the intervals between them
+/// alternately in and out of contact (the parity whose length is nearer the contact fraction),
+/// each contact interval measured in the widths of the elements it overlaps (the breakpoints of
+/// a contact-adapted mesh, uniform ones otherwise).
 pub fn contact_resolution(spec: &RveSpec, s: &RunSummary) -> Option<Resolution> {
     if spec.dim != 2 {
-        return None;
-    }
-    let samples = &s.contact_profiles.last()?.samples;
-    let area = samples.contact_area().ok()?;
-    let edges = crate::rve::adapt::reference_edges(samples).ok()??;
-    if edges.len() < 2 || edges.len() % 2 != 0 || area.fraction >= 1.0 {
         return None;
     }
     let length = spec.length;
@@ -112,6 +186,23 @@ pub fn contact_resolution(spec: &RveSpec, s: &RunSummary) -> Option<Resolution> 
             (0..=n).map(|i| length * i as f64 / n as f64).collect()
         }
     };
+    s.contact_profiles
+        .iter()
+        .filter_map(|p| profile_resolution(&p.samples, &knots, length))
+        .min_by(|a, b| a.elements_across.total_cmp(&b.elements_across))
+}
+
+/// [`Resolution`] of one contact profile on the breakpoints `knots` (reference x, 0 to `length`).
+fn profile_resolution(
+    samples: &crate::contact::FaceSamples,
+    knots: &[f64],
+    length: f64,
+) -> Option<Resolution> {
+    let area = samples.contact_area().ok()?;
+    let edges = crate::rve::adapt::reference_edges(samples).ok()??;
+    if edges.len() < 2 || edges.len() % 2 != 0 || area.fraction >= 1.0 {
+        return None;
+    }
     let m = edges.len();
     let interval = |i: usize| {
         let a = edges[i];
@@ -166,14 +257,57 @@ impl ErrorBudget {
     /// The term of largest relative size, by name.
     pub fn dominant(&self) -> Option<(&'static str, f64)> {
         [
-            ("time_integration", &self.time_integration),
-            ("transient", &self.transient),
-            ("contact", &self.contact),
+            ("time_integration", self.time_integration.relative),
+            ("transient", self.transient.relative),
+            ("contact", self.contact.relative),
+            ("spatial", self.spatial_bound.map(|b| b.relative_bound)),
         ]
         .into_iter()
-        .filter_map(|(name, t)| t.relative.map(|r| (name, r)))
+        .filter_map(|(name, r)| r.map(|r| (name, r)))
         .filter(|(_, r)| *r != 0.0)
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    }
+
+    /// `error_budget.spatial` of result.json: the companion runs' estimate is not part of a
+    /// single run (`relative` null); where the contact zone is under-resolved, `bound` bounds
+    /// `|μ/μ_exact − 1|` ([`under_resolved_bound`]).
+    fn spatial_json(&self) -> Value {
+        let mut v = json!({
+            "relative": null,
+            "how": "needs a companion run one level coarser (not computed)",
+            "elements_across_contact": self.resolution.map(|r| r.elements_across),
+            "under_resolved": self.resolution.map(|r| r.under_resolved()),
+            "under_resolved_below": UNDER_RESOLVED_ELEMENTS,
+            "bound": self.spatial_bound.map(|b| b.relative_bound),
+        });
+        if let (Some(b), Some(r)) = (self.spatial_bound, self.resolution) {
+            v["bound_how"] = json!(match b.source {
+                BoundSource::Ripple => format!(
+                    "the contact zone is under-resolved ({:.2} elements across its narrowest \
+                     patch, fewer than {UNDER_RESOLVED_ELEMENTS}): |error| ≤ the spread \
+                     (max − min)/|mean| of μ over the run's samples (surface positions or the \
+                     steps of the last period), which bounds the error on every under-resolved \
+                     level of the ladders of docs/steady-adapted/under-resolved.md; so \
+                     resolved, the discrete steady problem can have more than one solution, and \
+                     the bound covers those measured; the companion runs of --error-estimate \
+                     give a signed estimate",
+                    r.elements_across
+                ),
+                BoundSource::Envelope => format!(
+                    "the contact zone is under-resolved ({:.2} elements across its narrowest \
+                     patch, fewer than {UNDER_RESOLVED_ELEMENTS}) and μ has one sample: \
+                     |error| ≤ {ENVELOPE_COEFFICIENT} / e³, the envelope fitted to the \
+                     under-resolved levels of the ladders of docs/steady-adapted/under-resolved.md; \
+                     so resolved, the discrete steady problem can have more than one solution, \
+                     and the bound covers those measured; the companion runs of \
+                     --error-estimate give a signed estimate",
+                    r.elements_across
+                ),
+            });
+            v["ripple"] = json!(b.ripple);
+            v["envelope"] = json!(b.envelope);
+        }
+        v
     }
 
     pub fn to_json(&self) -> Value {
@@ -191,12 +325,7 @@ impl ErrorBudget {
             "transient": term(&self.transient),
             "contact": term(&self.contact),
             "dominant": self.dominant().map(|(name, _)| name),
-            "spatial": {
-                "relative": null,
-                "how": "needs a companion run one level coarser (not computed)",
-                "elements_across_contact": self.resolution.map(|r| r.elements_across),
-                "under_resolved": self.resolution.map(|r| r.under_resolved()),
-            },
+            "spatial": self.spatial_json(),
         })
     }
 }
@@ -284,11 +413,13 @@ pub fn error_budget_with(spec: &RveSpec, s: &RunSummary, measured: &Measured) ->
         ),
     };
     let contact = contact_term(spec, s, measured);
+    let resolution = contact_resolution(spec, s);
     ErrorBudget {
         time_integration,
         transient,
         contact,
-        resolution: contact_resolution(spec, s),
+        resolution,
+        spatial_bound: under_resolved_bound(s, resolution),
     }
 }
 

@@ -312,7 +312,7 @@ fn a_single_position_gets_the_envelope_bound() {
     assert!(spatial["ripple"].is_null(), "{spatial}");
     assert!((bound - envelope).abs() <= 1e-15, "{spatial}");
     assert!(
-        (envelope - 6.0 / across.powi(3)).abs() <= 1e-12,
+        (envelope - 7.0 / across.powi(3)).abs() <= 1e-12,
         "{spatial}"
     );
     assert!(

@@ -92,30 +92,30 @@ impl Resolution {
 }
 
 /// A contact patch spanned by fewer elements counts as under-resolved. Measured (the error of
-/// μ against the converged value over the elements across the narrowest patch, 45 levels:
+/// μ against the converged value over the elements across the narrowest patch, 42 levels:
 /// docs/steady-adapted/under-resolved.md, `scripts/under-resolved`): the finite-strain benchmark
-/// on uniform knots (steady, 8 surface positions; time-stepped), on contact-adapted knots, and
-/// the eight-branch SI scene (tests/scenes/verification/si_eight_branches.toml) at three
-/// velocities on 24, 48 and 96 elements per λ. Every level with 8 or more elements across is
-/// within 0.4 % of its converged value; below 8 the errors reach 1.1–1.4 % at 5.4–6.4 elements,
-/// 1–12 % at about 3 and 18–57 % at 1.6–1.7.
+/// on uniform knots (steady, 8 surface positions) and on contact-adapted knots, and the
+/// eight-branch SI scene (tests/scenes/verification/si_eight_branches.toml) at three velocities
+/// on 24, 48 and 96 elements per λ. The 15 levels with 8 or more elements across are within
+/// 0.23 % of their converged μ; below 8, 22 of 27 are off by more than 0.5 %: 0.3–1.4 % at 5–8
+/// elements, 0.3–11 % at 2.8–3.4 and 43–60 % below 2.
 pub const UNDER_RESOLVED_ELEMENTS: f64 = 8.0;
 
 /// The fitted envelope `|error| ≤ C / e³` of the relative error of μ at one surface position on
 /// `e` elements across the contact, for runs without a ripple to measure it by
-/// ([`under_resolved_bound`]): the smallest round `C` that bounds every under-resolved level of
-/// the ladders of docs/steady-adapted/under-resolved.md taken one surface position at a time
-/// (the adapted levels, and each position of the uniform steady levels); the binding one is a
-/// single position of the eight-branch SI scene at 1 m/s on 24 elements (1.7 elements across,
-/// −118 %).
-pub const ENVELOPE_COEFFICIENT: f64 = 6.0;
+/// ([`under_resolved_bound`]): the smallest integer `C` that bounds every under-resolved level
+/// of the ladders of docs/steady-adapted/under-resolved.md taken one surface position at a time
+/// (the adapted levels, and the worst position of each uniform steady level); the binding one is
+/// the worst position of the eight-branch SI scene at 3e-2 m/s on 48 uniform elements (5.55
+/// elements across, 3.9 %: `|error| e³` = 6.7).
+pub const ENVELOPE_COEFFICIENT: f64 = 7.0;
 
 /// How the bound of [`SpatialBound`] was obtained.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BoundSource {
     /// The spread `(max − min)/|mean|` of μ over the run's own samples: the surface positions
     /// of a steady run, the steps of the last period of a time-stepped one. On the
-    /// under-resolved levels of the ladders the |error| of the mean is at most 0.6 of it
+    /// under-resolved levels of the ladders the |error| of the mean is at most 0.73 of it
     /// (docs/steady-adapted/under-resolved.md).
     Ripple,
     /// [`ENVELOPE_COEFFICIENT`]` / e³` (one surface position: no spread to measure).

@@ -12,10 +12,10 @@ use support::*;
 const BENCHMARK: &str = "steady_partial_contact.toml";
 const SI: &str = "si_eight_branches.toml";
 
-/// μ of the SI scene at 1 m/s on adapted knots with 48 elements per wavelength (c0 edges; the
-/// uniform 96-element run gives 0.5 % less with 6.6 elements across, docs/steady-adapted/
-/// under-resolved.md).
-const SI_MU_48: f64 = 0.020794;
+/// μ of the SI scene at 1 m/s on adapted knots with 48 elements per wavelength (the default
+/// edge knots, which give way to simple ones there; the uniform 96-element run gives 0.7 % less
+/// with 6.0 elements across, docs/steady-adapted/under-resolved.md).
+const SI_MU_48: f64 = 0.0208252;
 
 fn spatial(r: &Value) -> &Value {
     &r["error_budget"]["spatial"]
@@ -23,8 +23,9 @@ fn spatial(r: &Value) -> &Value {
 
 /// At 1 m/s the contact spans 1.7 of the 24 uniform elements: μ over the 8 surface positions is
 /// a sawtooth (it changes sign) and their mean is 43 % low. The run warns and its bound, the
-/// spread over the positions, covers that. With the knots on the contact edges (smooth edge
-/// knots) the same 24 elements give μ within 1 % of the 48-element value.
+/// spread over the positions, covers that. With the knots on the contact edges the same 24
+/// elements give μ within 1 % of the 48-element value: the C⁰ edge knots (the default) do not
+/// reach the edge/knot fixed point there, and the simple edge knots they give way to do.
 #[test]
 fn the_si_scene_is_reported_on_uniform_knots_and_resolved_on_adapted_ones() {
     let fast = [("loading.velocity", Set::F(1.0))];
@@ -43,11 +44,12 @@ fn the_si_scene_is_reported_on_uniform_knots_and_resolved_on_adapted_ones() {
     let adapted = [
         ("loading.velocity", Set::F(1.0)),
         ("discretization.adapt", Set::S("contact")),
-        ("discretization.edge_continuity", Set::S("smooth")),
     ];
-    let r = run_scene("si-adapted-24", &scene(SI, &adapted), 1);
+    let (r, log) = run_scene_with("si-adapted-24", &scene(SI, &adapted), 1, &[]);
     let a = &r["steady_solve"]["adaptation"];
     assert_eq!(a["converged"], Value::Bool(true), "{a}");
+    assert_eq!(a["edge_continuity"], "smooth", "{a}");
+    assert!(log.contains("simple edge knots"), "{log}");
     let error = mu(&r) / SI_MU_48 - 1.0;
     assert!(
         error.abs() < 0.01,

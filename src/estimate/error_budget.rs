@@ -97,7 +97,7 @@ impl Resolution {
 /// on uniform knots (steady, 8 surface positions) and on contact-adapted knots, and the
 /// eight-branch SI scene (tests/scenes/verification/si_eight_branches.toml) at three velocities
 /// on 24, 48 and 96 elements per λ. The 15 levels with 8 or more elements across are within
-/// 0.23 % of their converged μ; below 8, 22 of 27 are off by more than 0.5 %: 0.3–1.4 % at 5–8
+/// 0.26 % of their converged μ; below 8, 21 of 27 are off by more than 0.5 %: 0.15–1.1 % at 5–8
 /// elements, 0.3–11 % at 2.8–3.4 and 43–60 % below 2.
 pub const UNDER_RESOLVED_ELEMENTS: f64 = 8.0;
 

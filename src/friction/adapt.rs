@@ -17,7 +17,8 @@
 //! until `g` changes sign, then regula falsi (Illinois) on the bracket. The discrete edge hops
 //! between the samples of the face, so `e(t)` has small jumps; the search stops when every edge
 //! is within [`EDGE_TOLERANCE`] of its knot, or its bracket is narrower than that (the knot then
-//! sits at the jump).
+//! sits at the jump). C⁰ edge knots that do not get there in [`MAX_PLACEMENTS`] placements give
+//! way to simple edge knots for as many more ([`fall_back_to_simple_knots`]).
 
 use std::time::Instant;
 
@@ -137,6 +138,18 @@ pub struct AdaptationSolve {
     pub wall_s: f64,
 }
 
+/// Whether knots of `continuity` that did not reach the edge/knot fixed point in
+/// [`MAX_PLACEMENTS`] placements give way to simple edge knots for as many more, placed afresh
+/// from the pilot's edges (as a run with `edge_continuity = "smooth"` places them). On the
+/// eight-branch SI scene (tests/scenes/verification/si_eight_branches.toml, 24 elements per λ,
+/// p = 2) the C⁰ edge knots stopped after six placements at 2 of 3 velocities (an edge 0.29–0.30
+/// of its smallest neighbouring element from its knot: the edge hops between face samples as
+/// its knot moves) while simple edge knots reached the fixed point in 3 placements at every
+/// velocity, within 0.5 % of the adapted 48-element μ (docs/steady-adapted/under-resolved.md).
+fn fall_back_to_simple_knots(continuity: EdgeContinuity, degree: usize) -> bool {
+    continuity == EdgeContinuity::C0 && degree > 1
+}
+
 /// The parametric breakpoints of the x direction of `spec` (uniform unless given).
 fn breakpoints_of(spec: &RveSpec) -> Result<Vec<f64>, String> {
     spec.lateral_grading[0]
@@ -165,6 +178,9 @@ pub(super) fn adapted(
     let mut counts: Option<Vec<usize>> = None;
     let mut solves: Vec<AdaptationSolve> = Vec::new();
     let mut earlier = (0usize, 0usize, 0usize, 0usize);
+    let mut continuity = spec.edge_continuity;
+    // The solve from which the placements of the current continuity are counted.
+    let mut first = 0usize;
     loop {
         let placement = solves.len();
         if placement == 0 {
@@ -237,7 +253,23 @@ pub(super) fn adapted(
             .fold(None, |m: Option<f64>, w| Some(m.map_or(w, |m| m.max(w))));
         let converged =
             edges.is_empty() || misfit.is_some_and(|m| m <= EDGE_TOLERANCE) || bracketed;
-        let last = placement == MAX_PLACEMENTS;
+        let last = placement - first == MAX_PLACEMENTS;
+        let next = if last && !converged && fall_back_to_simple_knots(continuity, spec.degree) {
+            progress(&format!(
+                "  contact adaptation: with C⁰ edge knots an edge is still {:.3} of its smallest \
+                 neighbouring element from its knot after {MAX_PLACEMENTS} placements; simple \
+                 edge knots from the pilot's edges",
+                misfit.unwrap_or(f64::INFINITY)
+            ));
+            continuity = EdgeContinuity::Smooth;
+            first = placement;
+            searches.clear();
+            counts = None;
+            solves[0].edges.iter().map(|x| x / length).collect()
+        } else {
+            next
+        };
+        let last = placement - first == MAX_PLACEMENTS;
         if converged || last {
             if converged && misfit.is_some_and(|m| m > EDGE_TOLERANCE) {
                 progress(&format!(
@@ -273,7 +305,7 @@ pub(super) fn adapted(
             if let Some(report) = summary.steady_report.as_mut() {
                 report.adaptation = Some(Adaptation {
                     ratio,
-                    continuity: spec.edge_continuity,
+                    continuity,
                     edges: edges.iter().map(|x| x * length).collect(),
                     misfit: misfit.unwrap_or(0.0),
                     bracket,
@@ -294,8 +326,7 @@ pub(super) fn adapted(
         let (placed, used) = adapt::placement(&next, spec.elements[0], ratio, counts.as_deref())?;
         counts = Some(used);
         current.elements[0] = placed.len() - 1;
-        let multiplicity =
-            adapt::edge_multiplicities(&placed, &next, spec.degree, spec.edge_continuity);
+        let multiplicity = adapt::edge_multiplicities(&placed, &next, spec.degree, continuity);
         current.lateral_grading[0] = if multiplicity.iter().all(|&m| m == 1) {
             Grading::Breakpoints(placed)
         } else {

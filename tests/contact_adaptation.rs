@@ -258,7 +258,7 @@ const MU_INF: f64 = 0.064303;
 
 /// A uniform mesh of 16 elements per wavelength leaves about 3.3 elements across the contact
 /// patch: the run warns, and result.json says so with a spatial bound, the spread of μ over
-/// the 8 surface positions, which covers the known error of the mean (−1.4 %) and is within ten
+/// the 8 surface positions (below the envelope 7/e³ there), which covers the known error of the mean (−1.4 %) and is within ten
 /// times of it. The same scene on 48 elements (about 9.6 across) does not warn and has no bound.
 #[test]
 fn an_under_resolved_contact_zone_is_reported() {
@@ -279,6 +279,7 @@ fn an_under_resolved_contact_zone_is_reported() {
     let bound = spatial["bound"].as_f64().unwrap();
     let spread = (num(&r, "mu.max") - num(&r, "mu.min")) / mu(&r);
     assert!((bound - spread).abs() <= 1e-12, "{spatial}");
+    assert!(spread < spatial["envelope"].as_f64().unwrap(), "{spatial}");
     assert!(
         error > 0.005 && bound >= error && bound <= 10.0 * error,
         "error {error}: {spatial}"

@@ -118,7 +118,8 @@ pub enum BoundSource {
     /// under-resolved levels of the ladders the |error| of the mean is at most 0.73 of it
     /// (docs/steady-adapted/under-resolved.md).
     Ripple,
-    /// [`ENVELOPE_COEFFICIENT`]` / e³` (one surface position: no spread to measure).
+    /// [`ENVELOPE_COEFFICIENT`]` / e³` (one sample: no spread to measure; or a spread larger
+    /// than it).
     Envelope,
 }
 
@@ -135,8 +136,10 @@ pub struct SpatialBound {
 }
 
 /// The spatial bound of an under-resolved run ([`Resolution::under_resolved`]), `None` for a
-/// resolved one: the spread of μ over its samples when it has more than one (steady surface
-/// positions, the steps of a period), else the fitted envelope.
+/// resolved one: the smaller of the spread of μ over its samples, when it has more than one
+/// (steady surface positions, the steps of a period), and the fitted envelope. The envelope
+/// bounds every sample of the measured levels, so it bounds their mean too; the spread is the
+/// tighter one where the samples vary little.
 pub fn under_resolved_bound(
     s: &RunSummary,
     resolution: Option<Resolution>,
@@ -153,16 +156,16 @@ pub fn under_resolved_bound(
         .filter(|p| samples >= 2 && p.mean != 0.0 && p.max.is_finite() && p.min.is_finite())
         .map(|p| (p.max - p.min) / p.mean.abs());
     Some(match ripple {
-        Some(spread) => SpatialBound {
+        Some(spread) if spread <= envelope => SpatialBound {
             relative_bound: spread,
             source: BoundSource::Ripple,
             ripple,
             envelope,
         },
-        None => SpatialBound {
+        _ => SpatialBound {
             relative_bound: envelope,
             source: BoundSource::Envelope,
-            ripple: None,
+            ripple,
             envelope,
         },
     })
@@ -295,8 +298,9 @@ impl ErrorBudget {
                 ),
                 BoundSource::Envelope => format!(
                     "the contact zone is under-resolved ({:.2} elements across its narrowest \
-                     patch, fewer than {UNDER_RESOLVED_ELEMENTS}) and μ has one sample: \
-                     |error| ≤ {ENVELOPE_COEFFICIENT} / e³, the envelope fitted to the \
+                     patch, fewer than {UNDER_RESOLVED_ELEMENTS}): |error| ≤ \
+                     {ENVELOPE_COEFFICIENT} / e³ (below the spread of μ over the run's samples, \
+                     if it has several), the envelope fitted to the \
                      under-resolved levels of the ladders of docs/steady-adapted/under-resolved.md; \
                      so resolved, the discrete steady problem can have more than one solution, \
                      and the bound covers those measured; the companion runs of \

@@ -425,7 +425,7 @@ pub fn run_scene(
                      (discretization.elements_per_wavelength){} or estimate the spatial error \
                      with --error-estimate (result.json error_budget.spatial.elements_across_contact)",
                     r.elements_across,
-                    error_budget::UNDER_RESOLVED_ELEMENTS,
+                    r.threshold,
                     if spec.load.method == LoadMethod::Steady && spec.dim == 2 && spec.contact_adaptation.is_none() {
                         ", place knots on the contact edges (discretization.adapt = \"contact\")"
                     } else {

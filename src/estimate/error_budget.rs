@@ -23,7 +23,7 @@
 //!
 //! - **Spatial** (`spatial`): the estimate needs a companion run one level coarser
 //!   (`--error-estimate`, [`super::error_estimate`]) and is not part of a single run. Where the
-//!   contact zone is under-resolved (fewer than [`UNDER_RESOLVED_ELEMENTS`] elements across its
+//!   contact zone is under-resolved (fewer than [`under_resolved_below`] elements across its
 //!   narrowest patch, [`contact_resolution`]) a single run gives a bound of it by default
 //!   ([`under_resolved_bound`]).
 
@@ -82,14 +82,33 @@ pub struct Resolution {
     pub elements_across: f64,
     /// Contact patches over the RVE.
     pub patches: usize,
+    /// The fewest elements across a resolved patch for the run's method
+    /// ([`under_resolved_below`]).
+    pub threshold: f64,
 }
 
 impl Resolution {
-    /// Whether the narrowest patch spans fewer than [`UNDER_RESOLVED_ELEMENTS`] elements.
+    /// Whether the narrowest patch spans fewer than [`Resolution::threshold`] elements.
     pub fn under_resolved(&self) -> bool {
-        self.elements_across < UNDER_RESOLVED_ELEMENTS
+        self.elements_across < self.threshold
     }
 }
+
+/// The fewest elements across the narrowest contact patch of a resolved run:
+/// [`UNDER_RESOLVED_ELEMENTS`] for steady sliding, where every ladder behind it was measured,
+/// [`UNDER_RESOLVED_ELEMENTS_STEPPED`] for time stepping, whose period mean averages the
+/// element-passing ripple over every position of the surface against the mesh.
+pub fn under_resolved_below(method: crate::scene::LoadMethod) -> f64 {
+    match method {
+        crate::scene::LoadMethod::Steady => UNDER_RESOLVED_ELEMENTS,
+        _ => UNDER_RESOLVED_ELEMENTS_STEPPED,
+    }
+}
+
+/// [`under_resolved_below`] for time-stepped runs. Measured by the companion runs of
+/// docs/error-budget.md (twice the elements): the default scene, 5.0 elements across, is within
+/// +0.08 % of the finer level; the CI comparison scene, 3.3 elements across, −1.2 %.
+pub const UNDER_RESOLVED_ELEMENTS_STEPPED: f64 = 4.0;
 
 /// A contact patch spanned by fewer elements counts as under-resolved. Measured (the error of
 /// μ against the converged value over the elements across the narrowest patch, 42 levels:
@@ -189,10 +208,12 @@ pub fn contact_resolution(spec: &RveSpec, s: &RunSummary) -> Option<Resolution> 
             (0..=n).map(|i| length * i as f64 / n as f64).collect()
         }
     };
+    let threshold = under_resolved_below(spec.load.method);
     s.contact_profiles
         .iter()
         .filter_map(|p| profile_resolution(&p.samples, &knots, length))
         .min_by(|a, b| a.elements_across.total_cmp(&b.elements_across))
+        .map(|r| Resolution { threshold, ..r })
 }
 
 /// [`Resolution`] of one contact profile on the breakpoints `knots` (reference x, 0 to `length`).
@@ -253,6 +274,7 @@ fn profile_resolution(
     narrowest.is_finite().then_some(Resolution {
         elements_across: narrowest,
         patches: m / 2,
+        threshold: UNDER_RESOLVED_ELEMENTS,
     })
 }
 
@@ -280,32 +302,32 @@ impl ErrorBudget {
             "how": "needs a companion run one level coarser (not computed)",
             "elements_across_contact": self.resolution.map(|r| r.elements_across),
             "under_resolved": self.resolution.map(|r| r.under_resolved()),
-            "under_resolved_below": UNDER_RESOLVED_ELEMENTS,
+            "under_resolved_below": self.resolution.map(|r| r.threshold),
             "bound": self.spatial_bound.map(|b| b.relative_bound),
         });
         if let (Some(b), Some(r)) = (self.spatial_bound, self.resolution) {
             v["bound_how"] = json!(match b.source {
                 BoundSource::Ripple => format!(
                     "the contact zone is under-resolved ({:.2} elements across its narrowest \
-                     patch, fewer than {UNDER_RESOLVED_ELEMENTS}): |error| ≤ the spread \
+                     patch, fewer than {}): |error| ≤ the spread \
                      (max − min)/|mean| of μ over the run's samples (surface positions or the \
                      steps of the last period), which bounds the error on every under-resolved \
                      level of the ladders of docs/steady-adapted/under-resolved.md; so \
                      resolved, the discrete steady problem can have more than one solution, and \
                      the bound covers those measured; the companion runs of --error-estimate \
                      give a signed estimate",
-                    r.elements_across
+                    r.elements_across, r.threshold
                 ),
                 BoundSource::Envelope => format!(
                     "the contact zone is under-resolved ({:.2} elements across its narrowest \
-                     patch, fewer than {UNDER_RESOLVED_ELEMENTS}): |error| ≤ \
+                     patch, fewer than {}): |error| ≤ \
                      {ENVELOPE_COEFFICIENT} / e³ (below the spread of μ over the run's samples, \
                      if it has several), the envelope fitted to the \
                      under-resolved levels of the ladders of docs/steady-adapted/under-resolved.md; \
                      so resolved, the discrete steady problem can have more than one solution, \
                      and the bound covers those measured; the companion runs of \
                      --error-estimate give a signed estimate",
-                    r.elements_across
+                    r.elements_across, r.threshold
                 ),
             });
             v["ripple"] = json!(b.ripple);

@@ -3,20 +3,25 @@
 //!
 //! Each case builds an RVE (sinusoid in 2D, egg box in 3D, one Maxwell branch, augmented
 //! Lagrangian) through the same path as a run (`RveSpec` → `Rve` → `RveProblem`), at its first
-//! iterate, and times (median of the repetitions, CPU of one process):
+//! iterate, and times (median of the repetitions, CPU of one process; the variants interleaved):
 //! - `kernel`: the element loop with the tangent into a sink that discards it;
 //! - the whole Jacobian (volume and contact) into a sink that discards it: the contact face's share;
 //! - the whole Jacobian into the preallocated PETSc matrix, with `MatZeroEntries` and the final
-//!   assembly: the insertion's share.
-//! It prints µs per volume element for each part and the kernel's quadrature points per second.
+//!   assembly, three ways: `MatSetValues`, coordinate (COO) insertion of a declared sequence
+//!   (where the sequence has at most 2·10⁸ entries), and straight into the AIJ arrays through the
+//!   precomputed offsets of `rubberfric::petsc::record_plan` (`fill_jacobian`).
+//! It prints µs per volume element for each, the kernel's quadrature points per second, and the
+//! memory of the matrix, of the COO map (resident growth, and the values of an evaluation) and of
+//! the plan.
 //!
-//! `cargo bench --bench rve_jacobian` (add `-- quick` for smaller meshes).
+//! `cargo bench --bench rve_jacobian` (add `-- quick` for smaller meshes, `-- case DIM P N RUNS`
+//! for one case with N elements per direction).
 
 use std::time::Instant;
 
 use rubberfric::assembly::{InsertError, MatrixInsert, NonlinearSystem};
 use rubberfric::iga::Dof;
-use rubberfric::petsc::{CooPattern, CooValues, Int, Matrix, Petsc};
+use rubberfric::petsc::{fill_jacobian, record_plan, CooPattern, CooValues, Int, Matrix, Petsc};
 use rubberfric::rve::{Partition, Rve, RveProblem, RveSpec};
 use rubberfric::scene::Scene;
 
@@ -57,7 +62,7 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn run_case(petsc: &Petsc, dim: usize, p: usize, n: usize, runs: usize) {
+fn run_case(petsc: &Petsc, dim: usize, p: usize, n: usize, runs: usize, coo_limit: usize) {
     let scene = scene(dim, p, n);
     let spec = RveSpec::from_scene(&scene).unwrap();
     let rve = Rve::new(&spec).unwrap();
@@ -76,9 +81,45 @@ fn run_case(petsc: &Petsc, dim: usize, p: usize, n: usize, runs: usize) {
         .into_iter()
         .map(|r| r.into_iter().map(|c| c as Int).collect())
         .collect();
-    let mut mat = Matrix::aij_with_pattern(petsc.world(), 0, &pattern).unwrap();
     let elements = rve.patch.n_elements();
+    let rss0 = vm_kib("VmRSS");
+    let mut mat = Matrix::aij_with_pattern(petsc.world(), 0, &pattern).unwrap();
+    let matrix_mb = (vm_kib("VmRSS") - rss0) as f64 / 1024.0;
+    // Direct insertion: the plan recorded once, at the zero state.
+    let rss0 = vm_kib("VmRSS");
+    let plan = record_plan(&mat, None, &mut problem, 3).unwrap();
+    let plan_mb = (vm_kib("VmRSS") - rss0) as f64 / 1024.0;
+    // Coordinate (COO) insertion: the sequence recorded once, then the values of each
+    // evaluation in that sequence (only where it fits memory).
+    let entries = {
+        let mut count = CountEntries(0);
+        problem.jacobian(&values, &mut count).unwrap();
+        count.0
+    };
+    let rss0 = vm_kib("VmRSS");
+    let coo = if entries <= coo_limit {
+        let mut sequence = CooPattern::default();
+        problem.jacobian(&values, &mut sequence).unwrap();
+        let mut coo = Matrix::aij_with_pattern(petsc.world(), 0, &pattern).unwrap();
+        coo.set_preallocation_coo(&sequence.rows, &sequence.cols)
+            .unwrap();
+        Some(coo)
+    } else {
+        None
+    };
+    // The COO matrix less the AIJ matrix it replaces (its map and the values of an evaluation
+    // come on top of the matrix).
+    let coo_mb = (vm_kib("VmRSS") - rss0) as f64 / 1024.0 - matrix_mb
+        + if coo.is_some() {
+            8.0 * entries as f64 / 1048576.0
+        } else {
+            0.0
+        };
+    drop(pattern);
+    let mut coo = coo;
     let (mut kernel, mut unassembled, mut full) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut through_coo, mut direct) = (Vec::new(), Vec::new());
+    // Interleaved, so that the machine's load affects every variant alike.
     for _ in 0..runs {
         let t = Instant::now();
         problem.volume_tangent(&values, &mut NoMatrix).unwrap();
@@ -91,36 +132,60 @@ fn run_case(petsc: &Petsc, dim: usize, p: usize, n: usize, runs: usize) {
         problem.jacobian(&values, &mut mat).unwrap();
         mat.assemble().unwrap();
         full.push(t.elapsed().as_secs_f64());
-    }
-    // The same Jacobian through coordinate (COO) insertion: the sequence recorded once, then the
-    // values of each evaluation in that sequence.
-    let mut sequence = CooPattern::default();
-    problem.jacobian(&values, &mut sequence).unwrap();
-    let mut coo = Matrix::aij_with_pattern(petsc.world(), 0, &pattern).unwrap();
-    coo.set_preallocation_coo(&sequence.rows, &sequence.cols)
-        .unwrap();
-    let mut through_coo = Vec::new();
-    for _ in 0..runs {
+        if let Some(coo) = coo.as_mut() {
+            let t = Instant::now();
+            let mut vals = CooValues(Vec::with_capacity(entries));
+            problem.jacobian(&values, &mut vals).unwrap();
+            coo.set_values_coo(&vals.0).unwrap();
+            through_coo.push(t.elapsed().as_secs_f64());
+        }
         let t = Instant::now();
-        let mut vals = CooValues(Vec::with_capacity(sequence.rows.len()));
-        problem.jacobian(&values, &mut vals).unwrap();
-        coo.set_values_coo(&vals.0).unwrap();
-        through_coo.push(t.elapsed().as_secs_f64());
+        fill_jacobian(&mut mat, None, &plan, &mut problem, &values)
+            .unwrap()
+            .unwrap();
+        direct.push(t.elapsed().as_secs_f64());
     }
     let (k, c, f) = (median(kernel), median(unassembled), median(full));
-    let f_coo = median(through_coo);
+    let d = median(direct);
+    let per = |t: f64| 1e6 * t / elements as f64;
+    let coo_text = if through_coo.is_empty() {
+        format!("{:>8}", "-")
+    } else {
+        format!("{:>8.1}", per(median(through_coo)))
+    };
     let qp = (p + 1).pow(dim as u32) * elements;
     println!(
         "{dim}D p={p} elements={elements:>6} DOFs={:>7}  kernel {:>8.1} µs/element ({:>9.3e} qp/s)  \
-         + contact {:>8.1}  + PETSc insertion {:>8.1} = Jacobian {:>8.1} µs/element; with COO insertion {:>8.1}  (median of {runs})",
+         + contact {:>8.1}  Jacobian by MatSetValues {:>8.1}, COO {coo_text}, offsets {:>8.1} µs/element  \
+         memory MB: matrix {matrix_mb:.0}, COO {coo_mb:.0}, plan {:.0} ({plan_mb:.0} resident)  (median of {runs})",
         rve.n_dofs(),
-        1e6 * k / elements as f64,
+        per(k),
         qp as f64 / k,
-        1e6 * (c - k) / elements as f64,
-        1e6 * (f - c) / elements as f64,
-        1e6 * f / elements as f64,
-        1e6 * f_coo / elements as f64,
+        per(c - k),
+        per(f),
+        per(d),
+        plan.bytes() as f64 / 1048576.0,
     );
+}
+
+/// Counts inserted entries.
+struct CountEntries(usize);
+
+impl MatrixInsert for CountEntries {
+    fn add_matrix_block(&mut self, r: &[Dof], c: &[Dof], _: &[f64]) -> Result<(), InsertError> {
+        self.0 += r.len() * c.len();
+        Ok(())
+    }
+}
+
+/// A field of /proc/self/status in KiB.
+fn vm_kib(field: &str) -> i64 {
+    let s = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    s.lines()
+        .find(|l| l.starts_with(field))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0)
 }
 
 fn main() {
@@ -147,7 +212,17 @@ fn main() {
             (3, 3, 8, 3),
         ]
     };
+    // `-- case DIM P N RUNS`: that case alone (COO only up to 2·10⁸ entries, about 5 GB).
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "case") {
+        let v: Vec<usize> = args[i + 1..i + 5]
+            .iter()
+            .map(|a| a.parse().expect("case DIM P N RUNS"))
+            .collect();
+        run_case(&petsc, v[0], v[1], v[2], v[3], 200_000_000);
+        return;
+    }
     for &(dim, p, n, runs) in cases {
-        run_case(&petsc, dim, p, n, runs);
+        run_case(&petsc, dim, p, n, runs, 200_000_000);
     }
 }

@@ -20,11 +20,13 @@
 //! split uses them, other preconditioners ignore the fields).
 
 use super::augment::Augmentation;
+use super::insertion;
 use super::nest::{FieldLayout, NestInsert};
 use super::policy;
 use super::schur::SchurApproximation;
 use super::snes::{CallbackError, NonlinearProblem};
 use super::{Comm, GhostScatter, Int, Matrix, PetscError, Result, Snes, Vector};
+use crate::assembly::csr::InsertionPlan;
 use crate::assembly::{
     EvalError, InsertError, MatrixInsert, NewtonSolver, NonlinearSystem, SolveReport, VectorEntries,
 };
@@ -131,6 +133,8 @@ struct Callbacks<'s> {
     system: &'s mut dyn NonlinearSystem,
     scatter: &'s mut GhostScatter,
     coo: Option<CooLayout>,
+    /// The precomputed positions of direct insertion into the AIJ arrays.
+    plan: Option<&'s InsertionPlan>,
     /// The field layout of a blocked (nest) Jacobian.
     nest: Option<&'s FieldLayout>,
     /// The augmented-Lagrangian transformation of a saddle-point Jacobian.
@@ -166,12 +170,21 @@ impl NonlinearProblem for Callbacks<'_> {
     fn jacobian(&mut self, x: &Vector, jac: &mut Matrix) -> std::result::Result<(), CallbackError> {
         let u = self.scatter.gather(x).map_err(failure)?.to_vec();
         if let Some(fields) = self.nest {
-            jac.zero_entries().map_err(failure)?;
-            let local = match NestInsert::new(jac, fields) {
-                Ok(mut blocks) => self.system.jacobian(&u, &mut blocks),
-                Err(e) => Err(EvalError::Failure(e.to_string())),
+            let local = match self.plan {
+                Some(plan) => {
+                    insertion::fill_jacobian(jac, Some(fields), plan, &mut *self.system, &u)
+                        .map_err(failure)?
+                }
+                None => {
+                    jac.zero_entries().map_err(failure)?;
+                    let local = match NestInsert::new(jac, fields) {
+                        Ok(mut blocks) => self.system.jacobian(&u, &mut blocks),
+                        Err(e) => Err(EvalError::Failure(e.to_string())),
+                    };
+                    jac.assemble().map_err(failure)?;
+                    local
+                }
             };
-            jac.assemble().map_err(failure)?;
             // Collective: on every rank, also after a local error.
             if let Some(augmentation) = self.augmentation.as_deref_mut() {
                 augmentation.transform_matrix().map_err(failure)?;
@@ -184,6 +197,11 @@ impl NonlinearProblem for Callbacks<'_> {
                 local.map_err(CallbackError::from)?;
                 return approximation.map_err(CallbackError::from);
             }
+            return local.map_err(CallbackError::from);
+        }
+        if let Some(plan) = self.plan {
+            let local = insertion::fill_jacobian(jac, None, plan, &mut *self.system, &u)
+                .map_err(failure)?;
             return local.map_err(CallbackError::from);
         }
         let Some(layout) = self.coo else {
@@ -233,6 +251,49 @@ fn report_matrix_memory(jacobian: &Matrix, nest: Option<&FieldLayout>, n: usize)
     Ok(())
 }
 
+/// How the Jacobian reaches PETSc (`-jacobian_insertion offsets|coo|setvalues`; the default
+/// `offsets`; `-jacobian_setvalues` is `setvalues`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Insertion {
+    /// Straight into the AIJ arrays at precomputed positions ([`insertion`]).
+    Offsets,
+    /// Coordinate insertion of a declared sequence (one AIJ matrix, up to `COO_MAX_ENTRIES`).
+    Coo,
+    /// `MatSetValues`.
+    SetValues,
+}
+
+impl Insertion {
+    fn from_options() -> Result<Insertion> {
+        if super::has_option("-jacobian_setvalues")? {
+            return Ok(Insertion::SetValues);
+        }
+        match super::string_option("-jacobian_insertion")?.as_deref() {
+            None | Some("offsets") => Ok(Insertion::Offsets),
+            Some("coo") => Ok(Insertion::Coo),
+            Some("setvalues") => Ok(Insertion::SetValues),
+            Some(other) => Err(PetscError::new(
+                -1,
+                &format!("-jacobian_insertion {other}: expected offsets, coo or setvalues"),
+            )),
+        }
+    }
+}
+
+/// Prints (on the first rank) the size of this rank's insertion plan (`-matrix_memory`).
+fn report_plan_memory(plan: Option<&InsertionPlan>) {
+    if let Some(plan) = plan {
+        if crate::petsc::communicator().rank() == 0 {
+            println!(
+                "Insertion plan: {} bytes on the first rank ({} blocks, {} slots)",
+                plan.bytes(),
+                plan.calls(),
+                plan.slots()
+            );
+        }
+    }
+}
+
 /// PETSc SNES as the [`NewtonSolver`] of one [`NonlinearSystem`]: it owns the distributed solution
 /// `x`, a saved copy, and the scatter of the values the system reads.
 ///
@@ -245,6 +306,7 @@ fn report_matrix_memory(jacobian: &Matrix, nest: Option<&FieldLayout>, n: usize)
 /// `MatSetValues` instead.
 pub struct SnesNewton {
     coo: Option<CooLayout>,
+    plan: Option<InsertionPlan>,
     snes: Snes,
     x: Vector,
     saved: Vector,
@@ -331,6 +393,8 @@ impl SnesNewton {
             snes.set_tolerances(atol, rtol, max_it)?;
             Ok(snes)
         };
+        let insertion = Insertion::from_options()?;
+        let node_block = fields.iter().map(|f| f.block_size).max().unwrap_or(3);
         let (mut snes, coo, nest, sets) = if blocked {
             let layout = FieldLayout::new(&fields, owned_start..owned_start + pattern.len(), n)?;
             let (jac, sets) =
@@ -342,8 +406,20 @@ impl SnesNewton {
                 .map(|r| r.iter().map(|&c| c as Int).collect())
                 .collect();
             let mut snes = new_snes(Matrix::aij_with_pattern(comm, owned_start, &pattern)?)?;
-            let coo = Self::declare_coo(&mut snes, system, owned_start, &pattern)?;
+            let coo = match insertion {
+                Insertion::Coo => Self::declare_coo(&mut snes, system, owned_start, &pattern)?,
+                _ => None,
+            };
             (snes, coo, None, None)
+        };
+        let plan = match insertion {
+            Insertion::Offsets => Some(insertion::record_plan(
+                snes.jacobian(),
+                nest.as_ref(),
+                system,
+                node_block,
+            )?),
+            _ => None,
         };
         // The near-null space for algebraic multigrid (unused by direct solvers).
         let null_space = system.near_null_space();
@@ -387,12 +463,14 @@ impl SnesNewton {
         };
         if super::has_option("-matrix_memory")? {
             report_matrix_memory(snes.jacobian(), nest.as_ref(), n)?;
+            report_plan_memory(plan.as_ref());
         }
         let indices: Vec<Int> = system.read_indices().iter().map(|&g| g as Int).collect();
         let scatter = GhostScatter::new(&x, &indices)?;
         let saved = x.duplicate()?;
         Ok(SnesNewton {
             coo,
+            plan,
             snes,
             x,
             saved,
@@ -421,9 +499,7 @@ impl SnesNewton {
         let mut count = CooCount::default();
         let counted = system.jacobian(&zero, &mut count).is_ok();
         let prefix: usize = pattern.iter().map(|r| r.len()).sum();
-        let wanted = counted
-            && prefix + count.0 <= COO_MAX_ENTRIES
-            && !super::has_option("-jacobian_setvalues")?;
+        let wanted = counted && prefix + count.0 <= COO_MAX_ENTRIES;
         let mut all_wanted = 0i32;
         crate::petsc::communicator().all_reduce_into(
             &(wanted as i32),
@@ -477,6 +553,7 @@ impl NewtonSolver for SnesNewton {
             system,
             scatter: &mut self.scatter,
             coo: self.coo,
+            plan: self.plan.as_ref(),
             nest: self.nest.as_ref(),
             augmentation: self.augmentation.as_deref_mut(),
             schur: self.schur.as_mut(),

@@ -124,3 +124,74 @@ pub fn fill_jacobian(
     jac.assemble()?;
     local
 }
+
+/// A check of the direct insertion (`-jacobian_insertion_check`): every evaluation is repeated
+/// into a copy of the Jacobian's structure by `MatSetValues`, and the two are compared entry by
+/// entry, bit for bit; the first rank prints the count of differing entries and the largest
+/// difference relative to the largest entry.
+pub struct InsertionCheck {
+    shadow: Matrix,
+}
+
+impl InsertionCheck {
+    /// A check for `jac`.
+    pub fn new(jac: &Matrix) -> Result<InsertionCheck> {
+        Ok(InsertionCheck {
+            shadow: jac.duplicate_structure()?,
+        })
+    }
+
+    /// Fills the copy by `MatSetValues` at `u` and compares it with `jac` (collective).
+    pub fn compare(
+        &mut self,
+        jac: &Matrix,
+        nest: Option<&FieldLayout>,
+        system: &mut dyn NonlinearSystem,
+        u: &[f64],
+    ) -> Result<()> {
+        use mpi::collective::SystemOperation;
+        use mpi::traits::{Communicator, CommunicatorCollectives};
+        self.shadow.zero_entries()?;
+        let _ = match nest {
+            None => system.jacobian(u, &mut self.shadow),
+            Some(layout) => {
+                let mut blocks = NestInsert::new(&self.shadow, layout)?;
+                system.jacobian(u, &mut blocks)
+            }
+        };
+        self.shadow.assemble()?;
+        let (a, b) = (blocks(jac, nest)?, blocks(&self.shadow, nest)?);
+        // [entries, differing entries], [largest |entry|, largest difference]
+        let (mut counts, mut sizes) = ([0u64; 2], [0f64; 2]);
+        for (x, y) in a.iter().zip(&b) {
+            let (Some(x), Some(y)) = (x, y) else { continue };
+            let (px, py) = (AijParts::of(x)?, AijParts::of(y)?);
+            let (mut vx, mut vy) = (px.values()?, py.values()?);
+            let (sx, sy) = (vx.split(), vy.split());
+            for (p, q) in sx
+                .diag
+                .iter()
+                .chain(sx.off.iter())
+                .zip(sy.diag.iter().chain(sy.off.iter()))
+            {
+                counts[0] += 1;
+                counts[1] += (p.to_bits() != q.to_bits()) as u64;
+                sizes[0] = sizes[0].max(q.abs());
+                sizes[1] = sizes[1].max((p - q).abs());
+            }
+        }
+        let world = crate::petsc::communicator();
+        let (mut all_counts, mut all_sizes) = ([0u64; 2], [0f64; 2]);
+        world.all_reduce_into(&counts[..], &mut all_counts[..], SystemOperation::sum());
+        world.all_reduce_into(&sizes[..], &mut all_sizes[..], SystemOperation::max());
+        if world.rank() == 0 {
+            println!(
+                "Jacobian insertion check: {} of {} entries differ from MatSetValues, largest difference {:.3e} of the largest entry",
+                all_counts[1],
+                all_counts[0],
+                all_sizes[1] / all_sizes[0].max(f64::MIN_POSITIVE)
+            );
+        }
+        Ok(())
+    }
+}

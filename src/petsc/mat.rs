@@ -122,6 +122,19 @@ impl Matrix {
         Ok(m)
     }
 
+    /// A matrix of the same type and non-zero structure, with zero values (`MatDuplicate`).
+    pub fn duplicate_structure(&self) -> Result<Matrix> {
+        let mut raw: sys::Mat = std::ptr::null_mut();
+        unsafe {
+            check(sys::MatDuplicate(
+                self.raw,
+                sys::MatDuplicateOption_MAT_DO_NOT_COPY_VALUES,
+                &mut raw,
+            ))?
+        };
+        Ok(Matrix { raw, owned: true })
+    }
+
     /// Takes ownership of a matrix created by PETSc.
     pub(crate) fn from_raw(raw: sys::Mat) -> Matrix {
         Matrix { raw, owned: true }

@@ -20,7 +20,7 @@
 //! split uses them, other preconditioners ignore the fields).
 
 use super::augment::Augmentation;
-use super::insertion;
+use super::insertion::{self, InsertionCheck};
 use super::nest::{FieldLayout, NestInsert};
 use super::policy;
 use super::schur::SchurApproximation;
@@ -135,6 +135,8 @@ struct Callbacks<'s> {
     coo: Option<CooLayout>,
     /// The precomputed positions of direct insertion into the AIJ arrays.
     plan: Option<&'s InsertionPlan>,
+    /// `-jacobian_insertion_check`: the direct insertion compared with `MatSetValues`.
+    check: Option<&'s mut InsertionCheck>,
     /// The field layout of a blocked (nest) Jacobian.
     nest: Option<&'s FieldLayout>,
     /// The augmented-Lagrangian transformation of a saddle-point Jacobian.
@@ -172,8 +174,15 @@ impl NonlinearProblem for Callbacks<'_> {
         if let Some(fields) = self.nest {
             let local = match self.plan {
                 Some(plan) => {
-                    insertion::fill_jacobian(jac, Some(fields), plan, &mut *self.system, &u)
-                        .map_err(failure)?
+                    let local =
+                        insertion::fill_jacobian(jac, Some(fields), plan, &mut *self.system, &u)
+                            .map_err(failure)?;
+                    if let Some(check) = self.check.as_deref_mut() {
+                        check
+                            .compare(jac, Some(fields), &mut *self.system, &u)
+                            .map_err(failure)?;
+                    }
+                    local
                 }
                 None => {
                     jac.zero_entries().map_err(failure)?;
@@ -202,6 +211,11 @@ impl NonlinearProblem for Callbacks<'_> {
         if let Some(plan) = self.plan {
             let local = insertion::fill_jacobian(jac, None, plan, &mut *self.system, &u)
                 .map_err(failure)?;
+            if let Some(check) = self.check.as_deref_mut() {
+                check
+                    .compare(jac, None, &mut *self.system, &u)
+                    .map_err(failure)?;
+            }
             return local.map_err(CallbackError::from);
         }
         let Some(layout) = self.coo else {
@@ -307,6 +321,7 @@ fn report_plan_memory(plan: Option<&InsertionPlan>) {
 pub struct SnesNewton {
     coo: Option<CooLayout>,
     plan: Option<InsertionPlan>,
+    check: Option<InsertionCheck>,
     snes: Snes,
     x: Vector,
     saved: Vector,
@@ -421,6 +436,12 @@ impl SnesNewton {
             )?),
             _ => None,
         };
+        let check = match plan {
+            Some(_) if super::has_option("-jacobian_insertion_check")? => {
+                Some(InsertionCheck::new(snes.jacobian())?)
+            }
+            _ => None,
+        };
         // The near-null space for algebraic multigrid (unused by direct solvers).
         let null_space = system.near_null_space();
         let modes = null_space
@@ -471,6 +492,7 @@ impl SnesNewton {
         Ok(SnesNewton {
             coo,
             plan,
+            check,
             snes,
             x,
             saved,
@@ -554,6 +576,7 @@ impl NewtonSolver for SnesNewton {
             scatter: &mut self.scatter,
             coo: self.coo,
             plan: self.plan.as_ref(),
+            check: self.check.as_mut(),
             nest: self.nest.as_ref(),
             augmentation: self.augmentation.as_deref_mut(),
             schur: self.schur.as_mut(),

@@ -273,10 +273,10 @@ const GROUP_REMOTE: u8 = 0x80;
 #[derive(Clone, Copy, Debug)]
 struct PlannedCall {
     hash: u64,
-    groups: usize,
-    row_groups: u32,
-    col_groups: u32,
-    slots: usize,
+    groups: u32,
+    slots: u32,
+    row_groups: u16,
+    col_groups: u16,
 }
 
 /// The precomputed positions of a Jacobian's insertions in the value arrays of its matrices.
@@ -333,6 +333,8 @@ pub struct PlanRecorder<'t, 'a> {
     rows: Vec<Option<(usize, usize)>>,
     cols: Vec<Option<(usize, usize)>>,
     slots: Vec<Option<Slot>>,
+    /// The plan reached its index limits; later blocks are not planned.
+    full: bool,
 }
 
 impl<'t, 'a> PlanRecorder<'t, 'a> {
@@ -347,6 +349,7 @@ impl<'t, 'a> PlanRecorder<'t, 'a> {
             rows: Vec::new(),
             cols: Vec::new(),
             slots: Vec::new(),
+            full: false,
         }
     }
     /// The recorded plan.
@@ -367,6 +370,9 @@ impl MatrixInsert for PlanRecorder<'_, '_> {
         cols: &[Dof],
         _: &[f64],
     ) -> Result<(), InsertError> {
+        if self.full {
+            return Ok(());
+        }
         let t = self.targets;
         let block = self.plan.block;
         self.rows.clear();
@@ -468,13 +474,25 @@ impl MatrixInsert for PlanRecorder<'_, '_> {
             };
             self.plan.groups.push(len as u8 | kind);
         }
-        self.plan.calls.push(PlannedCall {
-            hash: hash_dofs(rows, cols),
-            groups: groups_start,
-            row_groups: row_groups.len() as u32,
-            col_groups: col_groups.len() as u32,
-            slots: slots_start,
-        });
+        // A plan past 2³² slots or groups, or a block of more than 65 535 groups, is not
+        // extended: the blocks after it are placed by search.
+        let fits = |n: usize, max: usize| n <= max;
+        if fits(self.plan.slots.len(), u32::MAX as usize)
+            && fits(self.plan.groups.len(), u32::MAX as usize)
+            && fits(row_groups.len().max(col_groups.len()), u16::MAX as usize)
+        {
+            self.plan.calls.push(PlannedCall {
+                hash: hash_dofs(rows, cols),
+                groups: groups_start as u32,
+                slots: slots_start as u32,
+                row_groups: row_groups.len() as u16,
+                col_groups: col_groups.len() as u16,
+            });
+        } else {
+            self.plan.slots.truncate(slots_start);
+            self.plan.groups.truncate(groups_start);
+            self.full = true;
+        }
         Ok(())
     }
 }
@@ -524,10 +542,10 @@ impl<'p, 't, 'a, 'v> PlannedInsert<'p, 't, 'a, 'v> {
     fn add_planned(&mut self, call: PlannedCall, nc: usize, values: &[f64]) -> bool {
         let t = self.targets;
         let nf = t.fields;
-        let groups = &self.plan.groups[call.groups..];
+        let groups = &self.plan.groups[call.groups as usize..];
         let (row_groups, col_groups) = groups.split_at(call.row_groups as usize);
         let col_groups = &col_groups[..call.col_groups as usize];
-        let mut slots = self.plan.slots[call.slots..].iter();
+        let mut slots = self.plan.slots[call.slots as usize..].iter();
         let mut remote = false;
         let mut i = 0;
         for &g in row_groups {

@@ -43,6 +43,9 @@ pub struct SolidScratch {
     pub(super) product: DMatrix<f64>,
     pub(super) swapped_product: DMatrix<f64>,
     pub(super) block_product: DMatrix<f64>,
+    /// Assemble the tangent point by point at any size (the reference the blocked products are
+    /// tested against).
+    pub(super) pointwise: bool,
 }
 
 /// `m` with the shape `rows × cols` (reallocated only when the shape changes; every point of an

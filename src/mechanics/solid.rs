@@ -396,8 +396,11 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         let want_tangent = output == Output::ResidualAndTangent;
         // Large elements (3D, p ≥ 2) assemble the tangent as matrix products over all points,
         // small ones point by point (faster below about 50 DOFs per element).
-        let blocked =
-            want_tangent && tangent.is_some() && residual.is_some() && n_dof >= BLOCKED_MIN_DOFS;
+        let blocked = want_tangent
+            && tangent.is_some()
+            && residual.is_some()
+            && n_dof >= BLOCKED_MIN_DOFS
+            && !s.pointwise;
         if blocked {
             s.prepare_tangent(D, nq, nb, n_dof);
         }

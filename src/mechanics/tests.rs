@@ -599,3 +599,75 @@ fn fbar_removes_volumetric_locking_of_a_cantilever() {
     println!("finest FBar p=1 vs p=2: relative difference {spread:.2e}");
     assert!(spread < 0.02);
 }
+
+/// The blocked assembly of large elements (matrix products over all points) gives the tangent
+/// and residual of the point-by-point assembly to round-off: 3D, p = 2 and 3, standard and F-bar,
+/// Neo-Hookean and viscoelastic (old history, Δt > 0), on a distorted rational element.
+#[test]
+fn blocked_tangent_equals_the_point_by_point_tangent() {
+    let stiff = neo_hookean(1000.0);
+    let visco = viscoelastic();
+    let materials: [(&str, &dyn Material, bool); 2] =
+        [("NH", &stiff, false), ("visco", &visco, true)];
+    for p in [2, 3] {
+        let patch = distorted_patch(3, p, true);
+        let mut evaluator = ElementEvaluator::new(&patch, Domain::Volume, None).unwrap();
+        let ev = evaluator.evaluate(10).clone();
+        let n = ev.n_basis() * 3;
+        for (name, material, viscous) in materials {
+            for locking in [Locking::None, Locking::FBar] {
+                let kernel = SolidKernel::new(material, 3, locking);
+                let hist = kernel.history_len(&ev);
+                let dt = if viscous { 0.15 } else { 0.0 };
+                let mut rng = SeededRng::new(41 + p as u64);
+                let mut history_old = vec![0.0; hist];
+                if viscous {
+                    let u0 =
+                        random_displacement(&patch, &ev.control_points, 3, &mut rng, 0.2, 0.01);
+                    let mut r = vec![0.0; n];
+                    kernel
+                        .residual(&ev, &u0, dt, &vec![0.0; hist], &mut history_old, &mut r)
+                        .unwrap();
+                }
+                let u = random_displacement(&patch, &ev.control_points, 3, &mut rng, 0.2, 0.015);
+                let mut run = |pointwise: bool| {
+                    let mut scratch = SolidScratch::new();
+                    scratch.pointwise = pointwise;
+                    let (mut r, mut k, mut h) = (vec![0.0; n], vec![0.0; n * n], vec![0.0; hist]);
+                    kernel
+                        .residual_and_tangent_with_scratch(
+                            &mut scratch,
+                            &ev,
+                            &u,
+                            dt,
+                            &history_old,
+                            &mut h,
+                            &mut r,
+                            &mut k,
+                        )
+                        .unwrap();
+                    (r, k, h)
+                };
+                let (r0, k0, h0) = run(true);
+                let (r1, k1, h1) = run(false);
+                let diff = |a: &[f64], b: &[f64]| {
+                    a.iter()
+                        .zip(b)
+                        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+                        / max_abs(a)
+                };
+                let (dk, dr) = (diff(&k0, &k1), diff(&r0, &r1));
+                println!("p {p} {name} {locking:?}: tangent {dk:.2e}, residual {dr:.2e}");
+                assert!(
+                    dk < 1e-13,
+                    "p {p} {name} {locking:?}: tangent differs by {dk:.2e}"
+                );
+                assert!(
+                    dr < 1e-13,
+                    "p {p} {name} {locking:?}: residual differs by {dr:.2e}"
+                );
+                assert_eq!(h0, h1);
+            }
+        }
+    }
+}

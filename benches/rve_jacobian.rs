@@ -146,6 +146,18 @@ fn run_case(petsc: &Petsc, dim: usize, p: usize, n: usize, runs: usize, coo_limi
         direct.push(t.elapsed().as_secs_f64());
     }
     let (k, c, f) = (median(kernel), median(unassembled), median(full));
+    if dim == 3 {
+        let (nb, nq) = ((p + 1).pow(3), (p + 1).pow(3));
+        let rate = kernel_flops(nb, nq) * elements as f64 / k / 1e9;
+        let (blas, small) = dgemm_rates(1000, 3);
+        println!(
+            "3D p={p}: kernel {rate:.1} GFLOP/s by the blocked products' count ({:.2} MFLOP per element); \
+             DGEMM in the same run: system BLAS 1000³ {blas:.1} GFLOP/s ({:.0} %), nalgebra 81×82×81 {small:.1} GFLOP/s ({:.0} %)",
+            kernel_flops(nb, nq) / 1e6,
+            100.0 * rate / blas,
+            100.0 * rate / small
+        );
+    }
     let d = median(direct);
     let per = |t: f64| 1e6 * t / elements as f64;
     let coo_text = if through_coo.is_empty() {
@@ -186,6 +198,84 @@ fn vm_kib(field: &str) -> i64 {
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|v| v.parse().ok())
         .unwrap_or(0)
+}
+
+#[link(name = "blas")]
+extern "C" {
+    fn dgemm_(
+        transa: *const u8,
+        transb: *const u8,
+        m: *const i32,
+        n: *const i32,
+        k: *const i32,
+        alpha: *const f64,
+        a: *const f64,
+        lda: *const i32,
+        b: *const f64,
+        ldb: *const i32,
+        beta: *const f64,
+        c: *mut f64,
+        ldc: *const i32,
+    );
+}
+
+/// GFLOP/s of the system BLAS's DGEMM (`n × n`, best of `runs`; one thread with
+/// `OPENBLAS_NUM_THREADS=1`) and of the matrix product the kernel uses (nalgebra, the shapes of
+/// a 3D p = 2 element: 81 × 82 times 82 × 81).
+fn dgemm_rates(n: usize, runs: usize) -> (f64, f64) {
+    let a = vec![1.0 / 3.0; n * n];
+    let b = vec![0.7; n * n];
+    let mut c = vec![0.0; n * n];
+    let ni = n as i32;
+    let mut best = f64::MAX;
+    for _ in 0..runs {
+        let t = Instant::now();
+        unsafe {
+            dgemm_(
+                b"N".as_ptr(),
+                b"N".as_ptr(),
+                &ni,
+                &ni,
+                &ni,
+                &1.0,
+                a.as_ptr(),
+                &ni,
+                b.as_ptr(),
+                &ni,
+                &0.0,
+                c.as_mut_ptr(),
+                &ni,
+            )
+        };
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let blas = 2.0 * (n as f64).powi(3) / best / 1e9;
+    let x = nalgebra::DMatrix::<f64>::from_element(81, 82, 0.3);
+    let y = nalgebra::DMatrix::<f64>::from_element(82, 81, 0.2);
+    let mut z = nalgebra::DMatrix::<f64>::zeros(81, 81);
+    let reps = 2000;
+    let mut best = f64::MAX;
+    for _ in 0..runs {
+        let t = Instant::now();
+        for _ in 0..reps {
+            z.gemm(1.0, &x, &y, 1.0);
+        }
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let small = 2.0 * 81.0 * 82.0 * 81.0 * reps as f64 / best / 1e9;
+    (blas, small)
+}
+
+/// Floating-point operations of the blocked 3D F-bar tangent per element (`nb` basis functions
+/// and `nq` points): the D term's products, the rank-two and mean terms in one product, the
+/// swapped product, and the contracted tangent's columns.
+fn kernel_flops(nb: usize, nq: usize) -> f64 {
+    let (d, n) = (3.0, 3.0 * nb as f64);
+    let (nb, nq) = (nb as f64, nq as f64);
+    2.0 * nb * nq * d * d * n
+        + 2.0 * n * n * (3.0 * nq + 1.0)
+        + 2.0 * n * n * nq
+        + 2.0 * nq * d * d * nb * d * d
 }
 
 fn main() {

@@ -600,9 +600,11 @@ fn fbar_removes_volumetric_locking_of_a_cantilever() {
     assert!(spread < 0.02);
 }
 
-/// The blocked assembly of large elements (matrix products over all points) gives the tangent
-/// and residual of the point-by-point assembly to round-off: 3D, p = 2 and 3, standard and F-bar,
-/// Neo-Hookean and viscoelastic (old history, Δt > 0), on a distorted rational element.
+/// The blocked assembly of large elements (matrix products over all points; for these symmetric
+/// laws only the node blocks of the lower panels, mirrored) gives the tangent and residual of the
+/// point-by-point assembly to round-off, and so does the full set of products: 3D, p = 2 and 3,
+/// standard and F-bar, Neo-Hookean and viscoelastic (old history, Δt > 0), on a distorted
+/// rational element.
 #[test]
 fn blocked_tangent_equals_the_point_by_point_tangent() {
     let stiff = neo_hookean(1000.0);
@@ -630,9 +632,10 @@ fn blocked_tangent_equals_the_point_by_point_tangent() {
                         .unwrap();
                 }
                 let u = random_displacement(&patch, &ev.control_points, 3, &mut rng, 0.2, 0.015);
-                let mut run = |pointwise: bool| {
+                let mut run = |pointwise: bool, general: bool| {
                     let mut scratch = SolidScratch::new();
                     scratch.pointwise = pointwise;
+                    scratch.general = general;
                     let (mut r, mut k, mut h) = (vec![0.0; n], vec![0.0; n * n], vec![0.0; hist]);
                     kernel
                         .residual_and_tangent_with_scratch(
@@ -646,10 +649,19 @@ fn blocked_tangent_equals_the_point_by_point_tangent() {
                             &mut k,
                         )
                         .unwrap();
+                    assert_eq!(scratch.took_symmetric, !pointwise && !general);
                     (r, k, h)
                 };
-                let (r0, k0, h0) = run(true);
-                let (r1, k1, h1) = run(false);
+                let diff = |a: &[f64], b: &[f64]| {
+                    a.iter()
+                        .zip(b)
+                        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+                        / max_abs(a)
+                };
+                let (r0, k0, h0) = run(true, false);
+                let (r1, k1, h1) = run(false, false);
+                let (r2, k2, _) = run(false, true);
+                assert!(diff(&k0, &k2) < 1e-13 && diff(&r0, &r2) < 1e-13);
                 let diff = |a: &[f64], b: &[f64]| {
                     a.iter()
                         .zip(b)

@@ -146,7 +146,7 @@ fn run_case(petsc: &Petsc, dim: usize, p: usize, n: usize, runs: usize, coo_limi
         direct.push(t.elapsed().as_secs_f64());
     }
     let (k, c, f) = (median(kernel), median(unassembled), median(full));
-    if dim == 3 {
+    if dim == 3 && p >= 2 {
         let (nb, nq) = ((p + 1).pow(3), (p + 1).pow(3));
         let rate = kernel_flops(nb, nq) * elements as f64 / k / 1e9;
         let (blas, small) = dgemm_rates(1000, 3);
@@ -267,14 +267,16 @@ fn dgemm_rates(n: usize, runs: usize) -> (f64, f64) {
 }
 
 /// Floating-point operations of the blocked 3D F-bar tangent per element (`nb` basis functions
-/// and `nq` points): the D term's products, the rank-two and mean terms in one product, the
-/// swapped product, and the contracted tangent's columns.
+/// and `nq` points) as the kernel forms it for a symmetric law: the D term's products, the
+/// rank-two and mean terms in one product and the swapped product, each over the lower node
+/// panels only (`P` panels of at most 9 nodes: a share `(P + 1) / 2P` of the full products), and
+/// the contracted tangent's columns.
 fn kernel_flops(nb: usize, nq: usize) -> f64 {
+    let panels = nb.div_ceil(9) as f64;
+    let share = (panels + 1.0) / (2.0 * panels);
     let (d, n) = (3.0, 3.0 * nb as f64);
     let (nb, nq) = (nb as f64, nq as f64);
-    2.0 * nb * nq * d * d * n
-        + 2.0 * n * n * (3.0 * nq + 1.0)
-        + 2.0 * n * n * nq
+    share * (2.0 * nb * nq * d * d * n + 2.0 * n * n * (3.0 * nq + 1.0) + 2.0 * n * n * nq)
         + 2.0 * nq * d * d * nb * d * d
 }
 

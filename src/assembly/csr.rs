@@ -730,6 +730,38 @@ mod tests {
         s
     }
 
+    /// One AIJ matrix's rows `owned` (columns `owned` in the diagonal block) as a target.
+    fn targets<'a>(
+        s: &'a Split,
+        owned: Range<usize>,
+        locate: &'a dyn Fn(&Dof) -> Option<(usize, usize)>,
+    ) -> Targets<'a> {
+        Targets {
+            fields: 1,
+            rows: vec![Some(SplitRows {
+                rows: owned.clone(),
+                diag_columns: owned,
+                diag_offsets: &s.diag_offsets,
+                diag_indices: &s.diag_indices,
+                off_offsets: &s.off_offsets,
+                off_indices: &s.off_indices,
+                off_columns: &s.off_columns,
+            })],
+            locate,
+        }
+    }
+
+    /// Planned insertion into one target's `diag` and `off` values.
+    fn planned<'p, 't, 'a, 'v>(
+        plan: &'p InsertionPlan,
+        targets: &'t Targets<'a>,
+        diag: &'v mut [f64],
+        off: &'v mut [f64],
+        remote: &'p mut dyn MatrixInsert,
+    ) -> PlannedInsert<'p, 't, 'a, 'v> {
+        PlannedInsert::new(plan, targets, vec![SplitValues { diag, off }], remote)
+    }
+
     #[test]
     fn planned_insertion_gives_the_searched_matrix_bit_for_bit_with_remote_rows() {
         let patch = Patch::rectangle(1.0, 1.0, 2, [6, 4], &Grading::Uniform, true).unwrap();
@@ -749,19 +781,7 @@ mod tests {
         let owned = 0..2 * n / 5;
         let s = split(&pattern, owned.clone());
         let locate = |d: &Dof| d.free().map(|g| (0, g));
-        let targets = Targets {
-            fields: 1,
-            rows: vec![Some(SplitRows {
-                rows: owned.clone(),
-                diag_columns: owned.clone(),
-                diag_offsets: &s.diag_offsets,
-                diag_indices: &s.diag_indices,
-                off_offsets: &s.off_offsets,
-                off_indices: &s.off_indices,
-                off_columns: &s.off_columns,
-            })],
-            locate: &locate,
-        };
+        let targets = targets(&s, owned.clone(), &locate);
         let mut recorder = PlanRecorder::new(&targets, 2);
         for (dofs, vals) in &blocks {
             recorder.add_matrix_block(dofs, dofs, vals).unwrap();
@@ -779,15 +799,7 @@ mod tests {
             let (nd, no) = targets.rows[0].as_ref().unwrap().nonzeros();
             let (mut diag, mut off) = (vec![0.0; nd], vec![0.0; no]);
             let mut remote = CsrMatrix::from_pattern(pattern.clone(), n);
-            let mut insert = PlannedInsert::new(
-                &plan,
-                &targets,
-                vec![SplitValues {
-                    diag: &mut diag,
-                    off: &mut off,
-                }],
-                &mut remote,
-            );
+            let mut insert = planned(&plan, &targets, &mut diag, &mut off, &mut remote);
             for (dofs, vals) in &blocks[skip..] {
                 insert.add_matrix_block(dofs, dofs, vals).unwrap();
             }
@@ -850,19 +862,7 @@ mod tests {
         };
         let s = split(&pattern, 0..2);
         let locate = |d: &Dof| d.free().map(|g| (0, g));
-        let targets = Targets {
-            fields: 1,
-            rows: vec![Some(SplitRows {
-                rows: 0..2,
-                diag_columns: 0..2,
-                diag_offsets: &s.diag_offsets,
-                diag_indices: &s.diag_indices,
-                off_offsets: &s.off_offsets,
-                off_indices: &s.off_indices,
-                off_columns: &s.off_columns,
-            })],
-            locate: &locate,
-        };
+        let targets = targets(&s, 0..2, &locate);
         let dofs = [Dof::Free(0), Dof::Free(1)];
         let mut recorder = PlanRecorder::new(&targets, 2);
         let e = recorder
@@ -872,15 +872,7 @@ mod tests {
         let plan = recorder.finish();
         let (mut diag, mut off) = (vec![0.0; 2], vec![]);
         let mut remote = crate::assembly::Discard;
-        let mut insert = PlannedInsert::new(
-            &plan,
-            &targets,
-            vec![SplitValues {
-                diag: &mut diag,
-                off: &mut off,
-            }],
-            &mut remote,
-        );
+        let mut insert = planned(&plan, &targets, &mut diag, &mut off, &mut remote);
         assert!(insert.add_matrix_block(&dofs, &dofs, &[1.0; 4]).is_err());
     }
 }

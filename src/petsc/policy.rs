@@ -28,10 +28,11 @@ pub const COO_BYTES_PER_ENTRY: u64 = 32;
 /// The memory of the default insertion, the plan of precomputed offsets
 /// ([`crate::assembly::csr::InsertionPlan`]), for `entries` inserted entries per Jacobian of a
 /// `dim`-dimensional problem: one 4-byte slot per node block of `dim × dim` entries, and the
-/// blocks' headers and groups, about 10 % more in 3D p = 2 (measured: 0.49 bytes per entry at
-/// 10⁵ DOFs in 3D, against 26–32 for the COO map).
+/// blocks' headers and groups and the contact face's small blocks, about a quarter more in 3D
+/// p = 2 (measured: 0.55 bytes per inserted entry at 8.4·10⁴ DOFs in 3D, against 26–32 for the
+/// COO map).
 pub fn insertion_plan_bytes(entries: u64, dim: u32) -> u64 {
-    let per_block = 4.4 / (dim * dim).max(1) as f64;
+    let per_block = 5.0 / (dim * dim).max(1) as f64;
     (entries as f64 * per_block) as u64
 }
 

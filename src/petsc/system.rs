@@ -5,8 +5,9 @@
 //! of the global indices the system reads, and hands the system to [`super::Snes`] through a
 //! [`NonlinearProblem`] adapter for the duration of a solve. The residual is collected as
 //! `(row, value)` entries and added with one `VecSetValues(ADD_VALUES)` (off-process rows go
-//! through PETSc's stash); matrix blocks go straight to `MatSetValues` with fixed DOFs as `−1`,
-//! which PETSc ignores. The local evaluation runs first; the collective assembly then runs on
+//! through PETSc's stash); matrix blocks go into the AIJ arrays at precomputed positions
+//! ([`super::insertion`]; rows of other ranks and the `MatSetValues` option with fixed DOFs as
+//! `−1`, which PETSc ignores). The local evaluation runs first; the collective assembly then runs on
 //! every rank even after a local error, so no rank is left waiting.
 //!
 //! The linear solver is PETSc's choice by options. Above [`ITERATIVE_ABOVE`] unknowns, unless the
@@ -311,13 +312,13 @@ fn report_plan_memory(plan: Option<&InsertionPlan>) {
 /// PETSc SNES as the [`NewtonSolver`] of one [`NonlinearSystem`]: it owns the distributed solution
 /// `x`, a saved copy, and the scatter of the values the system reads.
 ///
-/// The Jacobian is filled by coordinate (COO) insertion: the system's insertion sequence is
-/// recorded once, at the zero state, and declared to PETSc (`MatSetPreallocationCOO`); each
-/// evaluation then hands over its values in that sequence (`MatSetValuesCOO`), which sums them
-/// into place without searching column positions (about 2× faster for 3D p = 2 elements, at about
-/// 24 bytes per inserted entry). Sequences longer than 5·10⁷ entries, the option
-/// `-jacobian_setvalues`, or a recording evaluation that fails on any rank fill the Jacobian by
-/// `MatSetValues` instead.
+/// The Jacobian is filled straight into PETSc's AIJ arrays (of the matrix, or of the nest's
+/// blocks) through the positions recorded once, at the zero state ([`insertion`]): no search, no
+/// coordinate map, about one 4-byte index per node block of the element matrices, and the same
+/// matrix bit for bit as `MatSetValues` (the entries are summed in insertion order).
+/// `-jacobian_insertion coo` uses coordinate (COO) insertion instead (the sequence declared by
+/// `MatSetPreallocationCOO`, about 26 bytes per inserted entry, up to 5·10⁷ entries, one AIJ
+/// matrix only), `-jacobian_insertion setvalues` (or `-jacobian_setvalues`) `MatSetValues`.
 pub struct SnesNewton {
     coo: Option<CooLayout>,
     plan: Option<InsertionPlan>,

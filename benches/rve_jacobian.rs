@@ -10,6 +10,7 @@
 //!   assembly, three ways: `MatSetValues`, coordinate (COO) insertion of a declared sequence
 //!   (where the sequence has at most 2·10⁸ entries), and straight into the AIJ arrays through the
 //!   precomputed offsets of `rubberfric::petsc::record_plan` (`fill_jacobian`).
+//!
 //! It prints µs per volume element for each, the kernel's quadrature points per second, and the
 //! memory of the matrix, of the COO map (resident growth, and the values of an evaluation) and of
 //! the plan.

@@ -176,7 +176,7 @@ const OFF_BIT: u32 = 1 << 31;
 
 impl Slot {
     fn new(off: bool, k: usize) -> Option<Slot> {
-        (k < OFF_BIT as usize).then(|| Slot(k as u32 | if off { OFF_BIT } else { 0 }))
+        (k < OFF_BIT as usize).then_some(Slot(k as u32 | if off { OFF_BIT } else { 0 }))
     }
     fn off(self) -> bool {
         self.0 & OFF_BIT != 0

@@ -66,7 +66,7 @@
 //! methods take one explicitly (one per thread), the plain methods use a thread-local one, so the
 //! hot path allocates nothing after the first element.
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, Matrix3};
+use nalgebra::{DMatrixView, DMatrixViewMut, Matrix3};
 
 use super::deformation::{deformation_gradient, det_and_inverse_transpose};
 pub use super::kernel_error::{KernelError, Locking};

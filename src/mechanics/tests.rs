@@ -632,7 +632,7 @@ fn blocked_tangent_equals_the_point_by_point_tangent() {
                         .unwrap();
                 }
                 let u = random_displacement(&patch, &ev.control_points, 3, &mut rng, 0.2, 0.015);
-                let mut run = |pointwise: bool, general: bool| {
+                let run = |pointwise: bool, general: bool| {
                     let mut scratch = SolidScratch::new();
                     scratch.pointwise = pointwise;
                     scratch.general = general;

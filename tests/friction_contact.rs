@@ -163,11 +163,7 @@ fn a_tabulated_law_gives_the_table_value_and_applies_its_policy_outside() {
                 1,
                 "{log}"
             );
-            assert!(
-                log.contains("contact pressures p in [2.000000e0")
-                    && log.contains("mu.csv (p in [1e-1, 1e0], v in [1e-1, 1e1])"),
-                "{log}"
-            );
+            assert_beyond_the_grid(&log);
         } else {
             assert_eq!(count, 0.0);
         }
@@ -197,12 +193,8 @@ fn a_tabulated_law_gives_the_table_value_and_applies_its_policy_outside() {
         !out.status.success(),
         "the error policy did not stop the run:\n{log}"
     );
-    assert!(
-        log.contains("beyond the friction law's grid")
-            && log.contains("contact pressures p in [2.000000e0")
-            && log.contains("mu.csv (p in [1e-1, 1e0], v in [1e-1, 1e1])"),
-        "{log}"
-    );
+    assert!(log.contains("beyond the friction law's grid"), "{log}");
+    assert_beyond_the_grid(&log);
     // A table that is not there.
     let missing = toml.replace("mu.csv", "nothere.csv");
     std::fs::write(dir.join("missing.toml"), &missing).unwrap();
@@ -342,4 +334,23 @@ fn the_global_jacobian_with_friction_matches_finite_differences() {
         assert!(worst < 1e-6, "{name}: ratios {ratios:?}");
         assert!(num(&r, "mu.interface") > 0.0);
     }
+}
+
+/// The message of a run pressed beyond the table's pressures (1.0) to 2.0 names the table's grid
+/// and the pressures of the first state beyond it: a pressure step above 1.0, at most 2.0.
+fn assert_beyond_the_grid(log: &str) {
+    let first: f64 = log
+        .split("contact pressures p in [")
+        .nth(1)
+        .and_then(|rest| rest.split(',').next())
+        .and_then(|p| p.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no pressure range in the message:\n{log}"));
+    assert!(
+        first > 1.0 && first <= 2.0,
+        "first pressure beyond the grid {first}:\n{log}"
+    );
+    assert!(
+        log.contains("mu.csv (p in [1e-1, 1e0], v in [1e-1, 1e1])"),
+        "{log}"
+    );
 }

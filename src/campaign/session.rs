@@ -119,8 +119,8 @@ pub fn warn_unused_options(petsc: &Petsc, command_line: &[String], scene_options
 
 /// The memory a run of `scene` needs by the defaults of the solver policy, in bytes, with what
 /// it is made of: the assembled system and history, and where the policy factors the matrix
-/// ([`policy::factors_by_default`]) the direct solver's factors, and the plan of the Jacobian's
-/// insertion ([`policy::insertion_plan_bytes`]). Options that pick another solver (or insertion) are
+/// ([`policy::factors_by_default`]) the direct solver's factors and the COO insertion maps
+/// (where the sequence fits [`policy::COO_MAX_ENTRIES`]). Options that pick another solver are
 /// not seen. Against the peak resident memory of one Newton iteration less the process's 65 MB
 /// at start (docs/solvers.md, "Memory"): within −15 … +7 % from 8·10³ to 3·10⁴ DOFs.
 pub fn memory_needed(scene: &Scene) -> (u64, String) {
@@ -134,15 +134,20 @@ pub fn memory_needed(scene: &Scene) -> (u64, String) {
     };
     let factored = policy::factors_by_default(kind);
     let factors = if factored { size.factor_bytes } else { 0 };
-    // Every path inserts the Jacobian through the plan of precomputed offsets.
-    let plan = policy::insertion_plan_bytes(size.insertion_entries, scene.geometry.dim as u32);
+    // The scalable path stores its Jacobian by fields, filled by MatSetValues.
+    let coo_entries = size.nonzeros.saturating_add(size.insertion_entries);
+    let coo = if factored && coo_entries <= policy::COO_MAX_ENTRIES as u64 {
+        coo_entries.saturating_mul(policy::COO_BYTES_PER_ENTRY)
+    } else {
+        0
+    };
     let mb = |b: u64| format!("{:.0} MB", b as f64 / 1e6);
     let mut parts = vec![format!(
         "{} for the assembled system and history",
         mb(size.bytes)
     )];
-    if plan > 0 {
-        parts.push(format!("{} for the insertion plan", mb(plan)));
+    if coo > 0 {
+        parts.push(format!("{} for the insertion maps", mb(coo)));
     }
     if factors > 0 {
         parts.push(format!(
@@ -151,7 +156,7 @@ pub fn memory_needed(scene: &Scene) -> (u64, String) {
         ));
     }
     (
-        size.bytes.saturating_add(plan).saturating_add(factors),
+        size.bytes.saturating_add(coo).saturating_add(factors),
         parts.join(", "),
     )
 }

@@ -32,23 +32,17 @@ pub struct SolidScratch {
     pub(super) contracted_blocks: Vec<DMatrix<f64>>,
     /// `G[(q,L), b] = ∂_L R_b` over all points.
     pub(super) stacked_gradients: DMatrix<f64>,
-    /// The two factors of the F-bar rank-two terms, `P = [c | right | g ω | j̄]` and
-    /// `Q = [left | c | g | −Λ j̄]` (columns per point, then one).
-    pub(super) wide_left: DMatrix<f64>,
-    pub(super) wide_right: DMatrix<f64>,
+    /// F-bar point terms per point (columns): `left`, `c`, `right` as above.
+    pub(super) left_columns: DMatrix<f64>,
+    pub(super) c_columns: DMatrix<f64>,
+    pub(super) right_columns: DMatrix<f64>,
     /// `g_q[a][k]` per point (columns), and its columns scaled by a per-point factor.
     pub(super) spatial_columns: DMatrix<f64>,
     pub(super) scaled_columns: DMatrix<f64>,
-    /// The product with swapped components of the blocked assembly.
+    /// Products of the blocked assembly.
+    pub(super) product: DMatrix<f64>,
     pub(super) swapped_product: DMatrix<f64>,
-    /// Assemble the tangent point by point at any size (the reference the blocked products are
-    /// tested against).
-    pub(super) pointwise: bool,
-    /// Form the blocked tangent's products in full, also for a symmetric law (the reference of
-    /// the symmetric products).
-    pub(super) general: bool,
-    /// Whether the last blocked tangent took the symmetric products.
-    pub(super) took_symmetric: bool,
+    pub(super) block_product: DMatrix<f64>,
 }
 
 /// `m` with the shape `rows × cols` (reallocated only when the shape changes; every point of an
@@ -91,12 +85,18 @@ impl SolidScratch {
             reshape(x, n_dof, n_points * d);
         }
         reshape(&mut self.stacked_gradients, n_points * d, n_basis);
-        for m in [&mut self.spatial_columns, &mut self.scaled_columns] {
+        for m in [
+            &mut self.left_columns,
+            &mut self.c_columns,
+            &mut self.right_columns,
+            &mut self.spatial_columns,
+            &mut self.scaled_columns,
+        ] {
             reshape(m, n_dof, n_points);
         }
-        reshape(&mut self.wide_left, n_dof, 3 * n_points + 1);
-        reshape(&mut self.wide_right, n_dof, 3 * n_points + 1);
+        reshape(&mut self.product, n_dof, n_dof);
         reshape(&mut self.swapped_product, n_dof, n_dof);
+        reshape(&mut self.block_product, n_dof, n_basis);
     }
 }
 

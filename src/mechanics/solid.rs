@@ -66,7 +66,7 @@
 //! methods take one explicitly (one per thread), the plain methods use a thread-local one, so the
 //! hot path allocates nothing after the first element.
 
-use nalgebra::{DMatrixView, DMatrixViewMut, Matrix3};
+use nalgebra::{DMatrix, Matrix3};
 
 use super::deformation::{deformation_gradient, det_and_inverse_transpose};
 pub use super::kernel_error::{KernelError, Locking};
@@ -396,11 +396,8 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         let want_tangent = output == Output::ResidualAndTangent;
         // Large elements (3D, p ≥ 2) assemble the tangent as matrix products over all points,
         // small ones point by point (faster below about 50 DOFs per element).
-        let blocked = want_tangent
-            && tangent.is_some()
-            && residual.is_some()
-            && n_dof >= BLOCKED_MIN_DOFS
-            && !s.pointwise;
+        let blocked =
+            want_tangent && tangent.is_some() && residual.is_some() && n_dof >= BLOCKED_MIN_DOFS;
         if blocked {
             s.prepare_tangent(D, nq, nb, n_dof);
         }
@@ -476,7 +473,6 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
         // Pass 2: the law at F̄ (or F), residual, tangent terms local to the point.
         let mut energy = 0.0;
         let mut lambda = 0.0;
-        let mut symmetric = !s.general;
         let mut history_new = history_new;
         for q in 0..nq {
             let qp = ev.point(q);
@@ -587,44 +583,26 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
             debug_assert!(want_tangent);
             // In-plane (or full) tangent block as a plain array, A[(3k+J)][(3l+L)].
             let mut at = [[0.0; 9]; 9];
-            let mut size = 0.0f64;
             for r in 0..9 {
                 for c in 0..9 {
                     at[r][c] = a9[(r, c)];
-                    size = size.max(at[r][c].abs());
-                }
-            }
-            // The symmetric products below need a symmetric tangent at every point.
-            for r in 0..9 {
-                for c in 0..r {
-                    if (at[r][c] - at[c][r]).abs() > SYMMETRY_TOLERANCE * size {
-                        symmetric = false;
-                    }
                 }
             }
             let scale = w * theta * theta;
             if blocked {
                 // D term ∂_J R_a A_kJlL ∂_L R_b: the point's columns of the blocked product
-                // K[(a,k),(b,l)] += Σ_(q,L) X_l[(a,k),(q,L)] G[(q,L),b], formed after the last
-                // point. Column (q, L) of X_l is Σ_J ∂_J R_a (scaled A)[3k+J][3l+L] over (a, k).
-                for l in 0..D {
-                    let x = s.contracted_blocks[l].as_mut_slice();
-                    for ll in 0..D {
-                        let mut m = [[0.0; 3]; 3];
-                        for k in 0..D {
-                            for jj in 0..D {
-                                m[k][jj] = scale * at[3 * k + jj][3 * l + ll];
-                            }
-                        }
-                        let column = &mut x[(q * D + ll) * n_dof..(q * D + ll + 1) * n_dof];
-                        for (grad, out) in qp.gradients[..nb].iter().zip(column.chunks_exact_mut(D))
-                        {
-                            for k in 0..D {
+                // K[(a,k),(b,l)] += Σ_(q,L) X_l[(a,k),(q,L)] G[(q,L),b], formed after the last point.
+                for a in 0..nb {
+                    let grad = &qp.gradients[a];
+                    for k in 0..D {
+                        for l in 0..D {
+                            let x = &mut s.contracted_blocks[l];
+                            for ll in 0..D {
                                 let mut v = 0.0;
                                 for jj in 0..D {
-                                    v += m[k][jj] * grad[jj];
+                                    v += grad[jj] * at[3 * k + jj][3 * l + ll];
                                 }
-                                out[k] = v;
+                                x[(a * D + k, q * D + ll)] = scale * v;
                             }
                         }
                     }
@@ -713,13 +691,12 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
                 }
             }
             if blocked {
-                // Rank-two point terms left ⊗ c + c ⊗ right, summed after the last point as the
-                // transpose's c ⊗ left + right ⊗ c: columns q and nq + q of the two factors.
-                let (p_wide, q_wide) = (s.wide_left.as_mut_slice(), s.wide_right.as_mut_slice());
-                p_wide[q * n_dof..(q + 1) * n_dof].copy_from_slice(&s.c[..n_dof]);
-                p_wide[(nq + q) * n_dof..(nq + q + 1) * n_dof].copy_from_slice(&s.right[..n_dof]);
-                q_wide[q * n_dof..(q + 1) * n_dof].copy_from_slice(&s.left[..n_dof]);
-                q_wide[(nq + q) * n_dof..(nq + q + 1) * n_dof].copy_from_slice(&s.c[..n_dof]);
+                // Rank-two point terms left ⊗ c + c ⊗ right, summed after the last point.
+                for i in 0..n_dof {
+                    s.left_columns[(i, q)] = s.left[i];
+                    s.c_columns[(i, q)] = s.c[i];
+                    s.right_columns[(i, q)] = s.right[i];
+                }
             } else {
                 for i in 0..n_dof {
                     let (li, ci) = (s.left[i], s.c[i]);
@@ -744,194 +721,69 @@ impl<'m, M: Material + ?Sized> SolidKernel<'m, M> {
             }
             return Ok(0.0);
         }
-        // The row-major tangent K read as a column-major array is Kᵀ: every product below adds
-        // its transpose into place, with no copy and no scatter. With a symmetric law (and so a
-        // symmetric K, the Hessian of the element's energy) only the node blocks (a, b) with b
-        // in a panel up to a's are formed, column panel by column panel of Kᵀ, and the rest is
-        // mirrored: about two thirds of the products' work.
-        s.took_symmetric = symmetric;
-        let panels = node_panels(nb, if symmetric { SYMMETRIC_PANEL_NODES } else { nb });
-        let rows_of = |c1: usize| if symmetric { c1 } else { nb };
-        // The blocked D term: Kᵀ[(b,l), (a,k)] += Σ_(q,L) G[(q,L),b] X_l[(a,k),(q,L)], i.e. the
-        // rows (·, l) of Kᵀ (stride D) gain Gᵀ X_lᵀ.
-        let gq = nq * D;
-        for &(c0, c1) in &panels {
-            let (r1, cols) = (rows_of(c1), (c1 - c0) * D);
-            let g_t =
-                DMatrixView::from_slice_with_strides(s.stacked_gradients.as_slice(), r1, gq, gq, 1);
-            for l in 0..D {
-                let x_t = DMatrixView::from_slice_with_strides(
-                    &s.contracted_blocks[l].as_slice()[c0 * D..],
-                    gq,
-                    cols,
-                    n_dof,
-                    1,
-                );
-                let mut rows = DMatrixViewMut::from_slice_with_strides_mut(
-                    &mut tan[c0 * D * n_dof + l..],
-                    r1,
-                    cols,
-                    D,
-                    n_dof,
-                );
-                rows.gemm(1.0, &g_t, &x_t, 1.0);
-            }
-        }
-        if fbar {
-            self.fbar_products::<D>(s, ev, tan, &panels, symmetric, lambda, deformed_volume);
-        }
-        if symmetric {
-            // Mirror the blocks of the later panels from their transposes.
-            let mut node_panel = vec![0; nb];
-            for (k, &(c0, c1)) in panels.iter().enumerate() {
-                node_panel[c0..c1].iter_mut().for_each(|p| *p = k);
-            }
-            let panel_of = |dof: usize| node_panel[dof / D];
+        // The blocked D term: for each l, Z = X_l G (n_dof × nb) into the columns (b, l).
+        for l in 0..D {
+            s.contracted_blocks[l].mul_to(&s.stacked_gradients, &mut s.block_product);
+            let z = &s.block_product;
             for i in 0..n_dof {
-                for j in 0..n_dof {
-                    if panel_of(j) > panel_of(i) {
-                        tan[i * n_dof + j] = tan[j * n_dof + i];
+                let row = &mut tan[i * n_dof..(i + 1) * n_dof];
+                for b in 0..nb {
+                    row[b * D + l] += z[(i, b)];
+                }
+            }
+        }
+        if !fbar {
+            return Ok(0.0);
+        }
+        // F-bar rank-two point terms: L Cᵀ + C Rᵀ.
+        s.left_columns
+            .mul_to(&s.c_columns.transpose(), &mut s.product);
+        s.product
+            .gemm(1.0, &s.c_columns, &s.right_columns.transpose(), 1.0);
+        add_row_major(tan, &s.product, n_dof);
+
+        // Pass 3: swapped products g_a[l] g_b[k] (point terms and ∂j̄/∂u) and Λ (−j̄ ⊗ j̄ + …).
+        subtract_mean_term(tan, &s.mean_log_jacobian_derivative, lambda, n_dof);
+        // Σ_q ω_q g_q ⊗ g_q (plain) and Σ_q (ρ_q − ω_q) g_q ⊗ g_q with the components swapped,
+        // K[(a,k),(b,l)] += U[(a,k),(b,l)] + V[(a,l),(b,k)], as two products M diag(·) Mᵀ.
+        for q in 0..nq {
+            for a in 0..nb {
+                let g = s.spatial_gradients[q * nb + a];
+                for k in 0..D {
+                    s.spatial_columns[(a * D + k, q)] = g[k];
+                }
+            }
+        }
+        let omegas: Vec<f64> = (0..nq)
+            .map(|q| lambda * ev.point(q).weight * s.jacobians[q] / deformed_volume)
+            .collect();
+        s.scaled_columns.copy_from(&s.spatial_columns);
+        for (q, w) in omegas.iter().enumerate() {
+            s.scaled_columns.column_mut(q).scale_mut(*w);
+        }
+        s.scaled_columns
+            .mul_to(&s.spatial_columns.transpose(), &mut s.product);
+        s.scaled_columns.copy_from(&s.spatial_columns);
+        for (q, w) in omegas.iter().enumerate() {
+            s.scaled_columns.column_mut(q).scale_mut(s.rho[q] - w);
+        }
+        s.scaled_columns
+            .mul_to(&s.spatial_columns.transpose(), &mut s.swapped_product);
+        let (u, v) = (&s.product, &s.swapped_product);
+        for a in 0..nb {
+            for k in 0..D {
+                let i = a * D + k;
+                let row = &mut tan[i * n_dof..(i + 1) * n_dof];
+                for b in 0..nb {
+                    for l in 0..D {
+                        row[b * D + l] += u[(i, b * D + l)] + v[(a * D + l, b * D + k)];
                     }
                 }
             }
         }
         Ok(0.0)
     }
-
-    /// The F-bar products of the blocked tangent over the column panels `panels` of Kᵀ (rows up
-    /// to the panel's end if `symmetric`, else all): the rank-two point terms,
-    /// Σ_q ω_q g_q ⊗ g_q (symmetric) and −Λ j̄ ⊗ j̄ as one product Kᵀ += P Qᵀ,
-    /// P = [C | R | S diag(ω) | j̄], Q = [L | C | S | −Λ j̄], S[(a,k), q] = g_q[a][k]; then
-    /// Σ_q (ρ_q − ω_q) g_q ⊗ g_q with the components swapped, K[(a,k),(b,l)] += V[(a,l),(b,k)],
-    /// V = S diag(ρ − ω) Sᵀ.
-    #[allow(clippy::too_many_arguments)]
-    fn fbar_products<const D: usize>(
-        &self,
-        s: &mut SolidScratch,
-        ev: &ElementValues,
-        tan: &mut [f64],
-        panels: &[(usize, usize)],
-        symmetric: bool,
-        lambda: f64,
-        deformed_volume: f64,
-    ) {
-        let (nb, nq) = (ev.n_basis(), ev.n_points());
-        let n_dof = nb * D;
-        let omega = |q: usize| lambda * ev.point(q).weight * s.jacobians[q] / deformed_volume;
-        {
-            let (p_wide, q_wide) = (s.wide_left.as_mut_slice(), s.wide_right.as_mut_slice());
-            let spatial = s.spatial_columns.as_mut_slice();
-            for q in 0..nq {
-                let w = omega(q);
-                let col = &mut spatial[q * n_dof..(q + 1) * n_dof];
-                for (a, g) in s.spatial_gradients[q * nb..(q + 1) * nb].iter().enumerate() {
-                    col[a * D..(a + 1) * D].copy_from_slice(&g[..D]);
-                }
-                let pc = &mut p_wide[(2 * nq + q) * n_dof..(2 * nq + q + 1) * n_dof];
-                for (o, g) in pc.iter_mut().zip(col.iter()) {
-                    *o = w * g;
-                }
-                q_wide[(2 * nq + q) * n_dof..(2 * nq + q + 1) * n_dof].copy_from_slice(col);
-                let sc = &mut s.scaled_columns.as_mut_slice()[q * n_dof..(q + 1) * n_dof];
-                let r = s.rho[q] - w;
-                for (o, g) in sc.iter_mut().zip(col.iter()) {
-                    *o = r * g;
-                }
-            }
-            let jbar = &s.mean_log_jacobian_derivative[..n_dof];
-            p_wide[3 * nq * n_dof..(3 * nq + 1) * n_dof].copy_from_slice(jbar);
-            for (o, j) in q_wide[3 * nq * n_dof..(3 * nq + 1) * n_dof]
-                .iter_mut()
-                .zip(jbar)
-            {
-                *o = -lambda * j;
-            }
-        }
-        let width = 3 * nq + 1;
-        let rows_of = |c1: usize| if symmetric { c1 * D } else { n_dof };
-        for &(c0, c1) in panels {
-            let (r1, cols) = (rows_of(c1), (c1 - c0) * D);
-            let p =
-                DMatrixView::from_slice_with_strides(s.wide_left.as_slice(), r1, width, 1, n_dof);
-            let q_t = DMatrixView::from_slice_with_strides(
-                &s.wide_right.as_slice()[c0 * D..],
-                width,
-                cols,
-                n_dof,
-                1,
-            );
-            let mut k_t = DMatrixViewMut::from_slice_with_strides_mut(
-                &mut tan[c0 * D * n_dof..],
-                r1,
-                cols,
-                1,
-                n_dof,
-            );
-            k_t.gemm(1.0, &p, &q_t, 1.0);
-            let sv =
-                DMatrixView::from_slice_with_strides(s.scaled_columns.as_slice(), r1, nq, 1, n_dof);
-            let s_t = DMatrixView::from_slice_with_strides(
-                &s.spatial_columns.as_slice()[c0 * D..],
-                nq,
-                cols,
-                n_dof,
-                1,
-            );
-            let mut v = DMatrixViewMut::from_slice_with_strides_mut(
-                &mut s.swapped_product.as_mut_slice()[c0 * D * n_dof..],
-                r1,
-                cols,
-                1,
-                n_dof,
-            );
-            v.gemm(1.0, &sv, &s_t, 0.0);
-        }
-        // V is symmetric: K[(a,k),(b,l)] += V[(b,k),(a,l)], read down V's column (a,l) (formed
-        // for the rows up to the end of a's panel).
-        let v = s.swapped_product.as_slice();
-        let mut panel = panels.iter();
-        let mut end = 0;
-        for a in 0..nb {
-            while a >= end {
-                end = panel.next().map_or(nb, |&(_, c1)| c1);
-            }
-            let b_end = if symmetric { end } else { nb };
-            for k in 0..D {
-                let row = &mut tan[(a * D + k) * n_dof..(a * D + k + 1) * n_dof];
-                for l in 0..D {
-                    let col = &v[(a * D + l) * n_dof..(a * D + l + 1) * n_dof];
-                    for b in 0..b_end {
-                        row[b * D + l] += col[b * D + k];
-                    }
-                }
-            }
-        }
-    }
 }
-
-/// Node panels of the symmetric blocked tangent, at most this many nodes each (3 panels of 9
-/// for the 27 nodes of p = 2 in 3D, 8 of 8 for p = 3).
-const SYMMETRIC_PANEL_NODES: usize = 9;
-
-/// `nb` nodes cut into panels of at most `most` nodes, as equal as possible and none of fewer
-/// than 6 (the matrix products' fast path needs more than 5 rows and columns).
-fn node_panels(nb: usize, most: usize) -> Vec<(usize, usize)> {
-    let count = nb.div_ceil(most.max(1)).max(1);
-    let size = nb.div_ceil(count);
-    let mut panels: Vec<(usize, usize)> = (0..nb)
-        .step_by(size.max(1))
-        .map(|c0| (c0, (c0 + size).min(nb)))
-        .collect();
-    if panels.len() > 1 && panels[panels.len() - 1].1 - panels[panels.len() - 1].0 < 6 {
-        let last = panels.pop().expect("two panels");
-        panels.last_mut().expect("one panel").1 = last.1;
-    }
-    panels
-}
-
-/// Largest asymmetry of a point's tangent, relative to its largest entry, that the symmetric
-/// products accept (a symmetric law's round-off).
-const SYMMETRY_TOLERANCE: f64 = 1e-13;
 
 /// Elements with at least this many DOFs assemble their tangent as matrix products.
 const BLOCKED_MIN_DOFS: usize = 50;
@@ -975,6 +827,16 @@ fn swapped_terms_per_point<const D: usize>(
                     }
                 }
             }
+        }
+    }
+}
+
+/// `tan += m` for a row-major `n × n` array and a (column-major) matrix.
+fn add_row_major(tan: &mut [f64], m: &DMatrix<f64>, n: usize) {
+    for j in 0..n {
+        let col = m.column(j);
+        for i in 0..n {
+            tan[i * n + j] += col[i];
         }
     }
 }

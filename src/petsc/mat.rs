@@ -5,7 +5,6 @@ use std::ops::Range;
 use super::error::{check, Result};
 use super::vector::Vector;
 use super::{cstring, sys, Comm, Int};
-use crate::assembly::csr::{SplitRows, SplitValues};
 
 /// An owned PETSc `Mat` of type AIJ (MPIAIJ on several ranks, SeqAIJ on one), or a borrowed one
 /// inside a SNES callback.
@@ -120,19 +119,6 @@ impl Matrix {
             ))?;
         }
         Ok(m)
-    }
-
-    /// A matrix of the same type and non-zero structure, with zero values (`MatDuplicate`).
-    pub fn duplicate_structure(&self) -> Result<Matrix> {
-        let mut raw: sys::Mat = std::ptr::null_mut();
-        unsafe {
-            check(sys::MatDuplicate(
-                self.raw,
-                sys::MatDuplicateOption_MAT_DO_NOT_COPY_VALUES,
-                &mut raw,
-            ))?
-        };
-        Ok(Matrix { raw, owned: true })
     }
 
     /// Takes ownership of a matrix created by PETSc.
@@ -267,167 +253,6 @@ impl Matrix {
                 self.raw, row as Int, &mut ncols, &mut cols, &mut vals,
             ))?;
             Ok(out)
-        }
-    }
-}
-
-/// The AIJ storage of one matrix's owned rows, borrowed from PETSc: the diagonal block and, on
-/// several ranks, the off-diagonal block with its ascending global columns (`MatMPIAIJGetSeqAIJ`).
-/// Valid while the matrix's non-zero structure is unchanged (its pattern is fixed at creation).
-pub struct AijParts<'m> {
-    diag: sys::Mat,
-    off: sys::Mat,
-    rows: Range<usize>,
-    diag_columns: Range<usize>,
-    diag_csr: (&'m [Int], &'m [Int]),
-    off_csr: (&'m [Int], &'m [Int]),
-    off_columns: &'m [Int],
-}
-
-/// The row offsets and column indices of a sequential AIJ matrix with `rows` rows.
-unsafe fn seq_csr<'m>(m: sys::Mat, rows: usize) -> Result<(&'m [Int], &'m [Int])> {
-    let (mut i, mut j): (*const Int, *const Int) = (std::ptr::null(), std::ptr::null());
-    let mut mtype: sys::PetscMemType = 0;
-    check(sys::MatSeqAIJGetCSRAndMemType(
-        m,
-        &mut i,
-        &mut j,
-        std::ptr::null_mut(),
-        &mut mtype,
-    ))?;
-    let offsets = std::slice::from_raw_parts(i, rows + 1);
-    let nnz = offsets[rows] as usize;
-    let columns = if nnz == 0 {
-        &[][..]
-    } else {
-        std::slice::from_raw_parts(j, nnz)
-    };
-    Ok((offsets, columns))
-}
-
-impl<'m> AijParts<'m> {
-    /// The parts of `matrix` (AIJ: sequential on one rank, MPIAIJ on several).
-    pub fn of(matrix: &'m Matrix) -> Result<AijParts<'m>> {
-        let rows = matrix.ownership_range()?;
-        let (mut c0, mut c1): (Int, Int) = (0, 0);
-        let mut ty: sys::MatType = std::ptr::null();
-        unsafe {
-            check(sys::MatGetOwnershipRangeColumn(
-                matrix.raw, &mut c0, &mut c1,
-            ))?;
-            check(sys::MatGetType(matrix.raw, &mut ty))?;
-        }
-        let ty = unsafe { std::ffi::CStr::from_ptr(ty) }.to_string_lossy();
-        let n = rows.len();
-        match ty.as_ref() {
-            "seqaij" => Ok(AijParts {
-                diag: matrix.raw,
-                off: std::ptr::null_mut(),
-                diag_csr: unsafe { seq_csr(matrix.raw, n)? },
-                off_csr: (&[], &[]),
-                off_columns: &[],
-                rows,
-                diag_columns: c0 as usize..c1 as usize,
-            }),
-            "mpiaij" => {
-                let (mut d, mut o): (sys::Mat, sys::Mat) =
-                    (std::ptr::null_mut(), std::ptr::null_mut());
-                let mut garray: *const Int = std::ptr::null();
-                let (mut om, mut on): (Int, Int) = (0, 0);
-                unsafe {
-                    check(sys::MatMPIAIJGetSeqAIJ(
-                        matrix.raw,
-                        &mut d,
-                        &mut o,
-                        &mut garray,
-                    ))?;
-                    check(sys::MatGetSize(o, &mut om, &mut on))?;
-                }
-                let off_columns = if on == 0 || garray.is_null() {
-                    &[][..]
-                } else {
-                    unsafe { std::slice::from_raw_parts(garray, on as usize) }
-                };
-                Ok(AijParts {
-                    diag: d,
-                    off: o,
-                    diag_csr: unsafe { seq_csr(d, n)? },
-                    off_csr: unsafe { seq_csr(o, n)? },
-                    off_columns,
-                    rows,
-                    diag_columns: c0 as usize..c1 as usize,
-                })
-            }
-            other => Err(super::PetscError::new(
-                -1,
-                &format!("direct insertion needs an AIJ matrix, not {other}"),
-            )),
-        }
-    }
-
-    /// The rows' layout.
-    pub fn split_rows(&self) -> SplitRows<'m> {
-        SplitRows {
-            rows: self.rows.clone(),
-            diag_columns: self.diag_columns.clone(),
-            diag_offsets: self.diag_csr.0,
-            diag_indices: self.diag_csr.1,
-            off_offsets: self.off_csr.0,
-            off_indices: self.off_csr.1,
-            off_columns: self.off_columns,
-        }
-    }
-
-    /// The value arrays, writable until the guard drops (`MatSeqAIJGetArray` / `RestoreArray`).
-    pub fn values(&self) -> Result<AijValues<'m>> {
-        let mut guard = AijValues {
-            mats: [self.diag, self.off],
-            arrays: [std::ptr::null_mut(); 2],
-            lens: [self.diag_csr.1.len(), self.off_csr.1.len()],
-            _life: std::marker::PhantomData,
-        };
-        for k in 0..2 {
-            if !guard.mats[k].is_null() {
-                unsafe { check(sys::MatSeqAIJGetArray(guard.mats[k], &mut guard.arrays[k]))? };
-            }
-        }
-        Ok(guard)
-    }
-}
-
-/// The writable value arrays of an [`AijParts`]; restored to PETSc when dropped.
-pub struct AijValues<'m> {
-    mats: [sys::Mat; 2],
-    arrays: [*mut f64; 2],
-    lens: [usize; 2],
-    _life: std::marker::PhantomData<&'m ()>,
-}
-
-impl AijValues<'_> {
-    /// The diagonal and off-diagonal values.
-    pub fn split(&mut self) -> SplitValues<'_> {
-        let slice = |k: usize| -> &mut [f64] {
-            if self.arrays[k].is_null() || self.lens[k] == 0 {
-                &mut []
-            } else {
-                // The arrays hold `lens` values (the blocks' non-zeros) and nothing else
-                // refers to them while the guard lives.
-                unsafe { std::slice::from_raw_parts_mut(self.arrays[k], self.lens[k]) }
-            }
-        };
-        let (diag, off) = (slice(0), slice(1));
-        SplitValues { diag, off }
-    }
-}
-
-impl Drop for AijValues<'_> {
-    fn drop(&mut self) {
-        for k in 0..2 {
-            if !self.arrays[k].is_null() {
-                unsafe {
-                    sys::MatSeqAIJRestoreArray(self.mats[k], &mut self.arrays[k]);
-                }
-            }
         }
     }
 }

@@ -21,7 +21,6 @@ pub mod sys;
 
 mod augment;
 mod error;
-mod insertion;
 mod mat;
 mod nest;
 pub mod policy;
@@ -32,7 +31,6 @@ mod system;
 mod vector;
 
 pub use error::{PetscError, Result};
-pub use insertion::{fill_jacobian, record_plan};
 pub use mat::{Ksp, Matrix};
 pub use policy::{
     scalable_mixed_options, scalable_saddle_point_options, scalable_solver_options, wants_scalable,

@@ -17,24 +17,13 @@
 
 use super::{Petsc, PetscError, Result};
 
-/// The longest insertion sequence declared for COO insertion of the Jacobian
-/// (`-jacobian_insertion coo`: the pattern's non-zeros plus every element block's entries), about
-/// 1.2 GB of PETSc's maps: beyond it the Jacobian is filled by `MatSetValues`.
+/// The longest insertion sequence declared for COO insertion of the Jacobian (the pattern's
+/// non-zeros plus every element block's entries), about 1.2 GB of PETSc's maps: beyond it the
+/// Jacobian is filled by `MatSetValues`.
 pub const COO_MAX_ENTRIES: usize = 50_000_000;
 
 /// Bytes per declared COO entry: about 24 inside PETSc, 8 for the values of an evaluation.
 pub const COO_BYTES_PER_ENTRY: u64 = 32;
-
-/// The memory of the default insertion, the plan of precomputed offsets
-/// ([`crate::assembly::csr::InsertionPlan`]), for `entries` inserted entries per Jacobian of a
-/// `dim`-dimensional problem: one 4-byte slot per node block of `dim × dim` entries, and the
-/// blocks' headers and groups and the contact face's small blocks, about a quarter more in 3D
-/// p = 2 (measured: 0.55 bytes per inserted entry at 8.4·10⁴ DOFs in 3D, against 26–32 for the
-/// COO map).
-pub fn insertion_plan_bytes(entries: u64, dim: u32) -> u64 {
-    let per_block = 5.0 / (dim * dim).max(1) as f64;
-    (entries as f64 * per_block) as u64
-}
 
 /// What a run's systems are, for [`factors_by_default`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -5,9 +5,8 @@
 //! of the global indices the system reads, and hands the system to [`super::Snes`] through a
 //! [`NonlinearProblem`] adapter for the duration of a solve. The residual is collected as
 //! `(row, value)` entries and added with one `VecSetValues(ADD_VALUES)` (off-process rows go
-//! through PETSc's stash); matrix blocks go into the AIJ arrays at precomputed positions
-//! ([`super::insertion`]; rows of other ranks and the `MatSetValues` option with fixed DOFs as
-//! `−1`, which PETSc ignores). The local evaluation runs first; the collective assembly then runs on
+//! through PETSc's stash); matrix blocks go straight to `MatSetValues` with fixed DOFs as `−1`,
+//! which PETSc ignores. The local evaluation runs first; the collective assembly then runs on
 //! every rank even after a local error, so no rank is left waiting.
 //!
 //! The linear solver is PETSc's choice by options. Above [`ITERATIVE_ABOVE`] unknowns, unless the
@@ -21,13 +20,11 @@
 //! split uses them, other preconditioners ignore the fields).
 
 use super::augment::Augmentation;
-use super::insertion::{self, InsertionCheck};
 use super::nest::{FieldLayout, NestInsert};
 use super::policy;
 use super::schur::SchurApproximation;
 use super::snes::{CallbackError, NonlinearProblem};
 use super::{Comm, GhostScatter, Int, Matrix, PetscError, Result, Snes, Vector};
-use crate::assembly::csr::InsertionPlan;
 use crate::assembly::{
     EvalError, InsertError, MatrixInsert, NewtonSolver, NonlinearSystem, SolveReport, VectorEntries,
 };
@@ -134,10 +131,6 @@ struct Callbacks<'s> {
     system: &'s mut dyn NonlinearSystem,
     scatter: &'s mut GhostScatter,
     coo: Option<CooLayout>,
-    /// The precomputed positions of direct insertion into the AIJ arrays.
-    plan: Option<&'s InsertionPlan>,
-    /// `-jacobian_insertion_check`: the direct insertion compared with `MatSetValues`.
-    check: Option<&'s mut InsertionCheck>,
     /// The field layout of a blocked (nest) Jacobian.
     nest: Option<&'s FieldLayout>,
     /// The augmented-Lagrangian transformation of a saddle-point Jacobian.
@@ -173,28 +166,12 @@ impl NonlinearProblem for Callbacks<'_> {
     fn jacobian(&mut self, x: &Vector, jac: &mut Matrix) -> std::result::Result<(), CallbackError> {
         let u = self.scatter.gather(x).map_err(failure)?.to_vec();
         if let Some(fields) = self.nest {
-            let local = match self.plan {
-                Some(plan) => {
-                    let local =
-                        insertion::fill_jacobian(jac, Some(fields), plan, &mut *self.system, &u)
-                            .map_err(failure)?;
-                    if let Some(check) = self.check.as_deref_mut() {
-                        check
-                            .compare(jac, Some(fields), &mut *self.system, &u)
-                            .map_err(failure)?;
-                    }
-                    local
-                }
-                None => {
-                    jac.zero_entries().map_err(failure)?;
-                    let local = match NestInsert::new(jac, fields) {
-                        Ok(mut blocks) => self.system.jacobian(&u, &mut blocks),
-                        Err(e) => Err(EvalError::Failure(e.to_string())),
-                    };
-                    jac.assemble().map_err(failure)?;
-                    local
-                }
+            jac.zero_entries().map_err(failure)?;
+            let local = match NestInsert::new(jac, fields) {
+                Ok(mut blocks) => self.system.jacobian(&u, &mut blocks),
+                Err(e) => Err(EvalError::Failure(e.to_string())),
             };
+            jac.assemble().map_err(failure)?;
             // Collective: on every rank, also after a local error.
             if let Some(augmentation) = self.augmentation.as_deref_mut() {
                 augmentation.transform_matrix().map_err(failure)?;
@@ -206,16 +183,6 @@ impl NonlinearProblem for Callbacks<'_> {
                     .map_err(failure)?;
                 local.map_err(CallbackError::from)?;
                 return approximation.map_err(CallbackError::from);
-            }
-            return local.map_err(CallbackError::from);
-        }
-        if let Some(plan) = self.plan {
-            let local = insertion::fill_jacobian(jac, None, plan, &mut *self.system, &u)
-                .map_err(failure)?;
-            if let Some(check) = self.check.as_deref_mut() {
-                check
-                    .compare(jac, None, &mut *self.system, &u)
-                    .map_err(failure)?;
             }
             return local.map_err(CallbackError::from);
         }
@@ -266,63 +233,18 @@ fn report_matrix_memory(jacobian: &Matrix, nest: Option<&FieldLayout>, n: usize)
     Ok(())
 }
 
-/// How the Jacobian reaches PETSc (`-jacobian_insertion offsets|coo|setvalues`; the default
-/// `offsets`; `-jacobian_setvalues` is `setvalues`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Insertion {
-    /// Straight into the AIJ arrays at precomputed positions ([`insertion`]).
-    Offsets,
-    /// Coordinate insertion of a declared sequence (one AIJ matrix, up to `COO_MAX_ENTRIES`).
-    Coo,
-    /// `MatSetValues`.
-    SetValues,
-}
-
-impl Insertion {
-    fn from_options() -> Result<Insertion> {
-        if super::has_option("-jacobian_setvalues")? {
-            return Ok(Insertion::SetValues);
-        }
-        match super::string_option("-jacobian_insertion")?.as_deref() {
-            None | Some("offsets") => Ok(Insertion::Offsets),
-            Some("coo") => Ok(Insertion::Coo),
-            Some("setvalues") => Ok(Insertion::SetValues),
-            Some(other) => Err(PetscError::new(
-                -1,
-                &format!("-jacobian_insertion {other}: expected offsets, coo or setvalues"),
-            )),
-        }
-    }
-}
-
-/// Prints (on the first rank) the size of this rank's insertion plan (`-matrix_memory`).
-fn report_plan_memory(plan: Option<&InsertionPlan>) {
-    if let Some(plan) = plan {
-        if crate::petsc::communicator().rank() == 0 {
-            println!(
-                "Insertion plan: {} bytes on the first rank ({} blocks, {} slots)",
-                plan.bytes(),
-                plan.calls(),
-                plan.slots()
-            );
-        }
-    }
-}
-
 /// PETSc SNES as the [`NewtonSolver`] of one [`NonlinearSystem`]: it owns the distributed solution
 /// `x`, a saved copy, and the scatter of the values the system reads.
 ///
-/// The Jacobian is filled straight into PETSc's AIJ arrays (of the matrix, or of the nest's
-/// blocks) through the positions recorded once, at the zero state ([`insertion`]): no search, no
-/// coordinate map, about one 4-byte index per node block of the element matrices, and the same
-/// matrix bit for bit as `MatSetValues` (the entries are summed in insertion order).
-/// `-jacobian_insertion coo` uses coordinate (COO) insertion instead (the sequence declared by
-/// `MatSetPreallocationCOO`, about 26 bytes per inserted entry, up to 5·10⁷ entries, one AIJ
-/// matrix only), `-jacobian_insertion setvalues` (or `-jacobian_setvalues`) `MatSetValues`.
+/// The Jacobian is filled by coordinate (COO) insertion: the system's insertion sequence is
+/// recorded once, at the zero state, and declared to PETSc (`MatSetPreallocationCOO`); each
+/// evaluation then hands over its values in that sequence (`MatSetValuesCOO`), which sums them
+/// into place without searching column positions (about 2× faster for 3D p = 2 elements, at about
+/// 24 bytes per inserted entry). Sequences longer than 5·10⁷ entries, the option
+/// `-jacobian_setvalues`, or a recording evaluation that fails on any rank fill the Jacobian by
+/// `MatSetValues` instead.
 pub struct SnesNewton {
     coo: Option<CooLayout>,
-    plan: Option<InsertionPlan>,
-    check: Option<InsertionCheck>,
     snes: Snes,
     x: Vector,
     saved: Vector,
@@ -409,8 +331,6 @@ impl SnesNewton {
             snes.set_tolerances(atol, rtol, max_it)?;
             Ok(snes)
         };
-        let insertion = Insertion::from_options()?;
-        let node_block = fields.iter().map(|f| f.block_size).max().unwrap_or(3);
         let (mut snes, coo, nest, sets) = if blocked {
             let layout = FieldLayout::new(&fields, owned_start..owned_start + pattern.len(), n)?;
             let (jac, sets) =
@@ -422,26 +342,8 @@ impl SnesNewton {
                 .map(|r| r.iter().map(|&c| c as Int).collect())
                 .collect();
             let mut snes = new_snes(Matrix::aij_with_pattern(comm, owned_start, &pattern)?)?;
-            let coo = match insertion {
-                Insertion::Coo => Self::declare_coo(&mut snes, system, owned_start, &pattern)?,
-                _ => None,
-            };
+            let coo = Self::declare_coo(&mut snes, system, owned_start, &pattern)?;
             (snes, coo, None, None)
-        };
-        let plan = match insertion {
-            Insertion::Offsets => Some(insertion::record_plan(
-                snes.jacobian(),
-                nest.as_ref(),
-                system,
-                node_block,
-            )?),
-            _ => None,
-        };
-        let check = match plan {
-            Some(_) if super::has_option("-jacobian_insertion_check")? => {
-                Some(InsertionCheck::new(snes.jacobian())?)
-            }
-            _ => None,
         };
         // The near-null space for algebraic multigrid (unused by direct solvers).
         let null_space = system.near_null_space();
@@ -485,15 +387,12 @@ impl SnesNewton {
         };
         if super::has_option("-matrix_memory")? {
             report_matrix_memory(snes.jacobian(), nest.as_ref(), n)?;
-            report_plan_memory(plan.as_ref());
         }
         let indices: Vec<Int> = system.read_indices().iter().map(|&g| g as Int).collect();
         let scatter = GhostScatter::new(&x, &indices)?;
         let saved = x.duplicate()?;
         Ok(SnesNewton {
             coo,
-            plan,
-            check,
             snes,
             x,
             saved,
@@ -522,7 +421,9 @@ impl SnesNewton {
         let mut count = CooCount::default();
         let counted = system.jacobian(&zero, &mut count).is_ok();
         let prefix: usize = pattern.iter().map(|r| r.len()).sum();
-        let wanted = counted && prefix + count.0 <= COO_MAX_ENTRIES;
+        let wanted = counted
+            && prefix + count.0 <= COO_MAX_ENTRIES
+            && !super::has_option("-jacobian_setvalues")?;
         let mut all_wanted = 0i32;
         crate::petsc::communicator().all_reduce_into(
             &(wanted as i32),
@@ -576,8 +477,6 @@ impl NewtonSolver for SnesNewton {
             system,
             scatter: &mut self.scatter,
             coo: self.coo,
-            plan: self.plan.as_ref(),
-            check: self.check.as_mut(),
             nest: self.nest.as_ref(),
             augmentation: self.augmentation.as_deref_mut(),
             schur: self.schur.as_mut(),
